@@ -1,0 +1,124 @@
+"""The `dapf` command: argument parsing and printing only (serve | plan | bench | shot)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Sequence
+
+from .field import FieldParams
+from .plan import PLANNERS, plan_all
+from .scenario import FIELD_PRESETS, ScenarioError, load_scenario
+
+EXIT_INVALID = 2
+
+
+def _plan(args: argparse.Namespace) -> int:
+    status = 0
+    for path in args.files:
+        try:
+            scenario = load_scenario(path)
+            params = FieldParams.from_scenario(scenario, field=args.field, dh=args.dh, p=args.p)
+            plans = plan_all(scenario, params)
+        except ScenarioError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            status = EXIT_INVALID
+            continue
+        except (ValueError, MemoryError) as exc:
+            print(f"error: {path}: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", file=sys.stderr)
+            status = EXIT_INVALID
+            continue
+        if args.json:
+            doc = {"scenario": path, "name": scenario.name, **plans.to_json()}
+            print(json.dumps(doc), flush=True)
+        else:
+            _print_table(path, scenario.name, plans)
+    return status
+
+
+def _print_table(path: str, name: str, plans) -> None:
+    vg = plans.vg.length
+    print(f"{path}  ({name})")
+    print(f"  {'planner':<8} {'found':<6} {'length':>10} {'/ VG':>7} {'seconds':>9}  notes")
+    for key in PLANNERS:
+        r = getattr(plans, key)
+        length = f"{r.length:10.2f}" if r.found else f"{'-':>10}"
+        ratio = f"{r.length / vg:7.4f}" if r.found and vg else f"{'-':>7}"
+        notes = r.reason if not r.found else ""
+        if key == "dapf" and r.found:
+            used = r.stats["params"]
+            notes = f"local minima {r.stats['local_minima']}, grid {used['grid'][0]}x{used['grid'][1]}, dh {used['dh']:.3g} ({used['dh_rule']})"
+        print(f"  {key:<8} {str(r.found).lower():<6} {length} {ratio} {r.seconds:9.4f}  {notes}")
+
+
+def _serve(args: argparse.Namespace) -> int:
+    from app.server import serve  # the UI shell is imported only when serving
+
+    return serve(args.scenario, host=args.host, port=args.port)
+
+
+def _shot(args: argparse.Namespace) -> int:
+    from app.screenshot import shot_command
+
+    return shot_command(args)
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from .bench import bench_command
+
+    return bench_command(args)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="dapf", description="Dynamic artificial potential field path planning.")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    plan = sub.add_parser("plan", help="plan scenario files and print the four paths")
+    plan.add_argument("files", nargs="+", metavar="FILE")
+    plan.add_argument("--json", action="store_true", help="one JSON object per line, one per file")
+    plan.add_argument("--field", choices=FIELD_PRESETS, default=None, help="potential field preset (default: short)")
+    plan.add_argument("--dh", type=float, default=None, help="grid spacing (default: the paper's rule)")
+    plan.add_argument("--p", type=int, default=None, help="perimeter points per obstacle (default: by perimeter)")
+    plan.set_defaults(run=_plan)
+
+    serve = sub.add_parser("serve", help="start the browser visualiser")
+    serve.add_argument("scenario", nargs="?", default=None, help="scenario JSON (default: a bundled one)")
+    serve.add_argument("--host", default="127.0.0.1", help="interface to bind (default: 127.0.0.1 only)")
+    serve.add_argument("--port", type=int, default=8080)
+    serve.set_defaults(run=_serve)
+
+    shot = sub.add_parser("shot", help="render scenarios in headless Chromium to PNG")
+    shot.add_argument("scenarios", nargs="+", metavar="SCENARIO")
+    shot.add_argument("-o", "--output", required=True, help="PNG path (with several scenarios: a directory or a {name} pattern)")
+    shot.add_argument("--width", type=int, default=1280)
+    shot.add_argument("--height", type=int, default=800)
+    shot.add_argument("--camera", default="oblique", help="camera preset(s), comma-separated: oblique, top, side")
+    shot.add_argument("--layers", default=None, help="comma-separated layers to show (default: all)")
+    shot.add_argument("--panel", action="store_true", help="include the GUI panel")
+    shot.set_defaults(run=_shot)
+
+    bench = sub.add_parser("bench", help="the paper's experiment: tables, CSV and plots")
+    bench.add_argument("--counts", default="10,50,100,150,200")
+    bench.add_argument("--scenes", type=int, default=100)
+    bench.add_argument("--seed", type=int, default=0)
+    bench.add_argument("--jobs", type=int, default=1)
+    bench.add_argument("--out", default="bench_out")
+    bench.add_argument("--field", choices=FIELD_PRESETS, default="short")
+    bench.add_argument("--resume", action="store_true")
+    bench.add_argument("--executor", default=None, help="a dask.distributed scheduler address")
+    bench.set_defaults(run=_bench)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.run(args) or 0)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,145 @@
+"""The DAPF descent (Fig. 2): roll down the potential grid, escaping local minima, to the goal.
+
+From the start's node the robot moves to the lowest of its 8 neighbours. At a local minimum
+(no lower unvisited neighbour) it takes "the next lowest point": the lowest unvisited node
+next to any visited one. Visited marks are the memory that makes this terminate and complete
+on the grid: every reachable node is visited at most once, so the goal is reached whenever
+the grid connects it, and the walk fills a trap's basin in order of potential, then spills
+over its lowest rim. Each uphill episode counts as one escaped local minimum, recorded with
+its position. The path is the chain of nodes by which each one was first reached.
+"""
+
+from __future__ import annotations
+
+import heapq
+import time
+
+import numpy as np
+from scipy import ndimage
+
+from .field import Field, FieldParams, compute_field, make_grid, rule_dh
+from .freespace import FreeSpace
+from .result import PlanResult, found_path, not_found
+from .scenario import Scenario
+
+_MAX_REFINES = 4
+
+
+def attach_node(field: Field, free_space: FreeSpace, point) -> tuple[int, int] | None:
+    """The nearest free node joined to `point` by a free segment (None if none is near)."""
+    xs, ys = field.xs, field.ys
+    dx = xs[1] - xs[0] if len(xs) > 1 else 1.0
+    dy = ys[1] - ys[0] if len(ys) > 1 else 1.0
+    px, py = float(point[0]), float(point[1])
+    for reach in (2, 4, 8):
+        j0, j1 = max(0, int((px - xs[0]) / dx) - reach), min(len(xs), int((px - xs[0]) / dx) + reach + 2)
+        i0, i1 = max(0, int((py - ys[0]) / dy) - reach), min(len(ys), int((py - ys[0]) / dy) + reach + 2)
+        ii, jj = np.nonzero(~field.blocked[i0:i1, j0:j1])
+        if not len(ii):
+            continue
+        ii, jj = ii + i0, jj + j0
+        dist = np.hypot(xs[jj] - px, ys[ii] - py)
+        order = np.argsort(dist, kind="stable")[:64]
+        cand = np.column_stack([xs[jj[order]], ys[ii[order]]])
+        ok = free_space.segments_free(np.repeat([[px, py]], len(cand), axis=0), cand)
+        if ok.any():
+            k = order[int(np.argmax(ok))]
+            return int(ii[k]), int(jj[k])
+    return None
+
+
+def descend(field: Field, start: tuple[int, int], goal: tuple[int, int]):
+    """Best-first descent with memory; returns (node path or None, minima positions, visited)."""
+    ny, nx = field.shape
+    width = nx + 2  # a blocked border of one node removes all bounds checks
+    pot = np.full((ny + 2, width), np.inf)
+    pot[1:-1, 1:-1] = field.potential
+    potential = pot.ravel().tolist()
+    open_ = np.isfinite(pot).ravel()
+    closed = (~open_).tolist()
+    s = (start[0] + 1) * width + start[1] + 1
+    g = (goal[0] + 1) * width + goal[1] + 1
+    if closed[s] or closed[g]:
+        return None, [], 0
+    offsets = (1, -1, width, -width, width + 1, width - 1, -width + 1, -width - 1)
+    parent = {s: -1}
+    heap = [(potential[s], s)]
+    minima: list[int] = []
+    last_value = potential[s]
+    last_node = s
+    descending = True
+    visited = 0
+    while heap:
+        value, u = heapq.heappop(heap)
+        if closed[u]:
+            continue
+        closed[u] = True
+        visited += 1
+        if value > last_value and descending:
+            minima.append(last_node)  # stuck: no lower neighbour left, climb out
+            descending = False
+        elif value < last_value:
+            descending = True
+        last_value, last_node = value, u
+        if u == g:
+            break
+        for off in offsets:
+            w = u + off
+            if not closed[w] and w not in parent:
+                parent[w] = u
+                heapq.heappush(heap, (potential[w], w))
+    else:
+        return None, [], visited
+    chain = []
+    u = g
+    while u != -1:
+        chain.append(u)
+        u = parent[u]
+    chain.reverse()
+    nodes = np.array([(c // width - 1, c % width - 1) for c in chain], dtype=np.int64)
+    minima_nodes = np.array([(c // width - 1, c % width - 1) for c in minima], dtype=np.int64).reshape(-1, 2)
+    return nodes, minima_nodes, visited
+
+
+def dapf_plan(scenario: Scenario, free_space: FreeSpace, params: FieldParams) -> tuple[PlanResult, Field | None]:
+    """Field + descent; refines dh (up to the cell cap) when the grid cannot join start and goal."""
+    t0 = time.perf_counter()
+    start, goal = scenario.start, scenario.goal
+    if not free_space.connected(start, goal):
+        return not_found("goal is not reachable from start", time.perf_counter() - t0, local_minima=0), None
+    dh, why = rule_dh(scenario, free_space, params)
+    floor = (scenario.width * scenario.height / params.max_cells) ** 0.5
+    field = None
+    reason = ""
+    for attempt in range(_MAX_REFINES + 1):
+        if attempt:
+            why = f"{why}, halved {attempt}x: the grid did not join start and goal"
+        grid = make_grid(scenario, free_space, dh)
+        probe = Field(grid[0], grid[1], np.zeros(grid[2].shape), grid[2], {})
+        s_node = attach_node(probe, free_space, start)
+        g_node = attach_node(probe, free_space, goal)
+        if s_node is not None and g_node is not None:
+            labels, _ = ndimage.label(~grid[2], structure=np.ones((3, 3)))
+            if labels[s_node] == labels[g_node]:
+                attractor = (float(grid[0][g_node[1]]), float(grid[1][g_node[0]]))
+                repeller = (float(grid[0][s_node[1]]), float(grid[1][s_node[0]]))
+                field = compute_field(
+                    scenario, free_space, params, dh, dh_rule=why, grid=grid, attractor=attractor, repeller=repeller
+                )
+                nodes, minima, visited = descend(field, s_node, g_node)
+                if nodes is not None:
+                    path = np.vstack([start, field.node_xy(nodes), goal])
+                    stats = {
+                        "local_minima": int(len(minima)),
+                        "minima": field.node_xy(minima).tolist() if len(minima) else [],
+                        "visited": int(visited),
+                        "params": field.used,
+                    }
+                    return found_path(path, time.perf_counter() - t0, **stats), field
+            reason = "the grid does not connect start and goal at the finest allowed spacing"
+        else:
+            reason = "no free grid node is visible from the start or goal at the finest allowed spacing"
+        if dh <= floor * (1 + 1e-9):
+            break
+        dh = max(dh / 2.0, floor)
+    return not_found(reason, time.perf_counter() - t0, local_minima=0, params=field.used if field else {"dh": dh}), field

@@ -1,0 +1,80 @@
+"""Seeded random scenarios in the paper's setting (Section 4): 750 x 750, start and goal near
+opposite corners, N non-overlapping squares (or rotated rectangles) of random size."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import shapely
+from shapely.geometry import Point, Polygon
+
+from .scenario import Scenario
+
+PAPER_SIZE = 750.0
+
+
+def random_scenario(
+    n_obstacles: int,
+    seed: int,
+    *,
+    size: float = PAPER_SIZE,
+    side: tuple[float, float] = (10.0, 30.0),
+    min_gap: float = 4.0,
+    rotated: bool = False,
+    endpoint_clearance: float = 10.0,
+    name: str | None = None,
+) -> Scenario:
+    """N obstacles placed by seeded rejection sampling, at least `min_gap` apart.
+
+    Start and goal sit near the lower-left and upper-right corners with a small seeded jitter,
+    at least `endpoint_clearance` from every obstacle. Squares are axis-aligned unless
+    `rotated`, which gives rectangles (aspect 1-3) at random angles. Raises ValueError when the
+    obstacles cannot be placed (too many for the space).
+    """
+    if n_obstacles < 0:
+        raise ValueError(f"n_obstacles: must be >= 0, got {n_obstacles}")
+    rng = np.random.default_rng(seed)
+    margin = 0.02 * size
+    start = (margin + rng.uniform(0, margin), margin + rng.uniform(0, margin))
+    goal = (size - margin - rng.uniform(0, margin), size - margin - rng.uniform(0, margin))
+    keep_out = [Point(start).buffer(endpoint_clearance), Point(goal).buffer(endpoint_clearance)]
+
+    placed: list[Polygon] = []
+    rings: list[tuple[tuple[float, float], ...]] = []
+    attempts = 0
+    while len(placed) < n_obstacles:
+        attempts += 1
+        if attempts > 2000 * max(n_obstacles, 1):
+            raise ValueError(f"n_obstacles: could not place {n_obstacles} obstacles of side {side} in {size:g}")
+        s = rng.uniform(*side)
+        if rotated:
+            w, h = s, s * rng.uniform(1.0, 3.0)
+            angle = rng.uniform(0, math.pi)
+        else:
+            w = h = s
+            angle = 0.0
+        cx, cy = rng.uniform(0, size), rng.uniform(0, size)
+        corners = np.array([[-w, -h], [w, -h], [w, h], [-w, h]]) / 2.0
+        c, si = math.cos(angle), math.sin(angle)
+        pts = corners @ np.array([[c, si], [-si, c]]) + [cx, cy]
+        pts = np.round(pts, 3)
+        if pts.min() < 0 or pts.max() > size:
+            continue
+        poly = Polygon(pts)
+        grown = poly.buffer(min_gap, join_style="mitre") if min_gap > 0 else poly
+        if any(grown.intersects(k) for k in keep_out) or any(grown.intersects(o) for o in _near(placed, poly, min_gap)):
+            continue
+        placed.append(poly)
+        rings.append(tuple((float(x), float(y)) for x, y in pts))
+    label = name or f"paper_n{n_obstacles}_s{seed}" + ("_rot" if rotated else "")
+    return Scenario(label, (0.0, 0.0, float(size), float(size)), start, goal, tuple(rings))
+
+
+def _near(placed: list[Polygon], poly: Polygon, gap: float) -> list[Polygon]:
+    if not placed:
+        return []
+    x0, y0, x1, y1 = poly.bounds
+    bounds = shapely.bounds(placed)
+    hit = (bounds[:, 0] <= x1 + gap) & (bounds[:, 2] >= x0 - gap) & (bounds[:, 1] <= y1 + gap) & (bounds[:, 3] >= y0 - gap)
+    return [placed[k] for k in np.flatnonzero(hit)]

@@ -1,0 +1,70 @@
+"""Exact 2D orientation predicates, vectorised: a float filter with an exact rational fallback.
+
+Every collision decision in dapf reduces to signs of orient2d, so these signs must be exact
+for the float inputs given (Shewchuk's error bound decides which need the slow exact path).
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+
+# Shewchuk's ccwerrboundA = (3 + 16 eps) eps for eps = 2**-53.
+ORIENT_ERRBOUND = (3.0 + 16.0 * 2.0**-53) * 2.0**-53
+
+
+def orient(ax, ay, bx, by, cx, cy) -> np.ndarray:
+    """Sign of the turn a -> b -> c (+1 left, -1 right, 0 collinear), exact, as int8 array."""
+    ax, ay, bx, by, cx, cy = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=float)) for v in (ax, ay, bx, by, cx, cy)))
+    dxa, dyb = ax - cx, by - cy
+    dya, dxb = ay - cy, bx - cx
+    left = dxa * dyb
+    right = dya * dxb
+    det = left - right
+    bound = ORIENT_ERRBOUND * (np.abs(left) + np.abs(right))
+    sign = np.sign(det).astype(np.int8)
+    uncertain = np.abs(det) <= bound
+    if uncertain.any():
+        # Exactly zero when each product has an exactly-zero factor (float subtraction is exact at 0).
+        exact_zero = ((dxa == 0) | (dyb == 0)) & ((dya == 0) | (dxb == 0))
+        sign[uncertain & exact_zero] = 0
+        slow = np.flatnonzero(uncertain & ~exact_zero)
+        if slow.size:
+            flat = [v.ravel() for v in (ax, ay, bx, by, cx, cy)]
+            out = sign.ravel()
+            for k in slow:
+                out[k] = _orient_exact(*(float(v[k]) for v in flat))
+            sign = out.reshape(sign.shape)
+    return sign
+
+
+def _orient_exact(ax: float, ay: float, bx: float, by: float, cx: float, cy: float) -> int:
+    det = (Fraction(ax) - Fraction(cx)) * (Fraction(by) - Fraction(cy)) - (Fraction(ay) - Fraction(cy)) * (
+        Fraction(bx) - Fraction(cx)
+    )
+    return (det > 0) - (det < 0)
+
+
+def strictly_between(px, py, ax, ay, bx, by) -> np.ndarray:
+    """For p collinear with segment ab: is p strictly inside the segment (not at an end)?"""
+    px, py, ax, ay, bx, by = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (px, py, ax, ay, bx, by)))
+    in_x = np.minimum(ax, bx) <= px
+    in_x &= px <= np.maximum(ax, bx)
+    in_y = np.minimum(ay, by) <= py
+    in_y &= py <= np.maximum(ay, by)
+    not_end = ~(((px == ax) & (py == ay)) | ((px == bx) & (py == by)))
+    return in_x & in_y & not_end
+
+
+def polyline_length(path: np.ndarray) -> float:
+    """Euclidean length of a (k, 2) polyline."""
+    path = np.asarray(path, dtype=float)
+    if len(path) < 2:
+        return 0.0
+    return float(np.hypot(*np.diff(path, axis=0).T).sum())
+
+
+def orient_points(a, b, c) -> int:
+    """Exact sign of the turn a -> b -> c for three single points."""
+    return int(orient(a[0], a[1], b[0], b[1], c[0], c[1])[0])

@@ -1,0 +1,128 @@
+"""Shortening a DAPF path: the paper's line-of-sight pruning (Fig. 4) and our tightening.
+
+`prune` keeps an anchor waypoint and drops the following ones while the anchor still sees the
+next waypoint; at the first waypoint it cannot see, the one before becomes the anchor.
+`tighten` then pulls the pruned path taut around obstacle corners: each waypoint b between
+a and c is replaced by the shortest way from a to c inside the triangle a-b-c (the convex
+chain of the obstacle corners in it). It passes every obstacle on the same side as the
+pruned path, so it is not a hidden visibility graph, and it never lengthens the path.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .freespace import FreeSpace
+from .geometry import orient, orient_points
+
+
+def prune(path: np.ndarray, free_space: FreeSpace) -> np.ndarray:
+    """Fig. 4: from each anchor, skip waypoints while the straight segment stays free."""
+    path = np.asarray(path, dtype=float)
+    n = len(path)
+    if n <= 2:
+        return path.copy()
+    keep = [0]
+    anchor = 0
+    while anchor < n - 1:
+        nxt = anchor + 1  # always visible: consecutive waypoints are joined by free segments
+        batch = 16
+        while nxt < n - 1:
+            hi = min(n, nxt + 1 + batch)
+            cand = np.arange(nxt + 1, hi)
+            ok = free_space.segments_free(np.repeat(path[anchor][None], len(cand), axis=0), path[cand])
+            if ok.all():
+                nxt = hi - 1
+                batch *= 2
+                continue
+            first_blocked = int(np.argmin(ok))
+            nxt = int(cand[first_blocked]) - 1
+            break
+        keep.append(nxt)
+        anchor = nxt
+    return path[keep]
+
+
+def tighten(path: np.ndarray, free_space: FreeSpace, max_passes: int = 20) -> np.ndarray:
+    """Pull the path taut around the obstacle corners it already wraps (repeat until stable)."""
+    path = np.asarray(path, dtype=float)
+    corners = free_space.vertices[free_space.reflex]
+    for _ in range(max_passes):
+        out = [path[0]]
+        changed = False
+        for k in range(1, len(path) - 1):
+            chain = _taut_chain(out[-1], path[k], path[k + 1], corners, free_space)
+            if chain is None:
+                out.append(path[k])
+                continue
+            changed |= len(chain) != 1 or not np.array_equal(chain[0], path[k])
+            out.extend(chain)
+        out.append(path[-1])
+        new = np.array(out)
+        # Drop exact repeats (a corner reached twice in a row).
+        keep = np.concatenate([[True], np.any(new[1:] != new[:-1], axis=1)])
+        keep[-1] = True
+        new = new[keep]
+        if not changed or len(new) == len(path) and np.array_equal(new, path):
+            return new
+        path = new
+    return path
+
+
+def _taut_chain(a: np.ndarray, b: np.ndarray, c: np.ndarray, corners: np.ndarray, free_space: FreeSpace):
+    """Corners replacing b on the shortest a -> c way inside triangle abc; None keeps b."""
+    side = orient_points(a, c, b)
+    if side == 0:
+        # a, b, c collinear: b is dropped when a sees c (it does if b lies between them).
+        return [] if free_space.segment_is_free(a, c) else None
+    lo = np.minimum(np.minimum(a, b), c)
+    hi = np.maximum(np.maximum(a, b), c)
+    box = np.all((corners >= lo) & (corners <= hi), axis=1)
+    pts = corners[box]
+    if len(pts):
+        # Strictly on b's side of ac, and inside the closed triangle.
+        s_ac = orient(a[0], a[1], c[0], c[1], pts[:, 0], pts[:, 1]) * side
+        s_cb = orient(c[0], c[1], b[0], b[1], pts[:, 0], pts[:, 1]) * side
+        s_ba = orient(b[0], b[1], a[0], a[1], pts[:, 0], pts[:, 1]) * side
+        pts = pts[(s_ac > 0) & (s_cb >= 0) & (s_ba >= 0)]
+    if len(pts) == 0:
+        return [] if free_space.segment_is_free(a, c) else None
+    chain = _hull_chain(a, c, pts, side)
+    full = np.vstack([a, chain, c])
+    if not free_space.path_is_free(full):
+        return None
+    return list(chain)
+
+
+def _hull_chain(a: np.ndarray, c: np.ndarray, pts: np.ndarray, side: int) -> np.ndarray:
+    """Interior vertices of the convex-hull chain from a to c around pts (all on `side` of ac)."""
+    hull = _convex_hull(np.vstack([a, c, pts]))  # counter-clockwise, indices into the stack
+    ia, ic = hull.index(0), hull.index(1)
+    m = len(hull)
+    if side < 0:  # points right of a->c: the counter-clockwise walk a -> c passes them
+        walk = [hull[(ia + k) % m] for k in range((ic - ia) % m + 1)]
+    else:  # points left of a->c: walk clockwise from a to c
+        walk = [hull[(ia - k) % m] for k in range((ia - ic) % m + 1)]
+    stack = np.vstack([a, c, pts])
+    return stack[walk[1:-1]].reshape(-1, 2)
+
+
+def _convex_hull(points: np.ndarray) -> list[int]:
+    """Andrew's monotone chain with exact orientation; strictly convex, counter-clockwise."""
+    order = np.lexsort((points[:, 1], points[:, 0])).tolist()
+
+    def half(indices: list[int]) -> list[int]:
+        out: list[int] = []
+        for k in indices:
+            while len(out) >= 2:
+                p, q, r = points[out[-2]], points[out[-1]], points[k]
+                if orient_points(p, q, r) <= 0:
+                    out.pop()
+                else:
+                    break
+            out.append(k)
+        return out
+
+    lower = half(order)
+    upper = half(order[::-1])
+    return lower[:-1] + upper[:-1]

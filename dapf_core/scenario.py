@@ -1,0 +1,297 @@
+"""Scenario: bounds, start, goal and polygon obstacles; strict JSON load, validate and save.
+
+Every way a scenario enters the system (CLI file, browser upload, GUI edit) goes through
+`scenario_from_dict`, which either returns a valid `Scenario` or raises one `ScenarioError`
+whose one-line message names the source, the field and the problem.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, Mapping
+
+import shapely
+from shapely.geometry import Point, Polygon
+
+Vec = tuple[float, float]
+Ring = tuple[Vec, ...]
+
+#: Documented input limits (README "Limits"): beyond them a scenario is refused, not planned.
+MAX_FILE_BYTES = 2_000_000
+MAX_OBSTACLES = 2_000
+MAX_VERTICES = 20_000
+MAX_ABS_COORD = 1e9
+MAX_NAME_LENGTH = 200
+
+#: Planner parameters a scenario file may carry under "params" (all optional), with their types.
+PARAM_TYPES: dict[str, tuple[type, ...]] = {
+    "field": (str,),
+    "dh": (int, float),
+    "p": (int,),
+    "k_g": (int, float),
+    "k_o": (int, float),
+    "k_r": (int, float),
+    "cutoff_cells": (int, float),
+    "max_cells": (int,),
+}
+FIELD_PRESETS = ("short", "paper")
+
+_REQUIRED = ("bounds", "start", "goal", "obstacles")
+_OPTIONAL = ("name", "description", "params")
+
+
+class ScenarioError(ValueError):
+    """A scenario document is invalid; the message is one line: '<source>: <field>: <problem>'."""
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A planning problem: the robot (a point) goes from `start` to `goal` inside `bounds`.
+
+    `bounds` is (xmin, ymin, xmax, ymax); each obstacle is a simple polygon's vertex ring,
+    not closed, either orientation, kept exactly as given so saving round-trips.
+    """
+
+    name: str
+    bounds: tuple[float, float, float, float]
+    start: Vec
+    goal: Vec
+    obstacles: tuple[Ring, ...] = ()
+    description: str = ""
+    params: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def width(self) -> float:
+        return self.bounds[2] - self.bounds[0]
+
+    @property
+    def height(self) -> float:
+        return self.bounds[3] - self.bounds[1]
+
+    def with_changes(self, **changes: Any) -> "Scenario":
+        """A copy with some fields replaced, re-validated (raises ScenarioError)."""
+        return scenario_from_dict(scenario_to_dict(replace(self, **changes)), source="edit")
+
+
+def _fail(source: str, where: str, problem: str) -> ScenarioError:
+    return ScenarioError(f"{source}: {where}: {problem}")
+
+
+def _number(value: Any, source: str, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise _fail(source, where, f"expected a number, got {_describe(value)}")
+    try:
+        number = float(value)
+    except OverflowError:
+        raise _fail(source, where, "number is too large") from None
+    if not math.isfinite(number):
+        raise _fail(source, where, f"must be finite, got {value!r}")
+    if abs(number) > MAX_ABS_COORD:
+        raise _fail(source, where, f"magnitude {number:g} exceeds the limit {MAX_ABS_COORD:g}")
+    return number
+
+
+def _describe(value: Any) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "a boolean"
+    if isinstance(value, str):
+        return "a string"
+    if isinstance(value, (list, tuple)):
+        return f"a list of {len(value)}"
+    if isinstance(value, dict):
+        return "an object"
+    return type(value).__name__
+
+
+def _point(value: Any, source: str, where: str) -> Vec:
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise _fail(source, where, f"expected [x, y], got {_describe(value)}")
+    return (_number(value[0], source, f"{where}[0]"), _number(value[1], source, f"{where}[1]"))
+
+
+def _ring(value: Any, source: str, where: str) -> Ring:
+    if not isinstance(value, (list, tuple)):
+        raise _fail(source, where, f"expected a list of [x, y] vertices, got {_describe(value)}")
+    ring = tuple(_point(v, source, f"{where}[{k}]") for k, v in enumerate(value))
+    distinct = set(ring)
+    if len(distinct) < 3:
+        raise _fail(source, where, f"a polygon needs at least 3 distinct vertices, got {len(distinct)}")
+    polygon = Polygon(ring)
+    if not polygon.is_valid:
+        reason = shapely.is_valid_reason(polygon)
+        if polygon.convex_hull.area == 0.0:
+            raise _fail(source, where, "polygon has zero area (its vertices are collinear)")
+        raise _fail(source, where, f"polygon is not simple ({reason})")
+    return ring
+
+
+def _params(value: Any, source: str) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise _fail(source, "params", f"expected an object, got {_describe(value)}")
+    out: dict[str, Any] = {}
+    for key, item in value.items():
+        where = f"params.{key}"
+        if key not in PARAM_TYPES:
+            raise _fail(source, where, f"unknown parameter (known: {', '.join(PARAM_TYPES)})")
+        if item is None:
+            continue
+        types = PARAM_TYPES[key]
+        if isinstance(item, bool) or not isinstance(item, types):
+            raise _fail(source, where, f"expected {' or '.join(t.__name__ for t in types)}, got {_describe(item)}")
+        if key == "field":
+            if item not in FIELD_PRESETS:
+                raise _fail(source, where, f"unknown field preset {item!r} (known: {', '.join(FIELD_PRESETS)})")
+        else:
+            number = _number(item, source, where)
+            if number <= 0:
+                raise _fail(source, where, f"must be positive, got {item!r}")
+        out[key] = item
+    return out
+
+
+def scenario_from_dict(doc: Any, source: str = "scenario") -> Scenario:
+    """Validate a decoded JSON document and build a Scenario, or raise ScenarioError."""
+    if not isinstance(doc, dict):
+        raise _fail(source, "document", f"expected a JSON object, got {_describe(doc)}")
+    for key in _REQUIRED:
+        if key not in doc:
+            raise _fail(source, key, "missing required field")
+    for key in doc:
+        if key not in _REQUIRED and key not in _OPTIONAL:
+            raise _fail(source, str(key), f"unknown field (known: {', '.join(_REQUIRED + _OPTIONAL)})")
+
+    name = doc.get("name", Path(source).stem if source.endswith(".json") else "scenario")
+    if not isinstance(name, str):
+        raise _fail(source, "name", f"expected a string, got {_describe(name)}")
+    if len(name) > MAX_NAME_LENGTH:
+        raise _fail(source, "name", f"longer than {MAX_NAME_LENGTH} characters")
+    description = doc.get("description", "")
+    if not isinstance(description, str):
+        raise _fail(source, "description", f"expected a string, got {_describe(description)}")
+
+    raw_bounds = doc["bounds"]
+    if not isinstance(raw_bounds, (list, tuple)) or len(raw_bounds) != 4:
+        raise _fail(source, "bounds", f"expected [xmin, ymin, xmax, ymax], got {_describe(raw_bounds)}")
+    bounds = tuple(_number(v, source, f"bounds[{k}]") for k, v in enumerate(raw_bounds))
+    width, height = bounds[2] - bounds[0], bounds[3] - bounds[1]
+    if not (width > 0 and height > 0):
+        raise _fail(source, "bounds", f"size must be positive, got {width:g} x {height:g}")
+
+    raw_obstacles = doc["obstacles"]
+    if not isinstance(raw_obstacles, (list, tuple)):
+        raise _fail(source, "obstacles", f"expected a list of polygons, got {_describe(raw_obstacles)}")
+    if len(raw_obstacles) > MAX_OBSTACLES:
+        raise _fail(source, "obstacles", f"{len(raw_obstacles)} obstacles exceed the limit {MAX_OBSTACLES}")
+    total = sum(len(o) for o in raw_obstacles if isinstance(o, (list, tuple)))
+    if total > MAX_VERTICES:
+        raise _fail(source, "obstacles", f"{total} vertices exceed the limit {MAX_VERTICES}")
+    obstacles = tuple(_ring(o, source, f"obstacles[{k}]") for k, o in enumerate(raw_obstacles))
+
+    start = _point(doc["start"], source, "start")
+    goal = _point(doc["goal"], source, "goal")
+    for label, pt in (("start", start), ("goal", goal)):
+        if not (bounds[0] <= pt[0] <= bounds[2] and bounds[1] <= pt[1] <= bounds[3]):
+            raise _fail(source, label, f"({pt[0]:g}, {pt[1]:g}) lies outside the bounds {list(bounds)}")
+    _check_endpoints_not_inside(obstacles, start, goal, source)
+
+    params = _params(doc.get("params", {}), source)
+    return Scenario(name, bounds, start, goal, obstacles, description, params)  # type: ignore[arg-type]
+
+
+def _check_endpoints_not_inside(obstacles: tuple[Ring, ...], start: Vec, goal: Vec, source: str) -> None:
+    """Start and goal may touch obstacle boundaries, never lie strictly inside one (or a seam)."""
+    if not obstacles:
+        return
+    polygons = [Polygon(o) for o in obstacles]
+    union = shapely.unary_union(polygons)
+    for label, pt in (("start", start), ("goal", goal)):
+        point = Point(pt)
+        if union.contains(point):
+            inside = [k for k, poly in enumerate(polygons) if poly.contains(point)]
+            which = f"obstacle {inside[0]}" if inside else "the seam between touching obstacles"
+            raise _fail(source, label, f"({pt[0]:g}, {pt[1]:g}) lies inside {which}")
+
+
+def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
+    """The JSON document of a scenario; optional keys are written only when set."""
+    doc: dict[str, Any] = {"name": scenario.name}
+    if scenario.description:
+        doc["description"] = scenario.description
+    doc["bounds"] = list(scenario.bounds)
+    doc["start"] = list(scenario.start)
+    doc["goal"] = list(scenario.goal)
+    doc["obstacles"] = [[list(v) for v in ring] for ring in scenario.obstacles]
+    if scenario.params:
+        doc["params"] = dict(scenario.params)
+    return doc
+
+
+def parse_scenario(text: str | bytes, source: str = "scenario") -> Scenario:
+    """Parse JSON text strictly (no NaN/Infinity, no duplicate keys) into a Scenario."""
+    if isinstance(text, bytes):
+        if len(text) > MAX_FILE_BYTES:
+            raise _fail(source, "file", f"{len(text)} bytes exceed the limit {MAX_FILE_BYTES}")
+        try:
+            text = text.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise _fail(source, "file", f"not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    if len(text) > MAX_FILE_BYTES:
+        raise _fail(source, "file", f"{len(text)} characters exceed the limit {MAX_FILE_BYTES}")
+    if not text.strip():
+        raise _fail(source, "file", "empty file")
+
+    def reject_constant(name: str) -> None:
+        raise ValueError(f"{name} is not valid JSON")
+
+    def no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for key, value in pairs:
+            if key in out:
+                raise ValueError(f"duplicate key {key!r}")
+            out[key] = value
+        return out
+
+    try:
+        doc = json.loads(text, parse_constant=reject_constant, object_pairs_hook=no_duplicates)
+    except json.JSONDecodeError as exc:
+        raise _fail(source, "file", f"not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})") from None
+    except RecursionError:
+        raise _fail(source, "file", "JSON nested too deeply") from None
+    except ValueError as exc:  # NaN/Infinity constants, duplicate keys, oversized integers
+        raise _fail(source, "file", f"not valid JSON ({str(exc).splitlines()[0]})") from None
+    try:
+        return scenario_from_dict(doc, source)
+    except RecursionError:
+        raise _fail(source, "file", "JSON nested too deeply") from None
+
+
+def load_scenario(path: str | os.PathLike[str]) -> Scenario:
+    """Read and validate a scenario file; every failure is a one-line ScenarioError."""
+    source = str(path)
+    try:
+        size = os.path.getsize(path)
+        if size > MAX_FILE_BYTES:
+            raise _fail(source, "file", f"{size} bytes exceed the limit {MAX_FILE_BYTES}")
+        with open(path, "rb") as handle:
+            data = handle.read()
+    except ScenarioError:
+        raise
+    except OSError as exc:
+        raise _fail(source, "file", exc.strerror or str(exc)) from None
+    return parse_scenario(data, source)
+
+
+def dump_scenario(scenario: Scenario) -> str:
+    """The scenario as JSON text (the same format `load_scenario` reads)."""
+    return json.dumps(scenario_to_dict(scenario), indent=1)
+
+
+def save_scenario(scenario: Scenario, path: str | os.PathLike[str]) -> None:
+    """Write the scenario as JSON; loading the file gives an equal Scenario."""
+    Path(path).write_text(dump_scenario(scenario) + "\n", encoding="utf-8")

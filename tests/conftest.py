@@ -1,0 +1,36 @@
+"""Shared helpers: independent checks written with shapely only (not dapf's own predicates)."""
+
+from pathlib import Path
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString, Point, Polygon, box
+
+ROOT = Path(__file__).resolve().parent.parent
+STATIC = ROOT / "static_scenarios"
+
+
+def obstacle_union(scenario):
+    """Everything a path may not enter the interior of: the obstacles and the outside of the bounds.
+
+    Outside is included so an obstacle flush with the bounds leaves no zero-width gap along them.
+    """
+    x0, y0, x1, y1 = scenario.bounds
+    pad = max(x1 - x0, y1 - y0)
+    outside = box(x0 - pad, y0 - pad, x1 + pad, y1 + pad).difference(box(x0, y0, x1, y1))
+    return shapely.unary_union([Polygon(r) for r in scenario.obstacles] + [outside])
+
+
+def assert_path_valid(scenario, path, union=None):
+    """Exact start and goal, inside the bounds, and no segment enters any obstacle's interior."""
+    path = np.asarray(path, dtype=float)
+    assert len(path) >= 2
+    assert tuple(path[0]) == tuple(scenario.start)
+    assert tuple(path[-1]) == tuple(scenario.goal)
+    x0, y0, x1, y1 = scenario.bounds
+    assert (path[:, 0] >= x0).all() and (path[:, 0] <= x1).all()
+    assert (path[:, 1] >= y0).all() and (path[:, 1] <= y1).all()
+    union = obstacle_union(scenario) if union is None else union
+    for a, b in zip(path[:-1], path[1:]):
+        geom = LineString([a, b]) if tuple(a) != tuple(b) else Point(a)
+        assert not geom.relate_pattern(union, "T********"), f"segment {a} -> {b} enters an obstacle"

@@ -1,0 +1,96 @@
+import numpy as np
+import pytest
+
+from dapf_core.field import FieldParams, compute_field, rule_dh
+from dapf_core.freespace import build_free_space
+from dapf_core.generate import random_scenario
+from dapf_core.geometry import polyline_length
+from dapf_core.plan import plan_all
+from dapf_core.scenario import load_scenario
+
+from .conftest import STATIC, assert_path_valid, obstacle_union
+
+TRAPS = ["u_trap", "wall_gap", "narrow_passage", "l_shape", "maze", "goal_touching_obstacle",
+         "touching_obstacles", "bounds_crossing", "empty", "dense_n150", "rotated_n60"]
+
+
+def check_all(scenario, plans):
+    union = obstacle_union(scenario)
+    for key in ("dapf", "pruned", "tight", "vg"):
+        r = getattr(plans, key)
+        assert r.found, f"{scenario.name}: {key}: {r.reason}"
+        assert_path_valid(scenario, r.path, union)
+        assert r.length == pytest.approx(polyline_length(r.path))
+    vg = plans.vg.length
+    assert plans.pruned.length <= plans.dapf.length + 1e-9
+    assert plans.tight.length <= plans.pruned.length + 1e-9
+    assert plans.tight.length >= vg * (1 - 1e-9)
+
+
+@pytest.mark.parametrize("name", TRAPS)
+@pytest.mark.parametrize("field", ["short", "paper"])
+def test_traps_found_and_collision_free(name, field):
+    s = load_scenario(STATIC / f"{name}.json")
+    check_all(s, plan_all(s, FieldParams(field=field)))
+
+
+@pytest.mark.parametrize("n", [10, 50, 100, 150, 200])
+def test_paper_setting_random_scenes(n):
+    for seed in range(6 if n <= 100 else 3):
+        s = random_scenario(n, 1000 + seed)
+        check_all(s, plan_all(s))
+
+
+def test_rotated_and_dense_scenes():
+    for seed in range(4):
+        for s in (random_scenario(60, seed, rotated=True), random_scenario(100, seed, side=(20, 40))):
+            check_all(s, plan_all(s))
+
+
+def test_unreachable_is_prompt_and_builds_no_grid():
+    s = load_scenario(STATIC / "unreachable.json")
+    plans = plan_all(s)
+    for key in ("dapf", "pruned", "tight", "vg"):
+        r = getattr(plans, key)
+        assert not r.found and r.length is None and len(r.path) == 0
+    assert plans.field is None  # answered by the exact free-space check, before any grid
+    assert plans.dapf.seconds < 1.0
+
+
+def test_trap_escapes_a_local_minimum_and_reports_it():
+    s = load_scenario(STATIC / "u_trap.json")
+    plans = plan_all(s)
+    assert plans.dapf.stats["local_minima"] >= 1
+    minima = np.array(plans.dapf.stats["minima"])
+    # The recorded minimum lies in the cup of the U (x in 250..400, y in 255..495).
+    assert ((minima[:, 0] > 250) & (minima[:, 0] < 400) & (minima[:, 1] > 255) & (minima[:, 1] < 495)).any()
+
+
+def test_parameters_follow_the_rule_and_are_reported():
+    s = random_scenario(100, 1)
+    fs = build_free_space(s)
+    dh, why = rule_dh(s, fs, FieldParams())
+    assert dh <= 0.085 * 3500 / 100 + 1e-12
+    f = compute_field(s, fs, FieldParams(field="paper"))
+    diag = np.hypot(750, 750)
+    assert f.used["k_g"] == pytest.approx(0.8 / diag)  # eq. 7
+    assert f.used["k_o"] == pytest.approx(diag / (f.used["p"] * 100))  # eq. 8
+    assert f.used["k_r"] == pytest.approx(10 * f.used["dh"])  # eq. 9
+    override = compute_field(s, fs, FieldParams(dh=5.0, k_g=0.01))
+    assert override.used["dh"] == 5.0 and override.used["k_g"] == 0.01
+
+
+def test_blocked_nodes_footprints_never_touch_obstacles():
+    s = random_scenario(40, 2, rotated=True)
+    fs = build_free_space(s)
+    f = compute_field(s, fs, FieldParams())
+    import shapely
+    hx, hy = (f.xs[1] - f.xs[0]) / 2, (f.ys[1] - f.ys[0]) / 2
+    gx, gy = np.meshgrid(f.xs, f.ys)
+    free = ~f.blocked
+    boxes = shapely.box(gx[free] - hx, gy[free] - hy, gx[free] + hx, gy[free] + hy)
+    assert not shapely.intersects(boxes, fs.obstacles).any()
+    # And nodes far inside an obstacle are blocked.
+    centres = shapely.points(np.column_stack([gx.ravel(), gy.ravel()]))
+    deep = shapely.contains(fs.obstacles.buffer(-hx * 3), centres).reshape(gx.shape)
+    assert f.blocked[deep].all()

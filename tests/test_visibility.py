@@ -1,0 +1,148 @@
+import itertools
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from scipy.sparse.csgraph import dijkstra
+from shapely.geometry import LineString, Point, Polygon
+
+from dapf_core.freespace import build_free_space
+from dapf_core.generate import random_scenario
+from dapf_core.scenario import ScenarioError, load_scenario, scenario_from_dict
+from dapf_core.visibility import VisibilityGraph, visibility_plan
+
+from .conftest import STATIC, assert_path_valid, obstacle_union
+
+
+def brute_force_length(scenario):
+    """Independent reference: every vertex, every pair checked with shapely, dense Dijkstra."""
+    union = obstacle_union(scenario)
+    x0, y0, x1, y1 = scenario.bounds
+    if scenario.start == scenario.goal:
+        return 0.0 if not Point(scenario.start).relate_pattern(union, "T********") else None
+    pts = [scenario.start, scenario.goal]
+    for ring in scenario.obstacles:
+        pts += [v for v in ring if x0 <= v[0] <= x1 and y0 <= v[1] <= y1]
+    pts = list(dict.fromkeys(pts))
+    n = len(pts)
+    weights = np.zeros((n, n))
+    for i, j in itertools.combinations(range(n), 2):
+        seg = LineString([pts[i], pts[j]])
+        if not seg.relate_pattern(union, "T********"):
+            d = float(np.hypot(pts[i][0] - pts[j][0], pts[i][1] - pts[j][1]))
+            weights[i, j] = weights[j, i] = max(d, 1e-300)
+    dist = dijkstra(weights, directed=False, indices=0)
+    return float(dist[1]) if np.isfinite(dist[1]) else None
+
+
+def square(x, y, s):
+    return [[x, y], [x + s, y], [x + s, y + s], [x, y + s]]
+
+
+@pytest.mark.parametrize("obstacles, start, goal, expected", [
+    ([], (0, 0), (3, 4), 5.0),
+    ([square(4, 4, 2)], (0, 5), (10, 5), 2 * np.hypot(4, 1) + 2),
+    ([square(4, 4, 2)], (4, 0), (6, 10), np.hypot(2, 4) + 6),
+    ([square(4, 4, 2)], (4, 4), (6, 6), 4.0),  # corner to opposite corner: around, not through
+    ([square(2, 2, 2), square(4, 2, 2)], (3, 1), (5, 5), np.hypot(3, 1) + 2 + np.hypot(1, 1)),  # merged, no seam
+    ([square(2, 2, 2), square(4, 4, 2)], (3, 5), (5, 3), np.hypot(2, 2)),  # through the pinch point
+])
+def test_known_lengths(obstacles, start, goal, expected):
+    s = scenario_from_dict({"bounds": [0, 0, 10, 10], "start": list(start), "goal": list(goal), "obstacles": obstacles})
+    r = visibility_plan(build_free_space(s), s.start, s.goal)
+    assert r.found
+    assert_path_valid(s, r.path)
+    assert r.length == pytest.approx(expected, rel=1e-12)
+    assert r.length == pytest.approx(brute_force_length(s), rel=1e-12)
+
+
+def test_flush_square_length():
+    s = scenario_from_dict({"bounds": [0, 0, 10, 10], "start": [0, 0], "goal": [10, 0], "obstacles": [square(4, 0, 2)]})
+    r = visibility_plan(build_free_space(s), s.start, s.goal)
+    assert r.length == pytest.approx(np.hypot(4, 2) * 2 + 2, rel=1e-12)
+
+
+@pytest.mark.parametrize("name", ["u_trap", "maze", "wall_gap", "narrow_passage", "l_shape", "touching_obstacles",
+                                  "bounds_crossing", "goal_touching_obstacle", "paper_n10", "empty"])
+def test_static_scenarios_match_brute_force(name):
+    s = load_scenario(STATIC / f"{name}.json")
+    r = visibility_plan(build_free_space(s), s.start, s.goal)
+    assert r.found
+    assert_path_valid(s, r.path)
+    assert r.length == pytest.approx(brute_force_length(s), rel=1e-9)
+
+
+def test_unreachable():
+    s = load_scenario(STATIC / "unreachable.json")
+    r = visibility_plan(build_free_space(s), s.start, s.goal)
+    assert not r.found and r.length is None and "reachable" in r.reason
+
+
+def test_reused_graph_gives_the_same_answers_as_fresh_ones():
+    s = random_scenario(60, 3)
+    fs = build_free_space(s)
+    graph = VisibilityGraph(fs)
+    rng = np.random.default_rng(1)
+    for _ in range(15):
+        start = rng.uniform(0, 750, 2)
+        goal = rng.uniform(0, 750, 2)
+        if not (fs.point_is_free(start) and fs.point_is_free(goal)):
+            continue
+        reused = graph.shortest_path(start, goal)
+        fresh = VisibilityGraph(fs).shortest_path(start, goal)
+        assert reused.found == fresh.found
+        assert reused.length == pytest.approx(fresh.length, rel=1e-12)
+
+
+def r4(lo, hi):
+    return st.floats(lo, hi).map(lambda v: round(v, 4))
+
+
+@st.composite
+def small_scenes(draw):
+    obstacles = []
+    for _ in range(draw(st.integers(1, 6))):
+        kind = draw(st.sampled_from(["rect", "tri", "int"]))
+        if kind == "int":  # integer squares: touching, sharing edges, collinear vertices
+            x, y, w = draw(st.integers(-1, 9)), draw(st.integers(-1, 9)), draw(st.integers(1, 3))
+            obstacles.append(square(x, y, w))
+        elif kind == "rect":
+            x, y = draw(r4(-1, 9)), draw(r4(-1, 9))
+            w, h = draw(r4(0.3, 4)), draw(r4(0.3, 4))
+            obstacles.append([[x, y], [x + w, y], [x + w, y + h], [x, y + h]])
+        else:
+            pts = [[draw(r4(0, 10)), draw(r4(0, 10))] for _ in range(3)]
+            if abs(Polygon(pts).area) < 0.05:
+                continue
+            obstacles.append(pts)
+    union = shapely.unary_union([Polygon(o) for o in obstacles]) if obstacles else Polygon()
+    ends = []
+    for _ in range(2):
+        if draw(st.booleans()) and obstacles:  # on an obstacle vertex (inside the bounds)
+            o = draw(st.sampled_from(obstacles))
+            v = draw(st.sampled_from(o))
+            if 0 <= v[0] <= 10 and 0 <= v[1] <= 10 and not union.contains(Point(v)):
+                ends.append(v)
+                continue
+        p = [draw(st.integers(0, 20)) / 2, draw(st.integers(0, 20)) / 2]
+        ends.append(p)
+    return {"bounds": [0, 0, 10, 10], "start": ends[0], "goal": ends[1], "obstacles": obstacles}
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
+@given(small_scenes())
+def test_matches_brute_force_on_random_small_scenes(doc):
+    try:
+        s = scenario_from_dict(doc)
+    except ScenarioError:
+        return
+    r = visibility_plan(build_free_space(s), s.start, s.goal)
+    expected = brute_force_length(s)
+    if expected is None:
+        assert not r.found
+        return
+    assert r.found, r.reason
+    assert_path_valid(s, r.path)
+    assert r.length == pytest.approx(expected, rel=1e-9, abs=1e-12)
