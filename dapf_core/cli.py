@@ -58,16 +58,18 @@ def _serve(args: argparse.Namespace) -> int:
     return serve(args.scenario, host=args.host, port=args.port)
 
 
-def _shot(args: argparse.Namespace) -> int:
-    from app.screenshot import shot_command
+def _not_yet(what: str) -> int:
+    print(f"error: dapf {what} is not implemented yet (see the open issue); use benchmarks/planners.py for figures",
+          file=sys.stderr)
+    return EXIT_INVALID
 
-    return shot_command(args)
+
+def _shot(args: argparse.Namespace) -> int:
+    return _not_yet("shot")
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from .bench import bench_command
-
-    return bench_command(args)
+    return _not_yet("bench")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,98 @@
+"""Quality and speed of DAPF (short and paper fields), pruning, tightening and the VG, side by
+side with extremitypathfinder in one run.
+
+    python benchmarks/planners.py [--scenes 10] [--epf /path/to/venv/bin/python]
+
+extremitypathfinder 2.7.2 pins numpy < 2, so it runs in its own venv as a subprocess
+(benchmarks/epf_runner.py); without --epf its columns are skipped. Prints medians, worst cases
+and time ratios per scene family.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import shapely
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from dapf_core.field import FieldParams  # noqa: E402
+from dapf_core.freespace import build_free_space  # noqa: E402
+from dapf_core.generate import random_scenario  # noqa: E402
+from dapf_core.plan import plan_all  # noqa: E402
+from dapf_core.scenario import load_scenario  # noqa: E402
+from dapf_core.visibility import VisibilityGraph  # noqa: E402
+
+TRAPS = ["u_trap", "wall_gap", "narrow_passage", "l_shape", "maze", "goal_touching_obstacle"]
+
+
+def families(scenes: int):
+    for n in (50, 100, 150, 200):
+        yield f"paper N={n}", [random_scenario(n, 100 + k) for k in range(scenes)]
+    for n in (100, 200):
+        yield f"dense N={n}", [random_scenario(n, 200 + k, side=(20, 40)) for k in range(scenes)]
+    yield "rotated N=100", [random_scenario(100, 300 + k, rotated=True) for k in range(scenes)]
+    root = Path(__file__).resolve().parent.parent / "static_scenarios"
+    yield "traps", [load_scenario(root / f"{t}.json") for t in TRAPS]
+
+
+def epf_times(epf_python: str, scenarios) -> list[dict]:
+    jobs = []
+    for k, s in enumerate(scenarios):
+        region = build_free_space(s).region
+        poly = region if region.geom_type == "Polygon" else next(p for p in region.geoms if p.covers(shapely.Point(s.start)))
+        poly = shapely.orient_polygons(poly)
+        jobs.append(json.dumps({"id": k, "boundary": list(poly.exterior.coords)[:-1],
+                                "holes": [list(r.coords)[:-1] for r in poly.interiors], "start": s.start, "goal": s.goal}))
+    out = subprocess.run([epf_python, str(Path(__file__).parent / "epf_runner.py")], input="\n".join(jobs),
+                         capture_output=True, text=True, check=True)
+    return [json.loads(line) for line in out.stdout.splitlines()]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--scenes", type=int, default=10)
+    ap.add_argument("--epf", default=None, help="python of a venv with extremitypathfinder installed")
+    args = ap.parse_args()
+    print(f"{'family':<14} {'field':<6} {'raw med':>8} {'pruned med/max':>15} {'tight med/max':>14} {'minima':>7} "
+          f"{'dapf ms':>8} {'vg ms':>7} {'drag ms':>8} {'epf ms':>8} {'epf/vg':>7} {'epf/dapf':>8}")
+    for name, scenes in families(args.scenes):
+        epf = epf_times(args.epf, scenes) if args.epf else None
+        for field in ("short", "paper"):
+            raw, pru, tig, mins, t_dapf, t_vg, t_drag = [], [], [], [], [], [], []
+            for s in scenes:
+                plans = plan_all(s, FieldParams(field=field))
+                vg = plans.vg.length
+                raw.append(plans.dapf.length / vg)
+                pru.append(plans.pruned.length / vg)
+                tig.append(plans.tight.length / vg)
+                mins.append(plans.dapf.stats["local_minima"])
+                t_dapf.append(plans.dapf.seconds + plans.pruned.seconds + plans.tight.seconds)
+                t_vg.append(plans.vg.seconds)
+                if field == "short":  # a drag: the same obstacles, the start moved a little
+                    graph = VisibilityGraph(plans.free_space)
+                    graph.shortest_path(s.start, s.goal)
+                    moved = (s.start[0] + 2.0, s.start[1] + 1.0)
+                    t0 = time.perf_counter()
+                    graph.shortest_path(moved, s.goal)
+                    t_drag.append(time.perf_counter() - t0)
+            med = lambda v: float(np.median(v))  # noqa: E731
+            epf_ms = med([e["seconds"] for e in epf if "seconds" in e]) * 1000 if epf else float("nan")
+            if epf:
+                ok = [e for e in epf if e.get("length")]
+                agree = sum(abs(e["length"] - plan_all(scenes[e["id"]], run_vg=True).vg.length) <= 1e-9 * e["length"] for e in ok) if field == "short" else None
+            print(f"{name:<14} {field:<6} {med(raw):8.3f} {med(pru):7.4f}/{max(pru):.4f} {med(tig):7.4f}/{max(tig):.4f} "
+                  f"{med(mins):7.1f} {med(t_dapf) * 1000:8.1f} {med(t_vg) * 1000:7.1f} "
+                  f"{(med(t_drag) * 1000 if t_drag else float('nan')):8.2f} {epf_ms:8.0f} "
+                  f"{epf_ms / (med(t_vg) * 1000):7.1f} {epf_ms / (med(t_dapf) * 1000):8.1f}"
+                  + (f"  same length as epf: {agree}/{len(ok)}" if epf and field == "short" else ""), flush=True)
+
+
+if __name__ == "__main__":
+    main()
