@@ -22,6 +22,7 @@ class Replanner:
         self._has_pending = False
         self._cond = threading.Condition()
         self._stopped = False
+        self._busy = False
         self.runs = 0
         self._thread = threading.Thread(target=self._loop, daemon=True, name="dapf-replanner")
         self._thread.start()
@@ -40,8 +41,6 @@ class Replanner:
         """Wait until no request is pending or running (for tests and benchmarks)."""
         with self._cond:
             return self._cond.wait_for(lambda: not self._has_pending and not self._busy, timeout)
-
-    _busy = False
 
     def _loop(self) -> None:
         while True:

@@ -19,7 +19,7 @@ the narrowest gap between obstacles, and raised to respect the grid cell cap.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
@@ -282,7 +282,3 @@ def compute_field(
         grid=[len(xs), len(ys)],
     )
     return Field(xs, ys, potential, blocked, used)
-
-
-def params_dict(params: FieldParams) -> dict:
-    return asdict(params)
