@@ -61,11 +61,11 @@ def main() -> None:
     ap.add_argument("--epf", default=None, help="python of a venv with extremitypathfinder installed")
     args = ap.parse_args()
     print(f"{'family':<14} {'field':<6} {'raw med':>8} {'pruned med/max':>15} {'tight med/max':>14} {'minima':>7} "
-          f"{'dapf ms':>8} {'vg ms':>7} {'drag ms':>8} {'epf ms':>8} {'epf/vg':>7} {'epf/dapf':>8}")
+          f"{'dapf ms':>8} {'vg ms':>7} {'warm ms':>8} {'drag ms':>8} {'epf ms':>8} {'epf/vg':>7} {'epf/dapf':>8}")
     for name, scenes in families(args.scenes):
         epf = epf_times(args.epf, scenes) if args.epf else None
         for field in ("short", "paper"):
-            raw, pru, tig, mins, t_dapf, t_vg, t_drag = [], [], [], [], [], [], []
+            raw, pru, tig, mins, t_dapf, t_vg, t_drag, t_warm = [], [], [], [], [], [], [], []
             for s in scenes:
                 plans = plan_all(s, FieldParams(field=field))
                 vg = plans.vg.length
@@ -75,13 +75,17 @@ def main() -> None:
                 mins.append(plans.dapf.stats["local_minima"])
                 t_dapf.append(plans.dapf.seconds + plans.pruned.seconds + plans.tight.seconds)
                 t_vg.append(plans.vg.seconds)
-                if field == "short":  # a drag: the same obstacles, the start moved a little
+                if field == "short":  # a drag: the same obstacles, the start moved in 10 small steps
                     graph = VisibilityGraph(plans.free_space)
                     graph.shortest_path(s.start, s.goal)
-                    moved = (s.start[0] + 2.0, s.start[1] + 1.0)
                     t0 = time.perf_counter()
-                    graph.shortest_path(moved, s.goal)
-                    t_drag.append(time.perf_counter() - t0)
+                    graph.warm()  # the app does this while idle after the first plan
+                    t_warm.append(time.perf_counter() - t0)
+                    for step in range(1, 11):
+                        moved = (s.start[0] + 0.7 * step, s.start[1] + 0.4 * step)
+                        t0 = time.perf_counter()
+                        graph.shortest_path(moved, s.goal)
+                        t_drag.append(time.perf_counter() - t0)
             med = lambda v: float(np.median(v))  # noqa: E731
             epf_ms = med([e["seconds"] for e in epf if "seconds" in e]) * 1000 if epf else float("nan")
             if epf:

@@ -101,30 +101,45 @@ def descend(field: Field, start: tuple[int, int], goal: tuple[int, int]):
     return nodes, minima_nodes, visited
 
 
-def dapf_plan(scenario: Scenario, free_space: FreeSpace, params: FieldParams) -> tuple[PlanResult, Field | None]:
-    """Field + descent; refines dh (up to the cell cap) when the grid cannot join start and goal."""
+def dapf_plan(
+    scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: dict | None = None
+) -> tuple[PlanResult, Field | None]:
+    """Field + descent; refines dh (up to the cell cap) when the grid cannot join start and goal.
+
+    `memo` (a dict kept while the obstacles stay the same) reuses grids and obstacle terms.
+    """
     t0 = time.perf_counter()
     start, goal = scenario.start, scenario.goal
     if not free_space.connected(start, goal):
         return not_found("goal is not reachable from start", time.perf_counter() - t0, local_minima=0), None
-    dh, why = rule_dh(scenario, free_space, params)
+    dh_key = ("dh", params.dh, params.max_cells)
+    dh, why = memo[dh_key] if memo is not None and dh_key in memo else rule_dh(scenario, free_space, params)
+    if memo is not None:
+        memo[dh_key] = (dh, why)
     floor = (scenario.width * scenario.height / params.max_cells) ** 0.5
     field = None
     reason = ""
     for attempt in range(_MAX_REFINES + 1):
         if attempt:
             why = f"{why}, halved {attempt}x: the grid did not join start and goal"
-        grid = make_grid(scenario, free_space, dh)
+        grid = memo.get(("grid", dh)) if memo is not None else None
+        if grid is None:
+            grid = make_grid(scenario, free_space, dh)
+            labels, _ = ndimage.label(~grid[2], structure=np.ones((3, 3)))
+            grid = (*grid, labels)
+            if memo is not None:
+                memo[("grid", dh)] = grid
+        grid, labels = grid[:3], grid[3]
         probe = Field(grid[0], grid[1], np.zeros(grid[2].shape), grid[2], {})
         s_node = attach_node(probe, free_space, start)
         g_node = attach_node(probe, free_space, goal)
         if s_node is not None and g_node is not None:
-            labels, _ = ndimage.label(~grid[2], structure=np.ones((3, 3)))
             if labels[s_node] == labels[g_node]:
                 attractor = (float(grid[0][g_node[1]]), float(grid[1][g_node[0]]))
                 repeller = (float(grid[0][s_node[1]]), float(grid[1][s_node[0]]))
                 field = compute_field(
-                    scenario, free_space, params, dh, dh_rule=why, grid=grid, attractor=attractor, repeller=repeller
+                    scenario, free_space, params, dh, dh_rule=why, grid=grid, attractor=attractor, repeller=repeller,
+                    memo=memo,
                 )
                 nodes, minima, visited = descend(field, s_node, g_node)
                 if nodes is not None:

@@ -227,12 +227,14 @@ def compute_field(
     grid: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
     attractor: tuple[float, float] | None = None,
     repeller: tuple[float, float] | None = None,
+    memo: dict | None = None,
 ) -> Field:
     """V_total on the grid (eqs. 1-4) with gains from eqs. 7-9 unless overridden.
 
     `attractor` is where r_g is measured from (default: the goal; DAPF passes the goal's grid
     node so that node is the field's minimum and the descent ends exactly there); `repeller`
-    likewise for r_r and the start.
+    likewise for r_r and the start. `memo` (a dict kept with the obstacles, see PlanCache)
+    keeps the obstacle term, which does not change when only start or goal move.
     """
     if params.field not in ("short", "paper"):
         raise ValueError(f"field: unknown preset {params.field!r} (known: short, paper)")
@@ -244,7 +246,13 @@ def compute_field(
     dy = ys[1] - ys[0] if len(ys) > 1 else dh
     diag = math.hypot(scenario.width, scenario.height)
     n_obs = len(scenario.obstacles)
-    points, p = perimeter_points(scenario, dh, params.p)
+    points_key = ("points", float(dh), params.p)
+    if memo is not None and points_key in memo:
+        points, p = memo[points_key]
+    else:
+        points, p = perimeter_points(scenario, dh, params.p)
+        if memo is not None:
+            memo[points_key] = (points, p)
 
     k_g = params.k_g if params.k_g is not None else 0.8 / diag  # eq. 7
     k_o = params.k_o if params.k_o is not None else (diag / (p * n_obs) if n_obs else 0.0)  # eq. 8
@@ -268,12 +276,18 @@ def compute_field(
     potential = k_g * np.hypot(gx - goal_x, gy - goal_y)  # eq. 1
     potential += k_r / np.maximum(np.hypot(gx - start_x, gy - start_y), clamp)  # eq. 3
     if len(points) and obstacle_gain:
-        counts = np.zeros((len(ys), len(xs)))
-        j = np.rint((points[:, 0] - xs[0]) / dx).astype(np.int64)
-        i = np.rint((points[:, 1] - ys[0]) / dy).astype(np.int64)
-        keep = (i >= 0) & (i < len(ys)) & (j >= 0) & (j < len(xs))
-        np.add.at(counts, (i[keep], j[keep]), 1.0)
-        potential += obstacle_gain * repulsion(counts, dx, dy, clamp, cutoff)  # eq. 2, summed
+        key = (float(dx), float(dy), len(xs), len(ys), params.p, float(obstacle_gain), cutoff)
+        term = memo.get(key) if memo is not None else None
+        if term is None:
+            counts = np.zeros((len(ys), len(xs)))
+            j = np.rint((points[:, 0] - xs[0]) / dx).astype(np.int64)
+            i = np.rint((points[:, 1] - ys[0]) / dy).astype(np.int64)
+            keep = (i >= 0) & (i < len(ys)) & (j >= 0) & (j < len(xs))
+            np.add.at(counts, (i[keep], j[keep]), 1.0)
+            term = obstacle_gain * repulsion(counts, dx, dy, clamp, cutoff)  # eq. 2, summed
+            if memo is not None:
+                memo[key] = term
+        potential += term
 
     potential[blocked] = np.inf
     used = dict(

@@ -31,6 +31,32 @@ class Plans:
         return {name: getattr(self, name).to_json() for name in PLANNERS}
 
 
+class PlanCache:
+    """What depends only on bounds and obstacles, kept across plans while they stay the same.
+
+    The free space, the visibility graph (its node-pair visibility), the grids and the field's
+    obstacle term: a drag of start or goal then re-plans without rebuilding any of them. Any
+    change of bounds or obstacles empties it. Not thread-safe: one per session.
+    """
+
+    def __init__(self) -> None:
+        self._key: tuple | None = None
+        self.free_space: FreeSpace | None = None
+        self.graph: VisibilityGraph | None = None
+        self.memo: dict = {}
+        self.hits = 0
+
+    def prepare(self, scenario: Scenario) -> None:
+        key = (tuple(scenario.bounds), scenario.obstacles)
+        if key == self._key:
+            self.hits += 1
+            return
+        self._key = key
+        self.free_space = build_free_space(scenario)
+        self.graph = VisibilityGraph(self.free_space)
+        self.memo = {}
+
+
 def plan_all(
     scenario: Scenario,
     params: FieldParams | None = None,
@@ -38,8 +64,10 @@ def plan_all(
     free_space: FreeSpace | None = None,
     graph: VisibilityGraph | None = None,
     run_vg: bool = True,
+    cache: PlanCache | None = None,
 ) -> Plans:
-    """Plan all four; pass a cached `free_space`/`graph` of the same obstacles to reuse them.
+    """Plan all four; pass a `cache` (or a cached `free_space`/`graph` of the same obstacles)
+    to reuse what does not depend on start and goal.
 
     Each result's `seconds` is that planner's own time: DAPF and VG each include building the
     free space (each needs it alone); pruning excludes the DAPF run it prunes, tightening
@@ -47,10 +75,14 @@ def plan_all(
     """
     params = params or FieldParams.from_scenario(scenario)
     t0 = time.perf_counter()
+    memo = None
+    if cache is not None:
+        cache.prepare(scenario)
+        free_space, graph, memo = cache.free_space, cache.graph, cache.memo
     free_space = free_space or build_free_space(scenario)
     build_seconds = time.perf_counter() - t0
 
-    dapf, field = dapf_plan(scenario, free_space, params)
+    dapf, field = dapf_plan(scenario, free_space, params, memo)
     dapf = _add_seconds(dapf, build_seconds)
     if dapf.found:
         t1 = time.perf_counter()

@@ -22,6 +22,7 @@ from .result import PlanResult, found_path, not_found
 
 _UNKNOWN, _VISIBLE, _BLOCKED = 0, 1, 2
 _DENSE_CACHE_LIMIT = 6000  # nodes; beyond it pairs are recomputed per query (memory bound)
+_PAIR_TABLE_LIMIT = 2500  # ring vertices; up to it the bitangent pairs are listed once per graph
 
 
 class VisibilityGraph:
@@ -42,6 +43,8 @@ class VisibilityGraph:
         n = len(nodes)
         self._cache = np.zeros((n, n), dtype=np.uint8) if n <= _DENSE_CACHE_LIMIT else None
         self._endpoint_cache: dict[tuple[float, float], dict[int, bool]] = {}
+        self._pair_table: tuple[np.ndarray, ...] | None = None
+        self.queries = 0
         self.segment_tests = 0  # visibility tests run (for benchmarks)
 
     def _tangent(self, which: np.ndarray, towards: np.ndarray) -> np.ndarray:
@@ -90,6 +93,7 @@ class VisibilityGraph:
     def shortest_path(self, start, goal) -> PlanResult:
         """Exact shortest free path from start to goal (a PlanResult timed by itself)."""
         t0 = time.perf_counter()
+        self.queries += 1
         s = np.asarray(start, dtype=float)
         g = np.asarray(goal, dtype=float)
         fs = self.free_space
@@ -126,31 +130,58 @@ class VisibilityGraph:
             else:
                 bound = min(direct + 3.0 * (bound - direct), longest * (1 + 1e-9))
 
+    def warm(self) -> None:
+        """List every bitangent pair of distinct nodes once (ring a, ring b, length, node lo, node hi).
+
+        They do not depend on start or goal, so later queries (a drag) only filter this table by
+        their ellipse. Call it while idle to make the next query fast; skipped on huge graphs.
+        """
+        if self._pair_table is None and len(self.ring_vertex) <= _PAIR_TABLE_LIMIT:
+            inside = np.arange(len(self.ring_vertex))
+            a, b = np.triu_indices(len(inside), 1)
+            self._pair_table = self._bitangent_filter(inside, a, b)
+
+    def _pairs_in_ellipse(self, inside, to_s, to_g, bound):
+        """Bitangent node pairs among the nodes inside the ellipse (for graphs too big to tabulate)."""
+        ds, dg = to_s[inside], to_g[inside]
+        a, b = np.triu_indices(len(inside), 1)
+        pos = self.free_space.vertices[self.ring_vertex[inside]]
+        length = np.hypot(*(pos[a] - pos[b]).T)
+        ok = np.minimum(ds[a] + dg[b], ds[b] + dg[a]) + length <= bound
+        _, _, length, lo, hi = self._bitangent_filter(inside, a[ok], b[ok])
+        return lo, hi, length
+
+    def _bitangent_filter(self, inside, a, b):
+        """Keep the pairs (positions a, b in `inside`) tangent at both ends, one per node pair."""
+        pos = self.free_space.vertices[self.ring_vertex[inside]]
+        ok = self._tangent(inside[a], pos[b]) & self._tangent(inside[b], pos[a])
+        a, b = inside[a[ok]], inside[b[ok]]
+        na, nb = self.node_of[a], self.node_of[b]
+        differ = na != nb
+        a, b, na, nb = a[differ], b[differ], na[differ], nb[differ]
+        # Copies of a pinch node repeat pairs: keep one (coo -> csr would sum their weights).
+        lo, hi = np.minimum(na, nb), np.maximum(na, nb)
+        _, first = np.unique(lo * len(self.nodes) + hi, return_index=True)
+        a, b, lo, hi = a[first], b[first], lo[first], hi[first]
+        length = np.hypot(*(self.nodes[lo] - self.nodes[hi]).T)
+        return a, b, length, lo, hi
+
     def _solve(self, s, g, inside, to_s, to_g, bound):
         """Dijkstra on the graph restricted to the ellipse; (length, node ids, edge count) or None."""
         rv = self.ring_vertex[inside]
-        pos = self.free_space.vertices[rv]
-        ds, dg = to_s[inside], to_g[inside]
         # Node-node candidate edges: bitangent and able to lie on a path within the bound.
-        a, b = np.triu_indices(len(inside), 1)
-        if len(a):
-            length = np.hypot(*(pos[a] - pos[b]).T)
-            ok = np.minimum(ds[a] + dg[b], ds[b] + dg[a]) + length <= bound
-            a, b, length = a[ok], b[ok], length[ok]
-            ok = self._tangent(inside[a], pos[b]) & self._tangent(inside[b], pos[a])
-            a, b, length = a[ok], b[ok], length[ok]
-            na, nb = self.node_of[inside[a]], self.node_of[inside[b]]
-            differ = na != nb
-            a, b, length, na, nb = a[differ], b[differ], length[differ], na[differ], nb[differ]
-            # Copies of a pinch node repeat pairs: keep one (coo -> csr would sum their weights).
-            lo, hi = np.minimum(na, nb), np.maximum(na, nb)
-            _, first = np.unique(lo * len(self.nodes) + hi, return_index=True)
-            lo, hi, length = lo[first], hi[first], length[first]
-            vis = self._node_pairs_visible(lo, hi)
-            na, nb, length = lo[vis], hi[vis], length[vis]
+        # A lone query filters the pairs inside its ellipse; once the graph is reused (a drag),
+        # listing every bitangent pair once (~0.1 s at 200 obstacles) makes each query cheap.
+        if self.queries > 1:
+            self.warm()
+        if self._pair_table is not None:
+            a, b, length, lo, hi = self._pair_table
+            ok = np.minimum(to_s[a] + to_g[b], to_s[b] + to_g[a]) + length <= bound
+            lo, hi, length = lo[ok], hi[ok], length[ok]
         else:
-            na = nb = np.zeros(0, dtype=np.int64)
-            length = np.zeros(0)
+            lo, hi, length = self._pairs_in_ellipse(inside, to_s, to_g, bound)
+        vis = self._node_pairs_visible(lo, hi)
+        na, nb, length = lo[vis], hi[vis], length[vis]
         # Start and goal edges: tangent at the node end only.
         start_ok = self._tangent(inside, np.repeat(s[None], len(rv), axis=0))
         goal_ok = self._tangent(inside, np.repeat(g[None], len(rv), axis=0))
