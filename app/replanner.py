@@ -32,6 +32,11 @@ class Replanner:
             self._pending, self._has_pending = request, True
             self._cond.notify()
 
+    @property
+    def pending(self) -> bool:
+        """Is a request waiting to start?"""
+        return self._has_pending
+
     def stop(self) -> None:
         with self._cond:
             self._stopped = True

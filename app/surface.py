@@ -26,9 +26,17 @@ def surface_heights(field: Field, height: float) -> np.ndarray:
     return scaled * height
 
 
+_STOPS = np.array([[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]], dtype=float)
+
+
+def legend_stops() -> np.ndarray:
+    """The ramp's stop positions in [0, 1] (for drawing the legend's gradient)."""
+    return np.linspace(0.0, 1.0, len(_STOPS))
+
+
 def colormap(t: np.ndarray) -> np.ndarray:
     """A blue-green-yellow ramp (viridis-like) for t in [0, 1], as uint8 RGB."""
-    stops = np.array([[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]], dtype=float)
+    stops = _STOPS
     x = np.clip(t, 0, 1) * (len(stops) - 1)
     i = np.minimum(x.astype(int), len(stops) - 2)
     f = (x - i)[..., None]

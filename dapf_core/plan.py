@@ -14,6 +14,7 @@ from .scenario import Scenario
 from .visibility import VisibilityGraph
 
 PLANNERS = ("dapf", "pruned", "tight", "vg")
+PRUNING = ("tight", "pruned", "none")  # both passes, the paper's pruning only, neither
 
 
 @dataclass(frozen=True, eq=False)
@@ -65,14 +66,18 @@ def plan_all(
     graph: VisibilityGraph | None = None,
     run_vg: bool = True,
     cache: PlanCache | None = None,
+    pruning: str = "tight",
 ) -> Plans:
     """Plan all four; pass a `cache` (or a cached `free_space`/`graph` of the same obstacles)
     to reuse what does not depend on start and goal.
 
     Each result's `seconds` is that planner's own time: DAPF and VG each include building the
     free space (each needs it alone); pruning excludes the DAPF run it prunes, tightening
-    excludes both.
+    excludes both. `pruning` chooses the post-processing: "tight" (pruning then tightening),
+    "pruned" (the paper's pruning only) or "none".
     """
+    if pruning not in PRUNING:
+        raise ValueError(f"pruning: unknown option {pruning!r} (known: {', '.join(PRUNING)})")
     params = params or FieldParams.from_scenario(scenario)
     t0 = time.perf_counter()
     memo = None
@@ -84,12 +89,18 @@ def plan_all(
 
     dapf, field = dapf_plan(scenario, free_space, params, memo)
     dapf = _add_seconds(dapf, build_seconds)
-    if dapf.found:
+    if dapf.found and pruning != "none":
         t1 = time.perf_counter()
         pruned_path = prune(dapf.path, free_space)
         pruned = found_path(pruned_path, time.perf_counter() - t1)
-        t2 = time.perf_counter()
-        tight = found_path(tighten(pruned_path, free_space), time.perf_counter() - t2)
+        if pruning == "tight":
+            t2 = time.perf_counter()
+            tight = found_path(tighten(pruned_path, free_space), time.perf_counter() - t2)
+        else:
+            tight = not_found("tightening is off")
+    elif dapf.found:
+        pruned = not_found("pruning is off")
+        tight = not_found("tightening is off")
     else:
         pruned = not_found("no DAPF path to prune")
         tight = not_found("no DAPF path to tighten")

@@ -1,60 +1,41 @@
 """The visualiser through a real headless browser: sessions plan, moves re-plan, bad moves keep state."""
 
-import os
-import shutil
-import socket
 import time
 
 import numpy as np
 import pytest
+from shapely.geometry import Polygon
 
 from dapf_core.scenario import load_scenario
 
 from .conftest import STATIC, assert_path_valid
 
-CHROMIUM = "/usr/bin/chromium"
-FLAGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
-
 pytestmark = pytest.mark.browser
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 @pytest.fixture
 def served():
-    if not (os.path.exists(CHROMIUM) and shutil.which(CHROMIUM)):
-        pytest.skip(f"BROWSER TESTS SKIPPED: {CHROMIUM} missing (install it: apt-get install -y chromium)")
-    playwright = pytest.importorskip("playwright.sync_api", reason="BROWSER TESTS SKIPPED: playwright not installed")
+    from app.browser import Browser, browser_problem, free_port
     from app.server import App
 
+    problem = browser_problem()
+    if problem:
+        pytest.skip(f"BROWSER TESTS SKIPPED: {problem}")
     app = App(load_scenario(STATIC / "u_trap.json"), port=free_port())
-    pw = playwright.sync_playwright().start()
-    browser = pw.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
-    context = browser.new_context(viewport={"width": 1000, "height": 700})
-    page = context.new_page()
-    page.goto(f"http://127.0.0.1:{app.server.get_port()}/?fixedDpr=1")
-    deadline = time.time() + 60
-    while not app.sessions and time.time() < deadline:
-        time.sleep(0.1)
-    assert app.sessions, "the browser never connected"
-    session = next(iter(app.sessions.values()))
-    assert session.replanner.idle(60)
-    yield app, session, page
-    browser.close()
-    pw.stop()
-    app.stop()
+    browser = Browser()
+    try:
+        page, session = browser.open(app)
+        yield app, session, page
+    finally:
+        browser.close()
+        app.stop()
 
 
 def test_page_connects_plans_and_replans_on_moves(served):
     app, session, page = served
     plans = session.last_plans
     assert plans is not None and plans.vg.found and plans.dapf.found
-    assert "| vg | yes |" in session.stats.content
+    assert "| visibility graph | yes |" in session.stats.content
     first = plans.vg.length
 
     assert session.move_endpoint("start", (120.0, 300.0))
@@ -111,3 +92,75 @@ def test_surface_colours_reach_the_screen(served):
     # Some of the colour ramp (viridis-like: green-teal, purple) is drawn somewhere in the canvas.
     greenish = (pixels[..., 1] > pixels[..., 0] + 40) & (pixels[..., 1] > 100)
     assert greenish.mean() > 0.01
+
+
+def test_obstacles_move_add_delete_and_clear(served):
+    app, session, page = served
+    s0 = session.scenario
+    n = len(s0.obstacles)
+    # Move the U's bottom bar down by 40: the plan follows the new obstacles.
+    assert session.move_obstacle(0, 0.0, -40.0)
+    assert session.replanner.idle(60)
+    moved = session.scenario.obstacles[0]
+    assert np.allclose(np.array(moved) - np.array(s0.obstacles[0]), [0.0, -40.0])
+    assert session.shown_scenario.obstacles == session.scenario.obstacles
+    assert_path_valid(session.scenario, session.last_plans.vg.path)
+    assert_path_valid(session.scenario, session.last_plans.tight.path)
+    # Onto the start: refused, nothing changes.
+    before = session.scenario
+    sx, sy = before.start
+    inner = Polygon(before.obstacles[0]).representative_point()
+    cx, cy = inner.x, inner.y
+    assert not session.move_obstacle(0, sx - cx, sy - cy)
+    assert "start" in session.status.content and session.scenario is before
+    # Add (free spot and a given point), select, delete, clear.
+    assert session.add_obstacle(None)
+    assert len(session.scenario.obstacles) == n + 1 and session.selected == n
+    assert session.add_obstacle((600.0, 600.0))
+    assert len(session.scenario.obstacles) == n + 2
+    session.select(0)
+    assert session.delete_selected()
+    assert len(session.scenario.obstacles) == n + 1 and session.selected is None
+    assert not session.delete_selected()
+    assert session.clear_obstacles()
+    assert session.replanner.idle(60)
+    plans = session.last_plans
+    assert session.scenario.obstacles == () and len(plans.vg.path) == 2
+    assert plans.vg.length == pytest.approx(np.hypot(*np.subtract(session.scenario.goal, session.scenario.start)))
+
+
+def test_parameter_widgets_reach_the_planner(served):
+    app, session, page = served
+    session.dh.value = 5.0
+    session.field_choice.value = "paper"
+    session.pruning.value = "prune (paper, Fig. 4)"
+    session.replan()
+    assert session.replanner.idle(60)
+    plans = session.last_plans
+    used = plans.dapf.stats["params"]
+    assert used["dh"] == pytest.approx(5.0) and used["field"] == "paper"
+    assert plans.pruned.found and not plans.tight.found
+    assert "dh 5" in session.stats.content
+    session.pruning.value = "none (raw only)"
+    session.replan()
+    assert session.replanner.idle(60)
+    assert session.last_plans.dapf.found and not session.last_plans.pruned.found
+
+
+def test_play_animates_a_robot_along_the_path(served):
+    app, session, page = served
+    seen = []
+    real = session._animate
+
+    def spy(token, pts):
+        seen.append(pts)
+        real(token, pts)
+
+    session._animate = spy
+    assert session.play()
+    deadline = time.time() + 10
+    while not seen and time.time() < deadline:
+        time.sleep(0.05)
+    assert seen and np.allclose(seen[0][:, :2], session._xy(session.last_plans.tight.path))
+    session.set_scenario(session.scenario)  # a new scene stops the animation
+    assert session._animation > 1

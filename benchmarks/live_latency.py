@@ -1,0 +1,109 @@
+"""Live latency of the visualiser: a move reaching the server -> new paths and surface sent.
+
+    python benchmarks/live_latency.py [--scenario static_scenarios/paper_n50.json] [--moves 40]
+
+Serves the app on a free loopback port, connects a real headless Chromium tab, then calls the
+session's move handlers (what a drag event runs on arrival) for start and obstacle moves,
+one at a time, and times each until the session has sent that state's paths and surface.
+Then sends a burst of 100 start moves in one second and counts the re-plans it caused.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from app.browser import Browser, free_port  # noqa: E402
+from app.server import App  # noqa: E402
+from dapf_core.freespace import build_free_space  # noqa: E402
+from dapf_core.scenario import load_scenario  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def instrument(session):
+    """Record when each serial's paths and surface have been sent."""
+    shown: dict[int, float] = {}
+    done = threading.Condition()
+    real = session._show
+
+    def show(request, plans):
+        real(request, plans)
+        with done:
+            shown[request.serial] = time.perf_counter()
+            done.notify_all()
+
+    session._show = show
+    session.replanner._done = show
+    return shown, done
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--scenario", default=str(ROOT / "static_scenarios" / "paper_n50.json"))
+    ap.add_argument("--moves", type=int, default=40, help="timed moves (half start, half obstacle)")
+    args = ap.parse_args()
+    scenario = load_scenario(args.scenario)
+    app = App(scenario, port=free_port())
+    rng = np.random.default_rng(0)
+    try:
+        with Browser() as browser:
+            page, session = browser.open(app)
+            shown, done = instrument(session)
+            free = build_free_space(scenario)
+            latencies = {"start": [], "obstacle": []}
+            for k in range(args.moves):
+                kind = "start" if k % 2 == 0 else "obstacle"
+                t0 = time.perf_counter()
+                if kind == "start":
+                    while True:
+                        xy = np.asarray(scenario.start) + rng.uniform(-15, 15, 2)
+                        if free.point_is_free(xy):
+                            break
+                    ok = session.move_endpoint("start", xy)
+                else:
+                    ok = session.move_obstacle(int(rng.integers(len(session.scenario.obstacles))), *rng.uniform(-3, 3, 2))
+                if not ok:
+                    continue
+                serial = session.serial
+                with done:
+                    done.wait_for(lambda: serial in shown, timeout=30)
+                latencies[kind].append(shown[serial] - t0)
+                time.sleep(0.05)
+            session.replanner.idle(30)
+            runs_before = session.replanner.runs
+            target = None
+            t_burst = time.perf_counter()
+            for k in range(100):
+                xy = (scenario.start[0] + 0.2 * k, scenario.start[1] + 0.1 * (k % 5))
+                if session.move_endpoint("start", xy):
+                    target = xy
+                time.sleep(max(0.0, t_burst + (k + 1) * 0.01 - time.perf_counter()))
+            session.replanner.idle(60)
+            burst = session.replanner.runs - runs_before
+            last_ok = (
+                target is not None
+                and session.shown_serial == session.serial
+                and tuple(session.last_plans.vg.path[0]) == tuple(map(float, target))
+                and session.shown_scenario == session.scenario
+            )
+    finally:
+        app.stop()
+    every = np.array(latencies["start"] + latencies["obstacle"]) * 1000
+    for kind, values in latencies.items():
+        v = np.array(values) * 1000
+        print(f"{kind:>8} moves: n={len(v)} median {np.median(v):.1f} ms  p95 {np.percentile(v, 95):.1f} ms  max {v.max():.1f} ms")
+    print(f"burst: 100 moves in {1.0:.1f} s -> {burst} re-plans")
+    print(f"median_ms={np.median(every):.1f} p95_ms={np.percentile(every, 95):.1f} burst_replans={burst} "
+          f"last_state_shown={'true' if last_ok else 'false'}")
+
+
+if __name__ == "__main__":
+    main()
