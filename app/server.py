@@ -38,6 +38,11 @@ START_COLOR, GOAL_COLOR = (40, 220, 90), (250, 60, 200)
 OBSTACLE_COLOR, SELECTED_COLOR = (90, 90, 100), (235, 200, 60)
 PRUNING_LABELS = {"tight": "prune + tighten", "pruned": "prune (paper, Fig. 4)", "none": "none (raw only)"}
 ANIMATION_SECONDS = 4.0
+CAMERA_PRESETS = {  # name -> (w, h) of the scene -> (look_at, position)
+    "oblique": lambda w, h: ((w / 2, h * 0.47, 0.8), (w / 2, -h * 0.32, max(w, h) * 0.78)),
+    "top": lambda w, h: ((w / 2, h / 2, 0.8), (w / 2, h * 0.42, max(w, h) * 0.95)),  # a slight tilt: up stays +z
+    "side": lambda w, h: ((w / 2, h / 2, 0.8), (-w * 0.2, -h * 0.25, max(w, h) * 0.42)),
+}
 
 
 def static_scenarios() -> dict[str, Path]:
@@ -45,14 +50,14 @@ def static_scenarios() -> dict[str, Path]:
     return {p.stem: p for p in sorted(STATIC_DIR.glob("*.json"))}
 
 
-def legend_html(low: float | None = None, high: float | None = None) -> str:
+def legend_html(low: float | None = None, high: float | None = None, paths: bool = True) -> str:
     """The colour ramp of the surface and the path colours, as a small HTML legend."""
     stops = ", ".join(f"rgb{tuple(int(c) for c in colormap(np.array([t]))[0])} {t * 100:.0f}%" for t in legend_stops())
     span = f"{low:.3g} … {high:.3g}" if low is not None and high is not None else "low … high"
     paths = " ".join(
         f"<span style='white-space:nowrap'><span style='color:rgb{c};text-shadow:0 0 1px #000'>&#9632;</span> {LABELS[k]}</span>"
         for k, c in COLORS.items()
-    )
+    ) if paths else ""
     return (
         "<div style='font-size:0.8em;line-height:1.5'>"
         f"<div>potential V<sub>total</sub> ({span}; the top 10% clipped)</div>"
@@ -87,6 +92,9 @@ class Session:
         self.errors: list[str] = []
         self._drag: tuple[int, np.ndarray, tuple, float] | None = None
         self._animation = 0  # bumping it stops a running animation
+        self.camera_preset = "oblique"
+        self.gizmos_visible = True
+        self.potential_range: tuple[float, float] | None = None
         self._lock = threading.RLock()  # event callbacks run on viser's thread pool
         self.cache = PlanCache()  # used by the replanner's thread only
         self._build_gui()
@@ -110,6 +118,12 @@ class Session:
             self.upload.on_upload(lambda _: self._uploaded())
         with gui.add_folder("Edit"):
             gui.add_markdown("Drag start, goal or an obstacle. Click an obstacle to select it; Shift+click the ground to add a square.")
+            self.endpoint_inputs = {
+                which: gui.add_vector2(f"{which.capitalize()} (x, y)", getattr(self.scenario, which), step=1.0)
+                for which in ("start", "goal")
+            }
+            for which, widget in self.endpoint_inputs.items():
+                widget.on_update(lambda _, which=which: self._endpoint_typed(which))
             gui.add_button("Add square").on_click(lambda _: self.add_obstacle(None))
             self.delete_button = gui.add_button("Delete selected", disabled=True)
             self.delete_button.on_click(lambda _: self.delete_selected())
@@ -213,15 +227,36 @@ class Session:
             self._grey_paths()
             return None
 
-    def move_endpoint(self, which: str, xy) -> bool:
+    def move_endpoint(self, which: str, xy, from_gizmo: bool = False) -> bool:
         """Move start or goal; an invalid position keeps the last valid scenario and says why."""
         with self._lock:
             scenario = self._try_edit(lambda: self.scenario.with_changes(**{which: (float(xy[0]), float(xy[1]))}))
             if scenario is None:
                 return False
             self.scenario = scenario
+            self._sync_endpoint_widgets(which, move_gizmo=not from_gizmo)
             self.replan()
             return True
+
+    def _endpoint_typed(self, which: str) -> None:
+        value = tuple(float(v) for v in self.endpoint_inputs[which].value)
+        if value != tuple(getattr(self.scenario, which)):
+            self.move_endpoint(which, value)
+
+    def _sync_endpoint_widgets(self, which: str, move_gizmo: bool) -> None:
+        """Keep the typed coordinates and the scene's gizmo on the scenario's start/goal."""
+        xy = getattr(self.scenario, which)
+        widget = self.endpoint_inputs[which]
+        if tuple(float(v) for v in widget.value) != tuple(xy):
+            widget.value = xy
+        pos = self._xy(xy)[0]
+        where = (float(pos[0]), float(pos[1]), SURFACE_HEIGHT + 0.3)
+        gizmo = getattr(self, "_endpoint_handles", {}).get(which)
+        if move_gizmo and gizmo is not None:
+            gizmo.position = where
+        marker = getattr(self, "_marker_handles", {}).get(which)
+        if marker is not None:
+            marker.position = where
 
     def move_obstacle(self, index: int, dx: float, dy: float, original=None) -> bool:
         """Translate one obstacle (from `original`, its ring when a drag began); re-plan."""
@@ -310,7 +345,8 @@ class Session:
         if plans.field is not None:
             finite = plans.field.potential[np.isfinite(plans.field.potential)]
             if finite.size:
-                self.legend.content = legend_html(float(finite.min()), float(np.percentile(finite, 90)))
+                self.potential_range = (float(finite.min()), float(np.percentile(finite, 90)))
+                self.legend.content = legend_html(*self.potential_range)
         if request.serial == self.serial:
             self._message(f"**{request.scenario.name}**: planned")
         if not self.replanner.pending and self.cache.graph is not None:
@@ -336,14 +372,21 @@ class Session:
         frame = np.array([[0, 0, 0], [w, 0, 0], [w, h, 0], [0, h, 0]])
         scene.add_line_segments("/bounds", np.stack([frame, np.roll(frame, -1, axis=0)], axis=1), (60, 60, 60), thickness=0.03)
         self._draw_obstacles()
+        self._endpoint_handles, self._marker_handles = {}, {}
         for which, color in (("start", START_COLOR), ("goal", GOAL_COLOR)):
             pos = self._xy(getattr(s, which))[0]
+            where = (pos[0], pos[1], SURFACE_HEIGHT + 0.3)
             handle = scene.add_transform_controls(
-                f"/{which}", scale=0.8, active_axes=(True, True, False), disable_rotations=True,
-                position=(pos[0], pos[1], SURFACE_HEIGHT + 0.3),
+                f"/{which}", scale=0.8, active_axes=(True, True, False), disable_rotations=True, position=where,
+                visible=self.gizmos_visible,
             )
-            scene.add_icosphere(f"/{which}/marker", radius=0.12, color=color)
-            handle.on_update(lambda event, which=which: self.move_endpoint(which, self._to_scenario(event.target.position)))
+            # The marker is its own node, so figures can hide the drag handles and keep it.
+            self._marker_handles[which] = scene.add_icosphere(f"/markers/{which}", radius=0.12, color=color, position=where)
+            handle.on_update(
+                lambda event, which=which: self.move_endpoint(which, self._to_scenario(event.target.position), from_gizmo=True)
+            )
+            self._endpoint_handles[which] = handle
+            self._sync_endpoint_widgets(which, move_gizmo=False)
         if not getattr(self, "_click_registered", False):
             scene.on_click(modifier="shift")(self._shift_click)
             self._click_registered = True
@@ -461,13 +504,35 @@ class Session:
         for key, handle in getattr(self, "path_handles", {}).items():
             handle.visible = self.layers[key].value
 
-    def _frame_camera(self) -> None:
+    def _frame_camera(self, preset: str | None = None) -> None:
+        """Point the camera at the whole scene from a preset (see CAMERA_PRESETS)."""
+        preset = preset or self.camera_preset
+        if preset not in CAMERA_PRESETS:
+            raise ValueError(f"camera: unknown preset {preset!r} (known: {', '.join(CAMERA_PRESETS)})")
+        self.camera_preset = preset
         b = self.scenario.bounds
         w, h = (b[2] - b[0]) * self._scale(), (b[3] - b[1]) * self._scale()
+        look, eye = CAMERA_PRESETS[preset](w, h)
         cam = self.client.camera
-        cam.up_direction = (0.0, 0.0, 1.0)
-        cam.look_at = (w / 2, h / 2, 0.5)
-        cam.position = (w / 2, -h * 0.75, max(w, h) * 1.25)
+        with self.client.atomic():
+            cam.up_direction = (0.0, 0.0, 1.0)
+            cam.position = eye  # moves look_at along with it ...
+            cam.look_at = look  # ... so the target is set after (viser's documented order)
+
+    def show_gizmos(self, visible: bool) -> None:
+        """Show or hide the drag handles of start and goal (figures hide them; markers stay)."""
+        self.gizmos_visible = visible
+        for handle in getattr(self, "_endpoint_handles", {}).values():
+            handle.visible = visible
+
+    def show_layers(self, names) -> None:
+        """Show only the named layers (surface, dapf, pruned, tight, vg)."""
+        unknown = set(names) - set(self.layers)
+        if unknown:
+            raise ValueError(f"layers: unknown {', '.join(sorted(unknown))} (known: {', '.join(self.layers)})")
+        for key, box in self.layers.items():
+            box.value = key in names
+        self._apply_visibility()
 
     # ---- animation ------------------------------------------------------------------------------
     def play(self) -> bool:

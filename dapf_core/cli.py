@@ -58,18 +58,41 @@ def _serve(args: argparse.Namespace) -> int:
     return serve(args.scenario, host=args.host, port=args.port)
 
 
-def _not_yet(what: str) -> int:
-    print(f"error: dapf {what} is not implemented yet (see the open issue); use benchmarks/planners.py for figures",
-          file=sys.stderr)
-    return EXIT_INVALID
-
-
 def _shot(args: argparse.Namespace) -> int:
-    return _not_yet("shot")
+    try:
+        from app.browser import BrowserMissing, browser_problem
+        from app.screenshot import plan_shots, render
+    except ImportError as exc:
+        print(f"error: dapf shot needs the app's packages ({exc}); pip install -e '.[shot]'", file=sys.stderr)
+        return EXIT_INVALID
+    try:
+        scenarios = [load_scenario(path) for path in args.scenarios]
+        layers = [x.strip() for x in args.layers.split(",") if x.strip()] if args.layers else None
+        shots = plan_shots(scenarios, [c.strip() for c in args.camera.split(",") if c.strip()], args.output)
+    except (ScenarioError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_INVALID
+    problem = browser_problem()
+    if problem:
+        print(f"error: cannot take screenshots: {problem}", file=sys.stderr)
+        return EXIT_INVALID
+    try:
+        written = render(shots, args.width, args.height, layers=layers, panel=args.panel,
+                         progress=lambda line: print(line, file=sys.stderr, flush=True))
+    except BrowserMissing as exc:
+        print(f"error: cannot take screenshots: {exc}", file=sys.stderr)
+        return EXIT_INVALID
+    except (TimeoutError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    for path in written:
+        print(path)
+    return 0
 
 
 def _bench(args: argparse.Namespace) -> int:
-    return _not_yet("bench")
+    print("error: dapf bench is not implemented yet (see the open issue)", file=sys.stderr)
+    return EXIT_INVALID
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -96,7 +119,7 @@ def build_parser() -> argparse.ArgumentParser:
     shot.add_argument("--width", type=int, default=1280)
     shot.add_argument("--height", type=int, default=800)
     shot.add_argument("--camera", default="oblique", help="camera preset(s), comma-separated: oblique, top, side")
-    shot.add_argument("--layers", default=None, help="comma-separated layers to show (default: all)")
+    shot.add_argument("--layers", default=None, help="comma-separated layers to show: surface,dapf,pruned,tight,vg (default: all)")
     shot.add_argument("--panel", action="store_true", help="include the GUI panel")
     shot.set_defaults(run=_shot)
 

@@ -1,0 +1,189 @@
+"""Headless renders of the real web client: scenario files -> PNGs (`dapf shot`).
+
+One app on a free loopback port and one headless Chromium serve every shot of a call: each
+scenario is loaded into the same tab, each camera preset framed in turn. A shot is taken
+when the tab has planned and two consecutive frames are identical (never a blind sleep). A
+legend (colour ramp, path colours, lengths) is overlaid on the page; the GUI panel is
+hidden unless asked for. Everything is shut down on return, on error and on Ctrl-C.
+"""
+
+from __future__ import annotations
+
+import html
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Sequence
+
+from dapf_core.scenario import Scenario
+
+from .browser import Browser, free_port
+from .server import CAMERA_PRESETS, COLORS, LABELS, App, legend_html
+
+SETTLE_TIMEOUT = 90.0
+
+
+@dataclass(frozen=True)
+class Shot:
+    scenario: Scenario
+    camera: str
+    output: Path
+
+
+def plan_shots(scenarios: Sequence[Scenario], cameras: Sequence[str], output: str) -> list[Shot]:
+    """Output names: OUT itself for one shot; for several, OUT as a directory (ends with /
+    or exists as one), a pattern with {name} and {camera}, or OUT-<name>-<camera>.png."""
+    for camera in cameras:
+        if camera not in CAMERA_PRESETS:
+            raise ValueError(f"--camera: unknown preset {camera!r} (known: {', '.join(CAMERA_PRESETS)})")
+    pairs = [(s, c) for s in scenarios for c in cameras]
+    out = Path(output)
+    if len(pairs) == 1 and not output.endswith("/") and not out.is_dir():
+        return [Shot(pairs[0][0], pairs[0][1], out)]
+    shots = []
+    for k, (s, c) in enumerate(pairs):
+        name = s.name or f"scenario{k}"
+        if output.endswith("/") or out.is_dir():
+            path = out / f"{name}-{c}.png"
+        elif "{name}" in output or "{camera}" in output:
+            path = Path(output.format(name=name, camera=c))
+        else:
+            path = out.with_name(f"{out.stem}-{name}-{c}{out.suffix or '.png'}")
+        shots.append(Shot(s, c, path))
+    if len({s.output for s in shots}) != len(shots):
+        raise ValueError(f"-o: {output!r} gives several shots the same file name; use {{name}} and {{camera}}")
+    return shots
+
+
+def render(
+    shots: Sequence[Shot],
+    width: int = 1280,
+    height: int = 800,
+    layers: Sequence[str] | None = None,
+    panel: bool = False,
+    progress: Callable[[str], None] = lambda _: None,
+) -> list[Path]:
+    """Render every shot with one server and one browser; returns the PNG paths written."""
+    if not shots:
+        return []
+    app = App(shots[0].scenario, port=free_port())
+    written = []
+    try:
+        with Browser() as browser:
+            page, session = browser.open(app, width, height)
+            for k, shot in enumerate(shots):
+                progress(f"[{k + 1}/{len(shots)}] {shot.scenario.name} ({shot.camera}) -> {shot.output}")
+                if session.scenario is not shot.scenario:
+                    session.set_scenario(shot.scenario, frame_camera=True)
+                if layers is not None:
+                    session.show_layers(layers)
+                session.show_gizmos(panel)  # drag handles only with the panel, i.e. for UI pictures
+                session._frame_camera(shot.camera)
+                wait_planned(session)
+                decorate(page, session, panel)
+                png = settled_screenshot(page)
+                shot.output.parent.mkdir(parents=True, exist_ok=True)
+                shot.output.write_bytes(png)
+                written.append(shot.output)
+    finally:
+        app.stop()
+    return written
+
+
+def wait_planned(session, timeout: float = SETTLE_TIMEOUT) -> None:
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        if session.replanner.idle(0.5) and session.shown_serial == session.serial:
+            return
+    raise TimeoutError(f"{session.scenario.name}: planning did not finish within {timeout:.0f} s")
+
+
+def settled_screenshot(page, timeout: float = SETTLE_TIMEOUT, interval: float = 0.4) -> bytes:
+    """A page screenshot once the canvas shows colour and two consecutive frames are identical."""
+    deadline = time.time() + timeout
+    last = None
+    while time.time() < deadline:
+        png = page.screenshot()
+        if png == last and _colourful(png):
+            return png
+        last = png
+        time.sleep(interval)
+    raise TimeoutError(f"the rendered page did not settle within {timeout:.0f} s")
+
+
+def _colourful(png: bytes) -> bool:
+    """Some saturated pixels (a drawn scene, not the blank or washed-out first frames)."""
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    rgb = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(np.int16)
+    return float(((rgb.max(axis=2) - rgb.min(axis=2)) > 60).mean()) > 0.002
+
+
+_OVERLAY_SCRIPT = """
+([legend, hidePanel]) => {
+  let box = document.getElementById('dapf-overlay');
+  if (!box) {
+    box = document.createElement('div');
+    box.id = 'dapf-overlay';
+    box.style.cssText = 'position:fixed;left:12px;top:12px;z-index:1000;max-width:340px;padding:8px 10px;' +
+      'background:rgba(255,255,255,0.88);border-radius:6px;font:13px sans-serif;color:#222;pointer-events:none';
+    document.body.appendChild(box);
+  }
+  box.innerHTML = legend;
+  for (const el of document.querySelectorAll('.mantine-Paper-root')) {
+    if (el.textContent.includes('Download scenario')) {
+      el.style.visibility = hidePanel ? 'hidden' : 'visible';
+    }
+  }
+  return 0;
+}
+"""
+
+
+def decorate(page, session, panel: bool) -> None:
+    """Overlay the legend and the scenario's path lengths; hide the GUI panel unless wanted."""
+    plans = session.last_plans
+    rows = []
+    vg = plans.vg.length if plans is not None and plans.vg.found else None
+    for key, color in COLORS.items():
+        r = getattr(plans, key, None) if plans is not None else None
+        if r is None or not r.found or not session.layers[key].value:
+            continue
+        ratio = f" ({r.length / vg:.3f}x)" if vg else ""
+        rows.append(f"<span style='color:rgb{color};text-shadow:0 0 1px #000'>&#9644;</span> {LABELS[key]}: {r.length:.1f}{ratio}")
+    minima = plans.dapf.stats.get("local_minima", 0) if plans is not None and plans.dapf.found else 0
+    title = f"<b>{html.escape(session.scenario.name)}</b> &middot; {len(session.scenario.obstacles)} obstacles"
+    legend = (
+        f"<div>{title}</div><div style='margin:4px 0'>{'<br>'.join(rows)}</div>"
+        f"<div style='font-size:0.9em'>local minima escaped: {minima}</div>"
+        + legend_html(*(session.potential_range or (None, None)), paths=False)
+    )
+    page.evaluate(_OVERLAY_SCRIPT, [legend, not panel])
+
+
+def project_to_pixels(camera, points, width: int, height: int):
+    """Pixel coordinates of world points as the client's perspective camera sees them.
+
+    `camera` is a viser CameraHandle (position, look_at, up_direction, fov = vertical field of
+    view in radians); the canvas fills the page. Points behind the camera come back as NaN.
+    """
+    import numpy as np
+
+    pos = np.asarray(camera.position, float)
+    forward = np.asarray(camera.look_at, float) - pos
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, np.asarray(camera.up_direction, float))
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    d = np.asarray(points, float).reshape(-1, 3) - pos
+    z = d @ forward
+    t = np.tan(float(camera.fov) / 2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        nx = (d @ right) / (z * t * width / height)
+        ny = (d @ up) / (z * t)
+    px = np.column_stack([(nx + 1) / 2 * width, (1 - ny) / 2 * height])
+    px[z <= 0] = np.nan
+    return px

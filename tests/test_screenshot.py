@@ -1,0 +1,235 @@
+"""Screenshots of the real web client, checked by their pixels (headless Chromium, marked browser)."""
+
+import io
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from dapf_core.cli import main
+from dapf_core.scenario import load_scenario
+
+from .conftest import ROOT, STATIC
+
+pytestmark = pytest.mark.browser
+W, H = 900, 640
+HUE_TOLERANCE = 12.0  # degrees
+
+
+@pytest.fixture(scope="module")
+def tab():
+    from app.browser import Browser, browser_problem, free_port
+    from app.server import App
+
+    problem = browser_problem()
+    if problem:
+        pytest.skip(f"BROWSER TESTS SKIPPED: {problem}")
+    app = App(load_scenario(STATIC / "wall_gap.json"), port=free_port())
+    browser = Browser()
+    try:
+        page, session = browser.open(app, W, H)
+        yield page, session
+    finally:
+        browser.close()
+        app.stop()
+
+
+def pixels(png: bytes) -> np.ndarray:
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+
+
+def shot(page, session, layers, camera="top"):
+    from app.screenshot import decorate, settled_screenshot, wait_planned
+
+    session.show_layers(layers)
+    session.show_gizmos(False)
+    session._frame_camera(camera)
+    wait_planned(session)
+    decorate(page, session, panel=False)
+    img = pixels(settled_screenshot(page))
+    # Blank the legend overlay: its colour swatches are not the scene.
+    x, y, w, h = page.evaluate("() => { const r = document.getElementById('dapf-overlay').getBoundingClientRect();"
+                               " return [r.x, r.y, r.width, r.height]; }")
+    img[int(y): int(y + h) + 2, int(x): int(x + w) + 2] = 255
+    img[-80:, :80] = 255  # and viser's orientation axes in the corner
+    return img
+
+
+def hue_sat_val(img):
+    """HSV of an RGB image (hue in degrees)."""
+    rgb = img.astype(float) / 255.0
+    mx, mn = rgb.max(axis=2), rgb.min(axis=2)
+    delta = np.where(mx > mn, mx - mn, 1.0)
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    hue = np.where(mx == r, (g - b) / delta % 6, np.where(mx == g, (b - r) / delta + 2, (r - g) / delta + 4)) * 60
+    sat = np.where(mx > 0, (mx - mn) / np.maximum(mx, 1e-9), 0)
+    return hue, sat, mx
+
+
+def colour_mask(img, rgb, hue_tolerance=HUE_TOLERANCE):
+    """Pixels of a layer's colour: tone mapping lightens it but keeps its hue, so match by hue."""
+    hue, sat, val = hue_sat_val(img)
+    want, _, _ = hue_sat_val(np.array([[rgb]]))
+    diff = np.abs((hue - want[0, 0] + 180) % 360 - 180)
+    return (diff < hue_tolerance) & (sat > 0.35) & (val > 0.35)
+
+
+def distance_to_polyline(points, poly):
+    """Distance (pixels) of each point to a polyline."""
+    a, b = poly[:-1], poly[1:]
+    ab = b - a
+    ap = points[:, None, :] - a[None]
+    t = np.clip((ap * ab).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-12), 0, 1)
+    closest = a[None] + t[..., None] * ab[None]
+    return np.linalg.norm(points[:, None, :] - closest, axis=2).min(axis=1)
+
+
+def projected_path(session, key):
+    from app.screenshot import project_to_pixels
+
+    pts = session._path_points(key, getattr(session.last_plans, key).path)
+    # Densify so that checks along the path sample it every few pixels.
+    dense = np.concatenate([np.linspace(p, q, 30, endpoint=False) for p, q in zip(pts[:-1], pts[1:])] + [pts[-1:]])
+    return project_to_pixels(session.client.camera, dense, W, H)
+
+
+def assert_path_drawn(img, session, key, rgb):
+    mask = colour_mask(img, rgb)
+    ys, xs = np.nonzero(mask)
+    assert len(xs) > 50, f"{key}: hardly any pixels of its colour on screen"
+    poly = projected_path(session, key)
+    assert np.isfinite(poly).all()
+    # Where its colour is, the path is (tone mapping blurs edges: a few pixels of slack) ...
+    near = distance_to_polyline(np.column_stack([xs, ys]).astype(float), poly) < 10
+    assert near.mean() > 0.9, f"{key}: only {near.mean():.0%} of its pixels lie on the projected path"
+    # ... and along the projected path its colour is found (a few samples may be hidden).
+    samples = poly[:: max(1, len(poly) // 60)]
+    found = [mask[max(0, int(y) - 5): int(y) + 6, max(0, int(x) - 5): int(x) + 6].any() for x, y in samples]
+    assert np.mean(found) > 0.8, f"{key}: its colour is missing along {1 - np.mean(found):.0%} of the projected path"
+    return poly
+
+
+def test_surface_and_each_path_are_where_they_should_be(tab):
+    from app.screenshot import project_to_pixels
+    from app.server import COLORS
+
+    page, session = tab
+    surface = shot(page, session, ["surface"])
+    cam = session.client.camera
+    b = session.scenario.bounds
+    scale = 10.0 / max(b[2] - b[0], b[3] - b[1])
+    w, h = (b[2] - b[0]) * scale, (b[3] - b[1]) * scale
+    box = np.array([[x, y, z] for x in (0, w) for y in (0, h) for z in (0, 2.0)])  # the surface's 3D box
+    corners = project_to_pixels(cam, box, W, H)
+    x0, x1 = int(corners[:, 0].min()), int(corners[:, 0].max())
+    y0, y1 = int(corners[:, 1].min()), int(corners[:, 1].max())
+    colourful = (surface.max(axis=2) - surface.min(axis=2)) > 40
+    assert colourful[max(y0, 0): y1, max(x0, 0): x1].mean() > 0.4  # the surface fills the projected bounds
+    # Nothing of it lies left of them (below the legend overlay, above the axes gizmo).
+    assert colourful[220: H - 90, : max(0, x0 - 20)].mean() < 0.01
+    assert colour_mask(surface, COLORS["dapf"]).sum() < 30  # path colours are absent with their layers off
+    # The colour ramp runs the right way: low potential (purple-blue) at the goal, high (yellow) at the start.
+    sx, sy = project_to_pixels(cam, np.append(session._xy(session.scenario.start)[0], 1.0), W, H)[0]
+    gx, gy = project_to_pixels(cam, np.append(session._xy(session.scenario.goal)[0], 1.0), W, H)[0]
+
+    def around(x, y):
+        patch = surface[int(y) - 25: int(y) + 26, int(x) - 25: int(x) + 26].reshape(-1, 3)
+        return patch[(patch.max(axis=1) - patch.min(axis=1)) > 40].mean(axis=0)  # the surface's pixels only
+
+    r, g, bl = around(gx, gy)
+    assert bl > g, f"goal neighbourhood should be purple-blue, got {(r, g, bl)}"
+    r, g, bl = around(sx, sy)
+    assert g > bl and r > bl, f"start neighbourhood should be yellow-green, got {(r, g, bl)}"
+
+    vg = shot(page, session, ["vg"])
+    poly = assert_path_drawn(vg, session, "vg", COLORS["vg"])
+    start, goal = poly[0], poly[-1]
+    ys, xs = np.nonzero(colour_mask(vg, COLORS["vg"]))
+    inside = (xs >= min(start[0], goal[0]) - 10) & (xs <= max(start[0], goal[0]) + 10)
+    assert inside.mean() > 0.9  # the VG path's pixels lie between start and goal
+
+    raw = shot(page, session, ["surface", "dapf"])
+    assert_path_drawn(raw, session, "dapf", COLORS["dapf"])
+    pruned = shot(page, session, ["pruned"])
+    assert_path_drawn(pruned, session, "pruned", COLORS["pruned"])
+
+
+def test_moving_the_goal_in_the_gui_changes_the_next_screenshot(tab):
+    from app.server import COLORS
+
+    page, session = tab
+    before = shot(page, session, ["vg"])
+    old_goal = session.scenario.goal
+    new_goal = (old_goal[0], old_goal[1] - 150.0)
+    # Type the new y into the panel's "Goal (x, y)" field, as a person would.
+    page.evaluate("""(y) => {
+        for (const el of document.querySelectorAll('input')) {
+            let p = el.parentElement;
+            for (let i = 0; i < 6 && p; i++, p = p.parentElement) {
+                if (p.textContent.includes('Goal (x, y)') && !p.textContent.includes('Start (x, y)')) {
+                    el.setAttribute('data-dapf', 'goal-' + (el.value === String(y) ? 'y' : 'x')); break;
+                }
+            }
+        }
+        return 0;
+    }""", int(old_goal[1]))
+    from app.screenshot import decorate
+
+    decorate(page, session, panel=True)  # the figure shots hid the panel
+    field = page.locator("[data-dapf=goal-y]")
+    field.fill(str(int(new_goal[1])))
+    field.press("Enter")
+    deadline = time.time() + 30
+    while session.scenario.goal != new_goal and time.time() < deadline:
+        time.sleep(0.1)
+    assert session.scenario.goal == new_goal
+    after = shot(page, session, ["vg"])
+    assert session.last_plans.vg.path[-1].tolist() == list(new_goal)
+    assert_path_drawn(after, session, "vg", COLORS["vg"])
+    changed = colour_mask(before, COLORS["vg"]) != colour_mask(after, COLORS["vg"])
+    assert changed.sum() > 200
+
+
+def chromium_processes() -> int:
+    count = 0
+    for pid in os.listdir("/proc"):
+        if pid.isdigit():
+            try:
+                with open(f"/proc/{pid}/cmdline", "rb") as f:
+                    count += b"swiftshader" in f.read()
+            except OSError:
+                pass
+    return count
+
+
+def test_dapf_shot_writes_two_different_pngs_and_leaves_nothing_running(tmp_path):
+    from app.browser import browser_problem
+
+    if browser_problem():
+        pytest.skip(f"BROWSER TESTS SKIPPED: {browser_problem()}")
+    before = chromium_processes()
+    out = tmp_path / "{name}.png"
+    # As a user runs it: its own process (and its own Playwright, apart from this module's tab).
+    done = subprocess.run([sys.executable, "-m", "dapf_core.cli", "shot", str(STATIC / "u_trap.json"),
+                           str(STATIC / "maze.json"), "-o", str(out), "--width", "640", "--height", "420"],
+                          capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    a, b = pixels((tmp_path / "u_trap.png").read_bytes()), pixels((tmp_path / "maze.png").read_bytes())
+    assert a.shape == b.shape == (420, 640, 3)
+    assert (np.abs(a - b).sum(axis=2) > 30).mean() > 0.05
+    for img in (a, b):
+        assert ((img.max(axis=2) - img.min(axis=2)) > 60).mean() > 0.05  # colour, not a blank page
+    assert chromium_processes() == before
+    assert str(tmp_path / "u_trap.png") in done.stdout
+    assert "[2/2] maze" in done.stderr  # progress, one line per shot
+
+
+def test_dapf_shot_bad_input_is_one_line(tmp_path, capsys):
+    assert main(["shot", str(STATIC / "u_trap.json"), "-o", str(tmp_path / "x.png"), "--camera", "fisheye"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "fisheye" in err
