@@ -133,11 +133,14 @@ _OVERLAY_SCRIPT = """
     document.body.appendChild(box);
   }
   box.innerHTML = legend;
-  for (const el of document.querySelectorAll('.mantine-Paper-root')) {
-    if (el.textContent.includes('Download scenario')) {
-      el.style.visibility = hidePanel ? 'hidden' : 'visible';
-    }
+  if (!document.getElementById('dapf-panel-style')) {
+    // A rule, not an inline style: React may re-mount the panel after a re-plan.
+    const style = document.createElement('style');
+    style.id = 'dapf-panel-style';
+    style.textContent = 'body.dapf-hide-panel .mantine-Paper-root:has(.mantine-Button-root) { visibility: hidden !important; }';
+    document.head.appendChild(style);
   }
+  document.body.classList.toggle('dapf-hide-panel', hidePanel);
   return 0;
 }
 """
@@ -155,7 +158,8 @@ def decorate(page, session, panel: bool) -> None:
         ratio = f" ({r.length / vg:.3f}x)" if vg else ""
         rows.append(f"<span style='color:rgb{color};text-shadow:0 0 1px #000'>&#9644;</span> {LABELS[key]}: {r.length:.1f}{ratio}")
     minima = plans.dapf.stats.get("local_minima", 0) if plans is not None and plans.dapf.found else 0
-    title = f"<b>{html.escape(session.scenario.name)}</b> &middot; {len(session.scenario.obstacles)} obstacles"
+    n = len(session.scenario.obstacles)
+    title = f"<b>{html.escape(session.scenario.name)}</b> &middot; {n} obstacle{'' if n == 1 else 's'}"
     legend = (
         f"<div>{title}</div><div style='margin:4px 0'>{'<br>'.join(rows)}</div>"
         f"<div style='font-size:0.9em'>local minima escaped: {minima}</div>"
