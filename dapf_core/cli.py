@@ -91,8 +91,61 @@ def _shot(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    print("error: dapf bench is not implemented yet (see the open issue)", file=sys.stderr)
-    return EXIT_INVALID
+    from pathlib import Path
+
+    from .bench import CSV_NAME, REPORT_NAME, run_bench
+
+    try:
+        counts = [int(c) for c in args.counts.split(",") if c.strip()]
+    except ValueError:
+        print(f"error: --counts: expected comma-separated integers, got {args.counts!r}", file=sys.stderr)
+        return EXIT_INVALID
+    problems = [
+        (not counts or any(not 0 <= c <= 2000 for c in counts), f"--counts: each between 0 and 2000, got {args.counts!r}"),
+        (args.scenes < 1, f"--scenes: at least 1, got {args.scenes}"),
+        (args.jobs < 1, f"--jobs: at least 1, got {args.jobs}"),
+    ]
+    for bad, message in problems:
+        if bad:
+            print(f"error: {message}", file=sys.stderr)
+            return EXIT_INVALID
+    out = Path(args.out)
+    bar = None
+
+    def progress(total: int, already: int):
+        nonlocal bar
+        try:
+            from tqdm import tqdm
+        except ImportError:  # no bar without the bench extra: a line per tenth instead
+            state = {"done": already}
+
+            def update(k: int) -> None:
+                state["done"] += k
+                if state["done"] % max(1, total // 10) == 0 or state["done"] == total:
+                    print(f"{state['done']}/{total} scenes", file=sys.stderr, flush=True)
+
+            return update
+        bar = tqdm(total=total, initial=already, unit="scene", desc="dapf bench", file=sys.stderr)
+        return bar.update
+
+    try:
+        done = run_bench(counts, args.scenes, out, seed=args.seed, jobs=args.jobs, field=args.field,
+                         resume=args.resume, executor=args.executor, progress=progress)
+    except KeyboardInterrupt:
+        if bar is not None:
+            bar.close()
+        print(f"interrupted: the finished scenes are kept in {out / CSV_NAME}; rerun with --resume to finish",
+              file=sys.stderr)
+        return 130
+    except (OSError, ImportError, ValueError) as exc:
+        print(f"error: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", file=sys.stderr)
+        return EXIT_INVALID
+    finally:
+        if bar is not None:
+            bar.close()
+    skipped = f" ({done['skipped']} already done)" if done["skipped"] else ""
+    print(f"{done['scenes']} scenes{skipped}: {out / CSV_NAME}, {out / REPORT_NAME} and plots in {out}")
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
