@@ -45,6 +45,11 @@ class FieldParams:
     k_r: float | None = None
     cutoff_cells: float = 3.0
     max_cells: int = DEFAULT_MAX_CELLS
+    descents: int | None = None  # 1: from the start (the paper); 2: also from the goal. Default: 2 short, 1 paper
+
+    @property
+    def descents_used(self) -> int:
+        return self.descents if self.descents is not None else (2 if self.field == "short" else 1)
 
     @classmethod
     def from_scenario(cls, scenario: Scenario, **overrides) -> "FieldParams":
@@ -119,8 +124,9 @@ def blocked_mask(free_space: FreeSpace, xs: np.ndarray, ys: np.ndarray) -> np.nd
 
     Then every 8-neighbour move between free nodes stays inside two free footprints, so grid
     paths are collision-free by construction. Tested as: node inside the obstacles grown by
-    the footprint (their exact Minkowski sum with the cell box, a hair larger); only nodes in
-    some grown obstacle's bounding box are tested, in one vectorised call.
+    the footprint (their exact Minkowski sum with the cell box, a hair larger). A convex part
+    grows to the hull of its corners shifted to the box's corners and is tested by half-planes
+    on the nodes of its bounding box; other parts go through shapely in one vectorised call.
     """
     union = free_space.obstacles
     blocked = np.zeros((len(ys), len(xs)), dtype=bool)
@@ -128,16 +134,52 @@ def blocked_mask(free_space: FreeSpace, xs: np.ndarray, ys: np.ndarray) -> np.nd
         return blocked
     hx = (xs[1] - xs[0]) / 2 * (1 + 1e-9) if len(xs) > 1 else 0.0
     hy = (ys[1] - ys[0]) / 2 * (1 + 1e-9) if len(ys) > 1 else 0.0
-    grown = minkowski_box(union, hx, hy)
-    candidate = np.zeros_like(blocked)
-    for x0, y0, x1, y1 in shapely.bounds(list(getattr(grown, "geoms", [grown]))):
-        j0, j1 = np.searchsorted(xs, x0, "left"), np.searchsorted(xs, x1, "right")
-        i0, i1 = np.searchsorted(ys, y0, "left"), np.searchsorted(ys, y1, "right")
-        candidate[i0:i1, j0:j1] = True
-    ii, jj = np.nonzero(candidate)
-    shapely.prepare(grown)
-    blocked[ii, jj] = shapely.intersects_xy(grown, xs[jj], ys[ii])
+    offsets = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
+    parts = [g for g in getattr(union, "geoms", [union]) if not g.is_empty]
+    other = []
+    for part in parts:
+        ring = np.asarray(part.exterior.coords)[:-1]
+        if part.interiors or not _is_convex(ring):
+            other.append(part)
+            continue
+        hull = shapely.convex_hull(shapely.multipoints((ring[:, None, :] + offsets[None]).reshape(-1, 2)))
+        _stamp_convex(blocked, xs, ys, np.asarray(hull.exterior.coords)[:-1])
+    if other:
+        grown = minkowski_box(shapely.MultiPolygon(other) if len(other) > 1 else other[0], hx, hy)
+        candidate = np.zeros_like(blocked)
+        for x0, y0, x1, y1 in shapely.bounds(list(getattr(grown, "geoms", [grown]))):
+            j0, j1 = np.searchsorted(xs, x0, "left"), np.searchsorted(xs, x1, "right")
+            i0, i1 = np.searchsorted(ys, y0, "left"), np.searchsorted(ys, y1, "right")
+            candidate[i0:i1, j0:j1] = True
+        ii, jj = np.nonzero(candidate & ~blocked)
+        shapely.prepare(grown)
+        blocked[ii, jj] |= shapely.intersects_xy(grown, xs[jj], ys[ii])
     return blocked
+
+
+def _is_convex(ring: np.ndarray) -> bool:
+    """Does the closed ring (no repeated end point) turn one way only?"""
+    d = np.diff(np.vstack([ring, ring[:1]]), axis=0)
+    e = np.vstack([d[1:], d[:1]])
+    cross = d[:, 0] * e[:, 1] - d[:, 1] * e[:, 0]
+    return bool((cross >= 0).all() or (cross <= 0).all())
+
+
+def _stamp_convex(blocked: np.ndarray, xs: np.ndarray, ys: np.ndarray, hull: np.ndarray) -> None:
+    """Mark the nodes in the closed convex polygon `hull` (either orientation)."""
+    (x0, y0), (x1, y1) = hull.min(axis=0), hull.max(axis=0)
+    j0, j1 = np.searchsorted(xs, x0, "left"), np.searchsorted(xs, x1, "right")
+    i0, i1 = np.searchsorted(ys, y0, "left"), np.searchsorted(ys, y1, "right")
+    if j0 >= j1 or i0 >= i1:
+        return
+    px, py = xs[None, j0:j1], ys[i0:i1, None]
+    nxt = np.vstack([hull[1:], hull[:1]])
+    area2 = float(np.sum(hull[:, 0] * nxt[:, 1] - nxt[:, 0] * hull[:, 1]))
+    sign = 1.0 if area2 >= 0 else -1.0
+    inside = np.ones((i1 - i0, j1 - j0), dtype=bool)
+    for (ax, ay), (bx, by) in zip(hull.tolist(), nxt.tolist()):
+        inside &= sign * ((bx - ax) * (py - ay) - (by - ay) * (px - ax)) >= 0
+    blocked[i0:i1, j0:j1] |= inside
 
 
 def minkowski_box(geometry, hx: float, hy: float):

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from .dapf import dapf_plan
 from .field import Field, FieldParams
@@ -85,25 +85,22 @@ def plan_all(
         cache.prepare(scenario)
         free_space, graph, memo = cache.free_space, cache.graph, cache.memo
     free_space = free_space or build_free_space(scenario)
+    memo = memo if memo is not None else {}  # the second descent reuses the first one's grid
     build_seconds = time.perf_counter() - t0
 
     dapf, field = dapf_plan(scenario, free_space, params, memo)
     dapf = _add_seconds(dapf, build_seconds)
-    if dapf.found and pruning != "none":
-        t1 = time.perf_counter()
-        pruned_path = prune(dapf.path, free_space)
-        pruned = found_path(pruned_path, time.perf_counter() - t1)
-        if pruning == "tight":
-            t2 = time.perf_counter()
-            tight = found_path(tighten(pruned_path, free_space), time.perf_counter() - t2)
-        else:
-            tight = not_found("tightening is off")
-    elif dapf.found:
-        pruned = not_found("pruning is off")
-        tight = not_found("tightening is off")
-    else:
-        pruned = not_found("no DAPF path to prune")
-        tight = not_found("no DAPF path to tighten")
+    pruned, tight = _post_process(dapf, free_space, pruning)
+    if dapf.found and params.descents_used == 2:
+        # The same field with the roles swapped: a descent from the goal often wraps the
+        # obstacles on better sides; its pruned (and tightened) path is kept when shorter.
+        back, _ = dapf_plan(replace(scenario, start=scenario.goal, goal=scenario.start), free_space, params, memo)
+        extra = back.seconds
+        if back.found:
+            back = PlanResult(True, back.path[::-1].copy(), back.seconds, back.stats, back.reason)
+            b_pruned, b_tight = _post_process(back, free_space, pruning)
+            pruned, tight = _better(pruned, tight, b_pruned, b_tight, pruning)
+        dapf = PlanResult(dapf.found, dapf.path, dapf.seconds + extra, {**dapf.stats, "descents": 2}, dapf.reason)
 
     if run_vg:
         t3 = time.perf_counter()
@@ -113,6 +110,34 @@ def plan_all(
     else:
         vg = not_found("not run")
     return Plans(dapf, pruned, tight, vg, field, free_space)
+
+
+def _post_process(dapf: PlanResult, free_space: FreeSpace, pruning: str) -> tuple[PlanResult, PlanResult]:
+    """The pruned and tightened versions of a DAPF result (each timed alone)."""
+    if not dapf.found:
+        return not_found("no DAPF path to prune"), not_found("no DAPF path to tighten")
+    if pruning == "none":
+        return not_found("pruning is off"), not_found("tightening is off")
+    t1 = time.perf_counter()
+    pruned_path = prune(dapf.path, free_space)
+    pruned = found_path(pruned_path, time.perf_counter() - t1)
+    if pruning != "tight":
+        return pruned, not_found("tightening is off")
+    t2 = time.perf_counter()
+    return pruned, found_path(tighten(pruned_path, free_space), time.perf_counter() - t2)
+
+
+def _better(pruned, tight, b_pruned, b_tight, pruning):
+    """Keep the descent whose final path is shorter; times add up (both were run)."""
+    final, b_final = (tight, b_tight) if pruning == "tight" else (pruned, b_pruned)
+    use_back = b_final.found and (not final.found or b_final.length < final.length)
+    chosen = (b_pruned, b_tight) if use_back else (pruned, tight)
+    others = (pruned, tight) if use_back else (b_pruned, b_tight)
+    source = "goal" if use_back else "start"
+    return tuple(
+        PlanResult(r.found, r.path, r.seconds + o.seconds, {**r.stats, "descent_from": source} if r.found else r.stats, r.reason)
+        for r, o in zip(chosen, others)
+    )
 
 
 def _add_seconds(result: PlanResult, extra: float) -> PlanResult:

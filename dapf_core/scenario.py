@@ -37,6 +37,7 @@ PARAM_TYPES: dict[str, tuple[type, ...]] = {
     "k_r": (int, float),
     "cutoff_cells": (int, float),
     "max_cells": (int,),
+    "descents": (int,),
 }
 FIELD_PRESETS = ("short", "paper")
 
@@ -147,6 +148,9 @@ def _params(value: Any, source: str) -> dict[str, Any]:
         if key == "field":
             if item not in FIELD_PRESETS:
                 raise _fail(source, where, f"unknown field preset {item!r} (known: {', '.join(FIELD_PRESETS)})")
+        elif key == "descents":
+            if item not in (1, 2):
+                raise _fail(source, where, f"must be 1 (from the start) or 2 (from both ends), got {item!r}")
         else:
             number = _number(item, source, where)
             if number <= 0:

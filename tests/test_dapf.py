@@ -94,3 +94,51 @@ def test_blocked_nodes_footprints_never_touch_obstacles():
     centres = shapely.points(np.column_stack([gx.ravel(), gy.ravel()]))
     deep = shapely.contains(fs.obstacles.buffer(-hx * 3), centres).reshape(gx.shape)
     assert f.blocked[deep].all()
+
+
+@pytest.mark.parametrize("make", [
+    lambda: random_scenario(60, 4),  # convex parts: the half-plane fast path
+    lambda: random_scenario(60, 5, rotated=True),
+    lambda: random_scenario(150, 6, side=(20, 40), min_gap=0),  # overlaps merge into non-convex parts
+    lambda: load_scenario(STATIC / "maze.json"),
+    lambda: load_scenario(STATIC / "touching_obstacles.json"),
+    lambda: load_scenario(STATIC / "bounds_crossing.json"),
+])
+def test_blocked_mask_is_exactly_the_nodes_whose_cell_touches_an_obstacle(make):
+    import shapely
+
+    from dapf_core.field import blocked_mask, build_grid
+
+    s = make()
+    fs = build_free_space(s)
+    xs, ys = build_grid(s, 7.3)
+    blocked = blocked_mask(fs, xs, ys)
+    hx, hy = (xs[1] - xs[0]) / 2, (ys[1] - ys[0]) / 2
+    gx, gy = np.meshgrid(xs, ys)
+
+    def touching(pad):
+        boxes = shapely.box(gx - hx - pad, gy - hy - pad, gx + hx + pad, gy + hy + pad)
+        return shapely.intersects(boxes, fs.obstacles)
+
+    assert (blocked >= touching(0.0)).all()  # every touching cell is blocked ...
+    assert (blocked <= touching(1e-6)).all()  # ... and only those (up to the hair of margin)
+
+
+def test_two_descents_keep_the_shorter_and_paper_preset_uses_one():
+    s = load_scenario(STATIC / "l_shape.json")
+    one = plan_all(s, FieldParams(descents=1))
+    two = plan_all(s, FieldParams())
+    check_all(s, two)
+    assert two.tight.length <= one.tight.length + 1e-9 and two.pruned.stats["descent_from"] in ("start", "goal")
+    np.testing.assert_array_equal(two.dapf.path, one.dapf.path)  # the raw path is the start's descent
+    assert two.dapf.stats["descents"] == 2 and "descents" not in one.dapf.stats
+    assert "descents" not in plan_all(s, FieldParams(field="paper")).dapf.stats
+
+
+@pytest.mark.parametrize("bad", [0, 3, 1.5, "2"])
+def test_descents_parameter_is_validated(bad):
+    from dapf_core.scenario import ScenarioError, scenario_from_dict
+
+    doc = {"bounds": [0, 0, 10, 10], "start": [1, 1], "goal": [9, 9], "obstacles": [], "params": {"descents": bad}}
+    with pytest.raises(ScenarioError, match="params.descents"):
+        scenario_from_dict(doc)
