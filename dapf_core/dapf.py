@@ -17,6 +17,7 @@ import time
 import numpy as np
 from scipy import ndimage
 
+from .budget import UNLIMITED, Budget
 from .field import Field, FieldParams, compute_field, make_grid, rule_dh
 from .freespace import FreeSpace
 from .result import PlanResult, found_path, not_found
@@ -48,7 +49,7 @@ def attach_node(field: Field, free_space: FreeSpace, point) -> tuple[int, int] |
     return None
 
 
-def descend(field: Field, start: tuple[int, int], goal: tuple[int, int]):
+def descend(field: Field, start: tuple[int, int], goal: tuple[int, int], budget: Budget = UNLIMITED):
     """Best-first descent with memory; returns (node path or None, minima positions, visited)."""
     ny, nx = field.shape
     width = nx + 2  # a blocked border of one node removes all bounds checks
@@ -75,6 +76,8 @@ def descend(field: Field, start: tuple[int, int], goal: tuple[int, int]):
             continue
         closed[u] = True
         visited += 1
+        if not visited & 4095:
+            budget.check()
         if value > last_value and descending:
             minima.append(last_node)  # stuck: no lower neighbour left, climb out
             descending = False
@@ -102,7 +105,8 @@ def descend(field: Field, start: tuple[int, int], goal: tuple[int, int]):
 
 
 def dapf_plan(
-    scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: dict | None = None
+    scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: dict | None = None,
+    budget: Budget = UNLIMITED,
 ) -> tuple[PlanResult, Field | None]:
     """Field + descent; refines dh (up to the cell cap) when the grid cannot join start and goal.
 
@@ -120,6 +124,7 @@ def dapf_plan(
     field = None
     reason = ""
     for attempt in range(_MAX_REFINES + 1):
+        budget.check()
         if attempt:
             why = f"{why}, halved {attempt}x: the grid did not join start and goal"
         grid = memo.get(("grid", dh)) if memo is not None else None
@@ -141,7 +146,8 @@ def dapf_plan(
                     scenario, free_space, params, dh, dh_rule=why, grid=grid, attractor=attractor, repeller=repeller,
                     memo=memo,
                 )
-                nodes, minima, visited = descend(field, s_node, g_node)
+                budget.check()
+                nodes, minima, visited = descend(field, s_node, g_node, budget)
                 if nodes is not None:
                     path = np.vstack([start, field.node_xy(nodes), goal])
                     stats = {

@@ -28,7 +28,7 @@ from scipy import fft as sfft
 from shapely.geometry import Polygon
 
 from .freespace import FreeSpace
-from .scenario import Scenario
+from .scenario import FIELD_PRESETS, PARAM_LIMITS, Scenario
 
 DEFAULT_MAX_CELLS = 1_000_000
 
@@ -46,6 +46,20 @@ class FieldParams:
     cutoff_cells: float = 3.0
     max_cells: int = DEFAULT_MAX_CELLS
     descents: int | None = None  # 1: from the start (the paper); 2: also from the goal. Default: 2 short, 1 paper
+
+    def __post_init__(self) -> None:
+        if self.field not in FIELD_PRESETS:
+            raise ValueError(f"field: unknown preset {self.field!r} (known: {', '.join(FIELD_PRESETS)})")
+        for key in ("dh", "p", "k_g", "k_o", "k_r", "cutoff_cells", "max_cells"):
+            value = getattr(self, key)
+            if value is None:
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+                raise ValueError(f"{key}: must be a positive finite number, got {value!r}")
+            if key in PARAM_LIMITS and value > PARAM_LIMITS[key]:
+                raise ValueError(f"{key}: {value!r} exceeds the limit {PARAM_LIMITS[key]:g}")
+        if self.descents not in (None, 1, 2):
+            raise ValueError(f"descents: must be 1 or 2, got {self.descents!r}")
 
     @property
     def descents_used(self) -> int:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, replace
 
+from .budget import Budget, TimeLimitReached
 from .dapf import dapf_plan
 from .field import Field, FieldParams
 from .freespace import FreeSpace, build_free_space
@@ -67,6 +68,7 @@ def plan_all(
     run_vg: bool = True,
     cache: PlanCache | None = None,
     pruning: str = "tight",
+    time_limit: float | None = None,
 ) -> Plans:
     """Plan all four; pass a `cache` (or a cached `free_space`/`graph` of the same obstacles)
     to reuse what does not depend on start and goal.
@@ -74,7 +76,9 @@ def plan_all(
     Each result's `seconds` is that planner's own time: DAPF and VG each include building the
     free space (each needs it alone); pruning excludes the DAPF run it prunes, tightening
     excludes both. `pruning` chooses the post-processing: "tight" (pruning then tightening),
-    "pruned" (the paper's pruning only) or "none".
+    "pruned" (the paper's pruning only) or "none". With `time_limit` (seconds), DAPF with its
+    post-processing and the VG each stop when their own budget is spent and answer
+    found: false, "stopped at the time limit of ... s".
     """
     if pruning not in PRUNING:
         raise ValueError(f"pruning: unknown option {pruning!r} (known: {', '.join(PRUNING)})")
@@ -88,43 +92,57 @@ def plan_all(
     memo = memo if memo is not None else {}  # the second descent reuses the first one's grid
     build_seconds = time.perf_counter() - t0
 
-    dapf, field = dapf_plan(scenario, free_space, params, memo)
-    dapf = _add_seconds(dapf, build_seconds)
-    pruned, tight = _post_process(dapf, free_space, pruning)
-    if dapf.found and params.descents_used == 2:
-        # The same field with the roles swapped: a descent from the goal often wraps the
-        # obstacles on better sides; its pruned (and tightened) path is kept when shorter.
-        back, _ = dapf_plan(replace(scenario, start=scenario.goal, goal=scenario.start), free_space, params, memo)
-        extra = back.seconds
-        if back.found:
-            back = PlanResult(True, back.path[::-1].copy(), back.seconds, back.stats, back.reason)
-            b_pruned, b_tight = _post_process(back, free_space, pruning)
-            pruned, tight = _better(pruned, tight, b_pruned, b_tight, pruning)
-        dapf = PlanResult(dapf.found, dapf.path, dapf.seconds + extra, {**dapf.stats, "descents": 2}, dapf.reason)
+    t_dapf = time.perf_counter()
+    try:
+        dapf, field, pruned, tight = _dapf_all(scenario, free_space, params, memo, pruning, Budget.start(time_limit))
+        dapf = _add_seconds(dapf, build_seconds)
+    except TimeLimitReached as stop:
+        field = None
+        dapf = not_found(str(stop), build_seconds + time.perf_counter() - t_dapf, local_minima=0)
+        pruned, tight = not_found(str(stop)), not_found(str(stop))
 
     if run_vg:
         t3 = time.perf_counter()
         graph = graph or VisibilityGraph(free_space)
-        vg = graph.shortest_path(scenario.start, scenario.goal)
+        try:
+            vg = graph.shortest_path(scenario.start, scenario.goal, Budget.start(time_limit))
+        except TimeLimitReached as stop:
+            vg = not_found(str(stop), time.perf_counter() - t3)
         vg = _add_seconds(vg, build_seconds + (time.perf_counter() - t3) - vg.seconds)
     else:
         vg = not_found("not run")
     return Plans(dapf, pruned, tight, vg, field, free_space)
 
 
-def _post_process(dapf: PlanResult, free_space: FreeSpace, pruning: str) -> tuple[PlanResult, PlanResult]:
+def _dapf_all(scenario, free_space, params, memo, pruning, budget):
+    """DAPF (one or two descents) with its pruning and tightening, all within one budget."""
+    dapf, field = dapf_plan(scenario, free_space, params, memo, budget)
+    pruned, tight = _post_process(dapf, free_space, pruning, budget)
+    if dapf.found and params.descents_used == 2:
+        # The same field with the roles swapped: a descent from the goal often wraps the
+        # obstacles on better sides; its pruned (and tightened) path is kept when shorter.
+        back, _ = dapf_plan(replace(scenario, start=scenario.goal, goal=scenario.start), free_space, params, memo, budget)
+        if back.found:
+            back = PlanResult(True, back.path[::-1].copy(), back.seconds, back.stats, back.reason)
+            b_pruned, b_tight = _post_process(back, free_space, pruning, budget)
+            pruned, tight = _better(pruned, tight, b_pruned, b_tight, pruning)
+        dapf = PlanResult(dapf.found, dapf.path, dapf.seconds + back.seconds, {**dapf.stats, "descents": 2}, dapf.reason)
+    return dapf, field, pruned, tight
+
+
+def _post_process(dapf: PlanResult, free_space: FreeSpace, pruning: str, budget: Budget) -> tuple[PlanResult, PlanResult]:
     """The pruned and tightened versions of a DAPF result (each timed alone)."""
     if not dapf.found:
         return not_found("no DAPF path to prune"), not_found("no DAPF path to tighten")
     if pruning == "none":
         return not_found("pruning is off"), not_found("tightening is off")
     t1 = time.perf_counter()
-    pruned_path = prune(dapf.path, free_space)
+    pruned_path = prune(dapf.path, free_space, budget)
     pruned = found_path(pruned_path, time.perf_counter() - t1)
     if pruning != "tight":
         return pruned, not_found("tightening is off")
     t2 = time.perf_counter()
-    return pruned, found_path(tighten(pruned_path, free_space), time.perf_counter() - t2)
+    return pruned, found_path(tighten(pruned_path, free_space, budget=budget), time.perf_counter() - t2)
 
 
 def _better(pruned, tight, b_pruned, b_tight, pruning):

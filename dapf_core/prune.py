@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from .budget import UNLIMITED, Budget
 from .freespace import FreeSpace
 from .geometry import orient, orient_points
 
 
-def prune(path: np.ndarray, free_space: FreeSpace) -> np.ndarray:
+def prune(path: np.ndarray, free_space: FreeSpace, budget: Budget = UNLIMITED) -> np.ndarray:
     """Fig. 4: from each anchor, skip waypoints while the straight segment stays free."""
     path = np.asarray(path, dtype=float)
     n = len(path)
@@ -25,6 +26,7 @@ def prune(path: np.ndarray, free_space: FreeSpace) -> np.ndarray:
     keep = [0]
     anchor = 0
     while anchor < n - 1:
+        budget.check()
         nxt = anchor + 1  # always visible: consecutive waypoints are joined by free segments
         batch = 16
         while nxt < n - 1:
@@ -43,7 +45,7 @@ def prune(path: np.ndarray, free_space: FreeSpace) -> np.ndarray:
     return path[keep]
 
 
-def tighten(path: np.ndarray, free_space: FreeSpace, max_passes: int = 20) -> np.ndarray:
+def tighten(path: np.ndarray, free_space: FreeSpace, max_passes: int = 20, budget: Budget = UNLIMITED) -> np.ndarray:
     """Pull the path taut around the obstacle corners it already wraps (repeat until stable)."""
     path = np.asarray(path, dtype=float)
     corners = free_space.vertices[free_space.reflex]
@@ -51,6 +53,7 @@ def tighten(path: np.ndarray, free_space: FreeSpace, max_passes: int = 20) -> np
         out = [path[0]]
         changed = False
         for k in range(1, len(path) - 1):
+            budget.check()
             chain = _taut_chain(out[-1], path[k], path[k + 1], corners, free_space)
             if chain is None:
                 out.append(path[k])

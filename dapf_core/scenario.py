@@ -40,6 +40,9 @@ PARAM_TYPES: dict[str, tuple[type, ...]] = {
     "descents": (int,),
 }
 FIELD_PRESETS = ("short", "paper")
+#: Upper limits of planner parameters: beyond them a grid, a perimeter sampling or a kernel
+#: would need gigabytes or hours. Files and FieldParams both enforce them.
+PARAM_LIMITS: dict[str, float] = {"p": 2000, "max_cells": 4_000_000, "cutoff_cells": 50}
 
 _REQUIRED = ("bounds", "start", "goal", "obstacles")
 _OPTIONAL = ("name", "description", "params")
@@ -155,6 +158,8 @@ def _params(value: Any, source: str) -> dict[str, Any]:
             number = _number(item, source, where)
             if number <= 0:
                 raise _fail(source, where, f"must be positive, got {item!r}")
+            if key in PARAM_LIMITS and number > PARAM_LIMITS[key]:
+                raise _fail(source, where, f"{item!r} exceeds the limit {PARAM_LIMITS[key]:g}")
         out[key] = item
     return out
 

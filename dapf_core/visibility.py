@@ -16,12 +16,14 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from .budget import UNLIMITED, Budget
 from .freespace import FreeSpace
 from .geometry import orient
 from .result import PlanResult, found_path, not_found
 
 _UNKNOWN, _VISIBLE, _BLOCKED = 0, 1, 2
 _DENSE_CACHE_LIMIT = 6000  # nodes; beyond it pairs are recomputed per query (memory bound)
+_PAIR_BLOCK = 200_000  # pairs formed or tested at a time (bounded memory, budget checked between)
 _PAIR_TABLE_LIMIT = 2500  # ring vertices; up to it the bitangent pairs are listed once per graph
 
 
@@ -61,21 +63,29 @@ class VisibilityGraph:
         o_n = orient(v[:, 0], v[:, 1], towards[:, 0], towards[:, 1], n[:, 0], n[:, 1])
         return (o_p.astype(np.int16) * o_n >= 0) | self._pinch[which]
 
-    def _node_pairs_visible(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    def _node_pairs_visible(self, i: np.ndarray, j: np.ndarray, budget: Budget = UNLIMITED) -> np.ndarray:
         """Visibility of node pairs (i < j), through the cache."""
         if self._cache is None:
             self.segment_tests += len(i)
-            return self.free_space.segments_free(self.nodes[i], self.nodes[j])
+            return self._segments_free_in_blocks(self.nodes[i], self.nodes[j], budget)
         state = self._cache[i, j]
         unknown = np.flatnonzero(state == _UNKNOWN)
         if len(unknown):
             ui, uj = i[unknown], j[unknown]
             self.segment_tests += len(unknown)
-            free = self.free_space.segments_free(self.nodes[ui], self.nodes[uj])
+            free = self._segments_free_in_blocks(self.nodes[ui], self.nodes[uj], budget)
             state = state.copy()
             state[unknown] = np.where(free, _VISIBLE, _BLOCKED)
             self._cache[ui, uj] = state[unknown]
         return state == _VISIBLE
+
+    def _segments_free_in_blocks(self, a: np.ndarray, b: np.ndarray, budget: Budget) -> np.ndarray:
+        """segments_free in blocks, checking the budget between them."""
+        out = np.zeros(len(a), dtype=bool)
+        for k in range(0, len(a), _PAIR_BLOCK):
+            budget.check()
+            out[k : k + _PAIR_BLOCK] = self.free_space.segments_free(a[k : k + _PAIR_BLOCK], b[k : k + _PAIR_BLOCK])
+        return out
 
     def _endpoint_visible(self, point: np.ndarray, node_ids: np.ndarray) -> np.ndarray:
         """Visibility from a start or goal point to nodes, cached per point (a few recent ones)."""
@@ -90,7 +100,7 @@ class VisibilityGraph:
             known.update(zip(missing.tolist(), free.tolist()))
         return np.array([known[k] for k in node_ids.tolist()], dtype=bool)
 
-    def shortest_path(self, start, goal) -> PlanResult:
+    def shortest_path(self, start, goal, budget: Budget = UNLIMITED) -> PlanResult:
         """Exact shortest free path from start to goal (a PlanResult timed by itself)."""
         t0 = time.perf_counter()
         self.queries += 1
@@ -114,9 +124,10 @@ class VisibilityGraph:
         bound = direct * 1.02
         longest = float(np.max(to_s + to_g)) if len(rv) else 0.0
         while True:
+            budget.check()
             slack = bound * (1 + 1e-9)
             inside = np.flatnonzero(to_s + to_g <= slack)
-            result = self._solve(s, g, inside, to_s, to_g, slack)
+            result = self._solve(s, g, inside, to_s, to_g, slack, budget)
             if result is not None:
                 length, path_nodes, n_edges = result
                 if length <= slack:
@@ -141,15 +152,33 @@ class VisibilityGraph:
             a, b = np.triu_indices(len(inside), 1)
             self._pair_table = self._bitangent_filter(inside, a, b)
 
-    def _pairs_in_ellipse(self, inside, to_s, to_g, bound):
-        """Bitangent node pairs among the nodes inside the ellipse (for graphs too big to tabulate)."""
+    def _pairs_in_ellipse(self, inside, to_s, to_g, bound, budget: Budget = UNLIMITED):
+        """Bitangent node pairs among the nodes inside the ellipse (for graphs too big to tabulate).
+
+        Pairs are formed a block of rows at a time, so memory stays bounded on huge graphs.
+        """
         ds, dg = to_s[inside], to_g[inside]
-        a, b = np.triu_indices(len(inside), 1)
         pos = self.free_space.vertices[self.ring_vertex[inside]]
-        length = np.hypot(*(pos[a] - pos[b]).T)
-        ok = np.minimum(ds[a] + dg[b], ds[b] + dg[a]) + length <= bound
-        _, _, length, lo, hi = self._bitangent_filter(inside, a[ok], b[ok])
-        return lo, hi, length
+        m = len(inside)
+        rows = max(1, _PAIR_BLOCK // max(m, 1))
+        out = []
+        for r0 in range(0, m, rows):
+            budget.check()
+            ia = np.arange(r0, min(m, r0 + rows))
+            a = np.repeat(ia, m)
+            b = np.tile(np.arange(m), len(ia))
+            keep = b > a
+            a, b = a[keep], b[keep]
+            length = np.hypot(*(pos[a] - pos[b]).T)
+            ok = np.minimum(ds[a] + dg[b], ds[b] + dg[a]) + length <= bound
+            _, _, length, lo, hi = self._bitangent_filter(inside, a[ok], b[ok])
+            out.append((lo, hi, length))
+        if not out:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
+        lo, hi, length = (np.concatenate(x) for x in zip(*out))
+        # Blocks dedup pinch copies within themselves only: once more over all of them.
+        _, first = np.unique(lo * len(self.nodes) + hi, return_index=True)
+        return lo[first], hi[first], length[first]
 
     def _bitangent_filter(self, inside, a, b):
         """Keep the pairs (positions a, b in `inside`) tangent at both ends, one per node pair."""
@@ -166,7 +195,7 @@ class VisibilityGraph:
         length = np.hypot(*(self.nodes[lo] - self.nodes[hi]).T)
         return a, b, length, lo, hi
 
-    def _solve(self, s, g, inside, to_s, to_g, bound):
+    def _solve(self, s, g, inside, to_s, to_g, bound, budget: Budget = UNLIMITED):
         """Dijkstra on the graph restricted to the ellipse; (length, node ids, edge count) or None."""
         rv = self.ring_vertex[inside]
         # Node-node candidate edges: bitangent and able to lie on a path within the bound.
@@ -179,8 +208,8 @@ class VisibilityGraph:
             ok = np.minimum(to_s[a] + to_g[b], to_s[b] + to_g[a]) + length <= bound
             lo, hi, length = lo[ok], hi[ok], length[ok]
         else:
-            lo, hi, length = self._pairs_in_ellipse(inside, to_s, to_g, bound)
-        vis = self._node_pairs_visible(lo, hi)
+            lo, hi, length = self._pairs_in_ellipse(inside, to_s, to_g, bound, budget)
+        vis = self._node_pairs_visible(lo, hi, budget)
         na, nb, length = lo[vis], hi[vis], length[vis]
         # Start and goal edges: tangent at the node end only.
         start_ok = self._tangent(inside, np.repeat(s[None], len(rv), axis=0))
@@ -218,9 +247,11 @@ class VisibilityGraph:
         return float(np.hypot(*np.diff(path, axis=0).T).sum()), np.array(chain, dtype=np.int64), int(graph.nnz)
 
 
-def visibility_plan(free_space: FreeSpace, start, goal, graph: VisibilityGraph | None = None) -> PlanResult:
+def visibility_plan(
+    free_space: FreeSpace, start, goal, graph: VisibilityGraph | None = None, budget: Budget = UNLIMITED
+) -> PlanResult:
     """Plan with the visibility graph (a fresh one unless a cached `graph` is passed)."""
     t0 = time.perf_counter()
     graph = graph or VisibilityGraph(free_space)
-    result = graph.shortest_path(start, goal)
+    result = graph.shortest_path(start, goal, budget)
     return PlanResult(result.found, result.path, time.perf_counter() - t0, result.stats, result.reason)

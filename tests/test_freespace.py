@@ -1,12 +1,12 @@
 import numpy as np
 import pytest
 import shapely
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Point
 
 from dapf_core.freespace import build_free_space
-from dapf_core.scenario import scenario_from_dict
+from dapf_core.scenario import ScenarioError, scenario_from_dict
 
 from .conftest import obstacle_union
 
@@ -81,7 +81,10 @@ def integer_scenes(draw):
 @settings(max_examples=60, deadline=None)
 @given(integer_scenes(), st.integers(0, 2**31 - 1))
 def test_segments_match_shapely_on_degenerate_integer_scenes(obstacles, seed):
-    s, fs = space(obstacles)
+    try:
+        s, fs = space(obstacles)
+    except ScenarioError:  # an obstacle covers the fixed start or goal corner: not a scene
+        assume(False)
     union = obstacle_union(s)
     rng = np.random.default_rng(seed)
     pts = rng.integers(0, 11, size=(400, 4)).astype(float) / rng.choice([1.0, 2.0])
