@@ -60,8 +60,11 @@ class Replanner:
                 self.runs += 1
                 self._done(request, result)
             except Exception as exc:  # a planner failure must not kill the session
-                log.exception("planning failed for %r", request)
-                self._failed(request, exc)
+                log.exception("planning failed (the session logs the scenario)")
+                try:
+                    self._failed(request, exc)
+                except Exception:
+                    log.exception("reporting a planning failure failed")
             finally:
                 with self._cond:
                     self._busy = False

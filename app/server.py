@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import os
 import sys
 import threading
 import time
@@ -38,6 +39,7 @@ START_COLOR, GOAL_COLOR = (40, 220, 90), (250, 60, 200)
 OBSTACLE_COLOR, SELECTED_COLOR = (90, 90, 100), (235, 200, 60)
 PRUNING_LABELS = {"tight": "prune + tighten", "pruned": "prune (paper, Fig. 4)", "none": "none (raw only)"}
 ANIMATION_SECONDS = 4.0
+DEFAULT_TIME_LIMIT = 10.0  # seconds per planner per request in the server (`dapf serve --time-limit`)
 CAMERA_PRESETS = {  # name -> (w, h) of the scene -> (look_at, position)
     "oblique": lambda w, h: ((w / 2, h * 0.47, 0.8), (w / 2, -h * 0.32, max(w, h) * 0.78)),
     "top": lambda w, h: ((w / 2, h / 2, 0.8), (w / 2, h * 0.42, max(w, h) * 0.95)),  # a slight tilt: up stays +z
@@ -69,10 +71,17 @@ def legend_html(low: float | None = None, high: float | None = None, paths: bool
     )
 
 
+# Planning is CPU-bound and holds the GIL much of the time: with many tabs, more planner
+# threads than cores would starve the event loop that receives everyone's drags.
+PLANNING_SLOTS = threading.BoundedSemaphore(max(1, os.cpu_count() or 1))
+
+
 @dataclass
 class Request:
-    scenario: Scenario
-    params: FieldParams
+    """One re-plan. A drag request has no scenario yet: the worker applies the newest drag targets."""
+
+    scenario: Scenario | None
+    params: FieldParams | None
     pruning: str
     serial: int
 
@@ -80,9 +89,10 @@ class Request:
 class Session:
     """One browser tab: its own scenario, parameters, scene and panel."""
 
-    def __init__(self, client: viser.ClientHandle, scenario: Scenario):
+    def __init__(self, client: viser.ClientHandle, scenario: Scenario, time_limit: float | None = DEFAULT_TIME_LIMIT):
         self.client = client
         self.scenario = scenario
+        self.time_limit = time_limit
         self.serial = 0
         self.shown_serial = -1
         self.shown_scenario: Scenario | None = None
@@ -91,6 +101,9 @@ class Session:
         self.selected: int | None = None
         self.errors: list[str] = []
         self._drag: tuple[int, np.ndarray, tuple, float] | None = None
+        self._drag_targets: dict[str, tuple[float, float]] = {}
+        self.drag_events = 0
+        self.closed = False
         self._animation = 0  # bumping it stops a running animation
         self.camera_preset = "oblique"
         self.gizmos_visible = True
@@ -227,16 +240,36 @@ class Session:
             self._grey_paths()
             return None
 
-    def move_endpoint(self, which: str, xy, from_gizmo: bool = False) -> bool:
+    def move_endpoint(self, which: str, xy, from_gizmo: bool = False, replan: bool = True) -> bool:
         """Move start or goal; an invalid position keeps the last valid scenario and says why."""
         with self._lock:
-            scenario = self._try_edit(lambda: self.scenario.with_changes(**{which: (float(xy[0]), float(xy[1]))}))
+            scenario = self._try_edit(lambda: self.scenario.with_endpoint(which, (float(xy[0]), float(xy[1]))))
             if scenario is None:
                 return False
             self.scenario = scenario
             self._sync_endpoint_widgets(which, move_gizmo=not from_gizmo)
-            self.replan()
+            if replan:
+                self.replan()
             return True
+
+    def _gizmo_moved(self, which: str, position) -> None:
+        """A drag event: keep only the newest target; the worker validates and plans it.
+
+        The event thread does no geometry at all, so a flood of drags from many tabs never
+        backs up the server's event loop.
+        """
+        self.drag_events += 1
+        self._drag_targets[which] = tuple(float(v) for v in self._to_scenario(position))
+        self.replanner.submit(Request(None, None, "", -1))
+
+    def _apply_drag_targets(self) -> bool:
+        """In the worker: move start/goal to the newest dragged targets; False if none was valid."""
+        with self._lock:
+            targets, self._drag_targets = self._drag_targets, {}
+            moved = False
+            for which, xy in targets.items():
+                moved |= self.move_endpoint(which, xy, from_gizmo=True, replan=False)
+            return moved
 
     def _endpoint_typed(self, which: str) -> None:
         value = tuple(float(v) for v in self.endpoint_inputs[which].value)
@@ -322,16 +355,35 @@ class Session:
         self._message("planning...")
         self.replanner.submit(Request(self.scenario, params, self._pruning_option(), self.serial))
 
-    def _plan(self, request: Request) -> Plans:
-        return plan_all(request.scenario, request.params, cache=self.cache, pruning=request.pruning)
+    def _plan(self, request: Request) -> Plans | None:
+        # Drag targets not yet applied (a drag request, or one replaced by a newer request)
+        # are applied first, and the request then plans the session's current state.
+        moved = self._apply_drag_targets() if self._drag_targets else False
+        if request.scenario is None or moved:
+            if request.scenario is None and not moved:
+                return None
+            with self._lock:
+                self.serial += 1
+                request.scenario, request.serial = self.scenario, self.serial
+                request.params, request.pruning = self._params_from_widgets(), self._pruning_option()
+        with PLANNING_SLOTS:
+            return plan_all(request.scenario, request.params, cache=self.cache, pruning=request.pruning,
+                            time_limit=self.time_limit)
 
     def _failed(self, request: Request, exc: BaseException) -> None:
+        """A planner raised: log it with the scenario that did it, tell this tab, keep going."""
         self.errors.append(f"{type(exc).__name__}: {exc}")
-        log.error("planning failed on scenario %r (%d obstacles): %s", request.scenario.name, len(request.scenario.obstacles), exc)
+        if self.closed:
+            return
+        text = dump_scenario(request.scenario or self.scenario).replace("\n", "")
+        log.error("planning failed in session %s (%s: %s) on scenario %s%s", self.client.client_id, type(exc).__name__, exc,
+                  text[:20_000], " [truncated]" if len(text) > 20_000 else "")
         self._message(f"error: planning failed ({type(exc).__name__}: {exc}); the last paths are kept")
         self._grey_paths()
 
-    def _show(self, request: Request, plans: Plans) -> None:
+    def _show(self, request: Request, plans: Plans | None) -> None:
+        if plans is None or self.closed:  # an invalid drag (its message is shown), or the tab is gone
+            return
         with self.client.atomic():
             self._draw_plans(request.scenario, plans)
         self.replans += 1
@@ -382,9 +434,7 @@ class Session:
             )
             # The marker is its own node, so figures can hide the drag handles and keep it.
             self._marker_handles[which] = scene.add_icosphere(f"/markers/{which}", radius=0.12, color=color, position=where)
-            handle.on_update(
-                lambda event, which=which: self.move_endpoint(which, self._to_scenario(event.target.position), from_gizmo=True)
-            )
+            handle.on_update(lambda event, which=which: self._gizmo_moved(which, event.target.position))
             self._endpoint_handles[which] = handle
             self._sync_endpoint_widgets(which, move_gizmo=False)
         if not getattr(self, "_click_registered", False):
@@ -567,6 +617,7 @@ class Session:
             robot.remove()
 
     def close(self) -> None:
+        self.closed = True
         self._animation += 1
         self.replanner.stop()
 
@@ -604,8 +655,10 @@ def _shapely_polygon(xy: np.ndarray):
 class App:
     """A viser server whose every client gets its own Session."""
 
-    def __init__(self, scenario: Scenario, host: str = "127.0.0.1", port: int = 8080):
+    def __init__(self, scenario: Scenario, host: str = "127.0.0.1", port: int = 8080,
+                 time_limit: float | None = DEFAULT_TIME_LIMIT):
         self.scenario = scenario
+        self.time_limit = time_limit
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.server.scene.set_up_direction("+z")
         self.server.scene.configure_environment_map(hdri=None)
@@ -615,7 +668,7 @@ class App:
 
     def _connect(self, client: viser.ClientHandle) -> None:
         try:
-            self.sessions[client.client_id] = Session(client, self.scenario)
+            self.sessions[client.client_id] = Session(client, self.scenario, self.time_limit)
         except Exception:  # one tab's failure must not take the server down
             log.exception("could not start a session for client %s", client.client_id)
 
@@ -630,7 +683,7 @@ class App:
         self.server.stop()
 
 
-def serve(path: str | None, host: str = "127.0.0.1", port: int = 8080) -> int:
+def serve(path: str | None, host: str = "127.0.0.1", port: int = 8080, time_limit: float | None = DEFAULT_TIME_LIMIT) -> int:
     """`dapf serve`: validate the file first (exit 2 on error), then serve until Ctrl-C."""
     try:
         scenario = load_scenario(path or DEFAULT_SCENARIO)
@@ -638,7 +691,7 @@ def serve(path: str | None, host: str = "127.0.0.1", port: int = 8080) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
-    app = App(scenario, host=host, port=port)
+    app = App(scenario, host=host, port=port, time_limit=time_limit)
     where = "this machine only" if host in ("127.0.0.1", "localhost", "::1") else f"every client that can reach {host}"
     print(f"dapf: serving {scenario.name} at http://{host}:{port} (reachable from {where}); Ctrl-C stops", flush=True)
     try:

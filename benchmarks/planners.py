@@ -93,6 +93,7 @@ def main() -> None:
                 agree = sum(abs(e["length"] - plan_all(scenes[e["id"]], run_vg=True).vg.length) <= 1e-9 * e["length"] for e in ok) if field == "short" else None
             print(f"{name:<14} {field:<6} {med(raw):8.3f} {med(pru):7.4f}/{max(pru):.4f} {med(tig):7.4f}/{max(tig):.4f} "
                   f"{med(mins):7.1f} {med(t_dapf) * 1000:8.1f} {med(t_vg) * 1000:7.1f} "
+                  f"{(med(t_warm) * 1000 if t_warm else float('nan')):8.1f} "
                   f"{(med(t_drag) * 1000 if t_drag else float('nan')):8.2f} {epf_ms:8.0f} "
                   f"{epf_ms / (med(t_vg) * 1000):7.1f} {epf_ms / (med(t_dapf) * 1000):8.1f}"
                   + (f"  same length as epf: {agree}/{len(ok)}" if epf and field == "short" else ""), flush=True)

@@ -20,7 +20,7 @@ def _plan(args: argparse.Namespace) -> int:
         try:
             scenario = load_scenario(path)
             params = FieldParams.from_scenario(scenario, field=args.field, dh=args.dh, p=args.p)
-            plans = plan_all(scenario, params)
+            plans = plan_all(scenario, params, time_limit=args.time_limit)
         except ScenarioError as exc:
             print(f"error: {exc}", file=sys.stderr)
             status = EXIT_INVALID
@@ -55,7 +55,10 @@ def _print_table(path: str, name: str, plans) -> None:
 def _serve(args: argparse.Namespace) -> int:
     from app.server import serve  # the UI shell is imported only when serving
 
-    return serve(args.scenario, host=args.host, port=args.port)
+    if args.time_limit is not None and not args.time_limit > 0:
+        print(f"error: --time-limit: must be a positive number of seconds, got {args.time_limit}", file=sys.stderr)
+        return EXIT_INVALID
+    return serve(args.scenario, host=args.host, port=args.port, time_limit=args.time_limit)
 
 
 def _shot(args: argparse.Namespace) -> int:
@@ -158,12 +161,14 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--field", choices=FIELD_PRESETS, default=None, help="potential field preset (default: short)")
     plan.add_argument("--dh", type=float, default=None, help="grid spacing (default: the paper's rule)")
     plan.add_argument("--p", type=int, default=None, help="perimeter points per obstacle (default: by perimeter)")
+    plan.add_argument("--time-limit", type=float, default=None, help="seconds each planner may take (default: no limit)")
     plan.set_defaults(run=_plan)
 
     serve = sub.add_parser("serve", help="start the browser visualiser")
     serve.add_argument("scenario", nargs="?", default=None, help="scenario JSON (default: a bundled one)")
     serve.add_argument("--host", default="127.0.0.1", help="interface to bind (default: 127.0.0.1 only)")
     serve.add_argument("--port", type=int, default=8080)
+    serve.add_argument("--time-limit", type=float, default=10.0, help="seconds each planner may take per re-plan (default 10)")
     serve.set_defaults(run=_serve)
 
     shot = sub.add_parser("shot", help="render scenarios in headless Chromium to PNG")

@@ -11,6 +11,7 @@ import json
 import math
 import os
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -75,6 +76,22 @@ class Scenario:
     @property
     def height(self) -> float:
         return self.bounds[3] - self.bounds[1]
+
+    def with_endpoint(self, which: str, xy, source: str = "edit") -> "Scenario":
+        """A copy with start or goal moved, checked as the loader checks it (raises ScenarioError).
+
+        The obstacles are not re-validated (they have not changed), so a drag stays cheap.
+        """
+        if which not in ("start", "goal"):
+            raise ValueError(f"which: expected 'start' or 'goal', got {which!r}")
+        if not isinstance(xy, (list, tuple)) or len(xy) != 2:
+            raise _fail(source, which, f"expected [x, y], got {_describe(xy)}")
+        point = (_number(xy[0], source, f"{which}[0]"), _number(xy[1], source, f"{which}[1]"))
+        b = self.bounds
+        if not (b[0] <= point[0] <= b[2] and b[1] <= point[1] <= b[3]):
+            raise _fail(source, which, f"({point[0]:g}, {point[1]:g}) lies outside the bounds {list(b)}")
+        _check_endpoints_not_inside(self.obstacles, point, point, source, labels=(which,))
+        return replace(self, **{which: point})
 
     def with_changes(self, **changes: Any) -> "Scenario":
         """A copy with some fields replaced, re-validated (raises ScenarioError)."""
@@ -213,13 +230,24 @@ def scenario_from_dict(doc: Any, source: str = "scenario") -> Scenario:
     return Scenario(name, bounds, start, goal, obstacles, description, params)  # type: ignore[arg-type]
 
 
-def _check_endpoints_not_inside(obstacles: tuple[Ring, ...], start: Vec, goal: Vec, source: str) -> None:
+@lru_cache(maxsize=16)
+def _obstacle_geometry(obstacles: tuple[Ring, ...]):
+    """Polygons and their prepared union, kept for the last few obstacle sets (drags reuse them)."""
+    polygons = [Polygon(o) for o in obstacles]
+    union = shapely.unary_union(polygons)
+    shapely.prepare(union)
+    return polygons, union
+
+
+def _check_endpoints_not_inside(obstacles: tuple[Ring, ...], start: Vec, goal: Vec, source: str,
+                                labels=("start", "goal")) -> None:
     """Start and goal may touch obstacle boundaries, never lie strictly inside one (or a seam)."""
     if not obstacles:
         return
-    polygons = [Polygon(o) for o in obstacles]
-    union = shapely.unary_union(polygons)
+    polygons, union = _obstacle_geometry(obstacles)
     for label, pt in (("start", start), ("goal", goal)):
+        if label not in labels:
+            continue
         point = Point(pt)
         if union.contains(point):
             inside = [k for k, poly in enumerate(polygons) if poly.contains(point)]

@@ -164,3 +164,47 @@ def test_play_animates_a_robot_along_the_path(served):
     assert seen and np.allclose(seen[0][:, :2], session._xy(session.last_plans.tight.path))
     session.set_scenario(session.scenario)  # a new scene stops the animation
     assert session._animation > 1
+
+
+def test_a_planner_that_raises_shows_in_its_own_tab_and_the_others_carry_on(served, caplog):
+    app, session, page = served
+    other = page.context.new_page()
+    other.goto(page.url)
+    deadline = time.time() + 60
+    while len(app.sessions) < 2 and time.time() < deadline:
+        time.sleep(0.1)
+    second = [s for s in app.sessions.values() if s is not session][0]
+    assert second.replanner.idle(60)
+    real = session.replanner._work
+
+    def boom(request):
+        raise RuntimeError("boom")
+
+    session.replanner._work = boom
+    kept = session.last_plans
+    assert session.move_endpoint("start", (110.0, 310.0))
+    assert session.replanner.idle(60)
+    assert "planning failed (RuntimeError: boom)" in session.status.content
+    assert session.last_plans is kept and session.errors == ["RuntimeError: boom"]
+    assert any("u_trap" in r.getMessage() and "boom" in r.getMessage() for r in caplog.records)  # logged with its scenario
+    assert second.move_endpoint("goal", (640.0, 360.0))
+    assert second.replanner.idle(60)
+    assert second.last_plans.vg.path[-1].tolist() == [640.0, 360.0] and "planned" in second.status.content
+    session.replanner._work = real  # the tab recovers on its next change
+    assert session.move_endpoint("start", (115.0, 315.0))
+    assert session.replanner.idle(60)
+    assert session.last_plans.vg.path[0].tolist() == [115.0, 315.0]
+
+
+def test_dragging_the_gizmo_is_deferred_to_the_worker_and_latest_wins(served):
+    app, session, page = served
+    scale = 10.0 / 750.0
+    for k in range(40):  # what viser calls for each TransformControlsUpdate message
+        session._gizmo_moved("start", (100.0 * scale + k * 0.01, 300.0 * scale, 2.3))
+    assert session.replanner.idle(60)
+    x = (100.0 * scale + 39 * 0.01) / scale
+    assert session.scenario.start[0] == pytest.approx(x) and session.shown_scenario == session.scenario
+    assert session.last_plans.vg.path[0][0] == pytest.approx(x)
+    session._gizmo_moved("start", (300.0 * scale, 240.0 * scale, 2.3))  # into the obstacle
+    assert session.replanner.idle(60)
+    assert "inside obstacle" in session.status.content and session.scenario.start[0] == pytest.approx(x)

@@ -1,0 +1,163 @@
+"""Many real websocket clients dragging at once: the server must hold, and every tab end right.
+
+Each client speaks viser's own protocol (the `viser-v<version>` subprotocol, msgpack
+messages): it sends the camera message a browser sends on connect, drains everything the
+server streams to it, and drags its start marker by sending the TransformControlsUpdate
+messages a browser sends while a gizmo is dragged (~20 per second). Used by the test suite
+and by `benchmarks/load_sessions.py`; binds and connects on 127.0.0.1 only.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import threading
+import time
+import urllib.request
+from dataclasses import dataclass, field
+
+import msgspec
+import viser
+from websockets.sync.client import connect
+
+from .browser import free_port
+from .server import SURFACE_HEIGHT, App
+
+
+def rss_mb() -> float:
+    """This process's resident memory (Linux /proc), in MB."""
+    with open(f"/proc/{os.getpid()}/status") as f:
+        for line in f:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024
+    return math.nan
+
+
+def _camera_message() -> bytes:
+    return msgspec.msgpack.encode({
+        "type": "ViewerCameraMessage", "wxyz": [1.0, 0.0, 0.0, 0.0], "position": [5.0, -5.0, 10.0], "fov": 1.3,
+        "near": 0.01, "far": 1000.0, "image_height": 700, "image_width": 1000, "look_at": [5.0, 5.0, 0.0],
+        "up_direction": [0.0, 0.0, 1.0],
+    })
+
+
+@dataclass
+class Client:
+    """One fake browser tab: a websocket, a reader thread, and the drags it sent."""
+
+    index: int
+    url: str
+    received_bytes: int = 0
+    sent: int = 0
+    errors: list = field(default_factory=list)
+    last_target: tuple | None = None
+
+    def open(self) -> None:
+        self.ws = connect(self.url, subprotocols=[f"viser-v{viser.__version__}"], max_size=None, open_timeout=30)
+        self.ws.send(_camera_message())
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        try:
+            for message in self.ws:
+                self.received_bytes += len(message)
+        except Exception as exc:  # closed at the end: only unexpected errors count
+            if not getattr(self, "_closing", False):
+                self.errors.append(repr(exc))
+
+    def drag(self, owner: str, scale: float, centre, seconds: float, rate: float = 20.0) -> None:
+        """Drag the start marker round a small circle (scenario units) at `rate` events/s."""
+        t0 = time.perf_counter()
+        k = 0
+        while time.perf_counter() - t0 < seconds:
+            angle = 0.7 * k + self.index
+            target = (centre[0] + 12.0 * math.cos(angle), centre[1] + 12.0 * math.sin(angle))
+            position = [target[0] * scale, target[1] * scale, SURFACE_HEIGHT + 0.3]
+            self.ws.send(msgspec.msgpack.encode({"type": "TransformControlsUpdateMessage", "name": "/start",
+                                                 "wxyz": [1.0, 0.0, 0.0, 0.0], "position": position, "owner": owner}))
+            self.sent += 1
+            self.last_target = target
+            k += 1
+            time.sleep(max(0.0, t0 + k / rate - time.perf_counter()))
+
+    def close(self) -> None:
+        self._closing = True
+        self.ws.close()
+
+
+def run_load(scenario, sessions: int = 20, seconds: float = 10.0, rate: float = 20.0) -> dict:
+    """Serve `scenario`, connect `sessions` clients, drag them all for `seconds`; the figures."""
+    port = free_port()
+    app = App(scenario, port=port)
+    url = f"ws://127.0.0.1:{port}"
+    before = rss_mb()
+    clients = [Client(k, url) for k in range(sessions)]
+    probes: list[float] = []
+    try:
+        for c in clients:
+            c.open()
+        deadline = time.time() + 120
+        while len(app.sessions) < sessions and time.time() < deadline:
+            time.sleep(0.05)
+        held = len(app.sessions)
+        by_client = dict(zip(sorted(app.sessions), clients))
+        for session in app.sessions.values():
+            session.replanner.idle(120)
+        connected = rss_mb()
+        b = scenario.bounds
+        scale = 10.0 / max(b[2] - b[0], b[3] - b[1])
+        threads = []
+        for cid, c in by_client.items():
+            owner = app.sessions[cid].client.scene._owner_id  # echoed by a real client from the node messages
+            threads.append(threading.Thread(target=c.drag, args=(owner, scale, scenario.start, seconds, rate)))
+        for t in threads:
+            t.start()
+        # While they drag: the HTTP side keeps answering (a new visitor can load the page).
+        t_end = time.perf_counter() + seconds
+        while time.perf_counter() < t_end:
+            t0 = time.perf_counter()
+            with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=30) as response:
+                response.read()
+            probes.append(time.perf_counter() - t0)
+            time.sleep(0.5)
+        for t in threads:
+            t.join()
+        for session in app.sessions.values():
+            session.replanner.idle(120)
+        time.sleep(0.5)
+        correct = 0
+        handled = 0
+        replans = 0
+        errors = [e for c in clients for e in c.errors]
+        for cid, c in by_client.items():
+            session = app.sessions[cid]
+            handled += session.drag_events
+            replans += session.replans
+            errors += session.errors
+            target = c.last_target
+            shown = session.last_plans.vg.path[0] if session.last_plans is not None else None
+            if (target is not None and shown is not None and session.shown_serial == session.serial
+                    and abs(shown[0] - target[0]) < 1e-6 and abs(shown[1] - target[1]) < 1e-6
+                    and session.shown_scenario == session.scenario):
+                correct += 1
+        during = rss_mb()
+    finally:
+        for c in clients:
+            try:
+                c.close()
+            except Exception:
+                pass
+        deadline = time.time() + 30
+        while app.sessions and time.time() < deadline:
+            time.sleep(0.1)
+        left = len(app.sessions)
+        app.stop()
+    return {
+        "sessions_held": held, "events_sent": sum(c.sent for c in clients), "events_received": handled,
+        "replans": replans, "sessions_with_own_last_state": correct, "errors": errors,
+        "http_probe_ms_max": max(probes) * 1000 if probes else math.nan,
+        "http_probe_ms_median": sorted(probes)[len(probes) // 2] * 1000 if probes else math.nan,
+        "rss_mb_before": before, "rss_mb_connected": connected, "rss_mb_after_drags": during,
+        "rss_mb_after_disconnect": rss_mb(), "sessions_left_after_disconnect": left,
+    }

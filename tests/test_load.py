@@ -1,0 +1,25 @@
+"""20 real websocket clients dragging at once for 10 s (viser's own protocol, 127.0.0.1 only)."""
+
+import pytest
+
+from app.loadtest import run_load
+from dapf_core.scenario import load_scenario
+
+from .conftest import STATIC
+
+
+def test_twenty_sessions_dragging_hold_and_each_ends_on_its_own_last_state():
+    scenario = load_scenario(STATIC / "paper_n50.json")
+    first = run_load(scenario, sessions=20, seconds=10)
+    assert first["sessions_held"] == 20
+    assert first["errors"] == []
+    assert first["events_received"] >= 0.9 * first["events_sent"]  # the event loop kept up with ~400 events/s
+    assert first["sessions_with_own_last_state"] == 20
+    assert first["http_probe_ms_max"] < 3000  # a new visitor still gets the page while everyone drags
+    assert first["sessions_left_after_disconnect"] == 0
+    # Memory is bounded: a second round of 20 tabs costs far less than the first one did.
+    second = run_load(scenario, sessions=20, seconds=4)
+    assert second["sessions_with_own_last_state"] == 20 and second["errors"] == []
+    growth_first = first["rss_mb_after_disconnect"] - first["rss_mb_before"]
+    growth_second = second["rss_mb_after_disconnect"] - first["rss_mb_after_disconnect"]
+    assert growth_second < max(100.0, 0.5 * growth_first), (first, second)
