@@ -612,9 +612,11 @@ class Session:
                 position = [np.interp(d, along, pts[:, i]) for i in range(3)]
                 robot.position = (position[0], position[1], position[2] + 0.15)
                 time.sleep(1 / 30)
-            time.sleep(0.5)
+            if not self.closed:
+                time.sleep(0.5)
         finally:
-            robot.remove()
+            if not self.closed:  # a closed tab's scene is gone already
+                robot.remove()
 
     def close(self) -> None:
         self.closed = True

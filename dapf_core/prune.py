@@ -49,12 +49,16 @@ def tighten(path: np.ndarray, free_space: FreeSpace, max_passes: int = 20, budge
     """Pull the path taut around the obstacle corners it already wraps (repeat until stable)."""
     path = np.asarray(path, dtype=float)
     corners = free_space.vertices[free_space.reflex]
+    known: dict[bytes, list | None] = {}  # triples already worked out: later passes only redo what moved
     for _ in range(max_passes):
         out = [path[0]]
         changed = False
         for k in range(1, len(path) - 1):
             budget.check()
-            chain = _taut_chain(out[-1], path[k], path[k + 1], corners, free_space)
+            key = np.concatenate([out[-1], path[k], path[k + 1]]).tobytes()
+            if key not in known:
+                known[key] = _taut_chain(out[-1], path[k], path[k + 1], corners, free_space)
+            chain = known[key]
             if chain is None:
                 out.append(path[k])
                 continue
