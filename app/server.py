@@ -695,6 +695,7 @@ def serve(path: str | None, host: str = "127.0.0.1", port: int = 8080, time_limi
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     app = App(scenario, host=host, port=port, time_limit=time_limit)
     where = "this machine only" if host in ("127.0.0.1", "localhost", "::1") else f"every client that can reach {host}"
+    port = app.server.get_port()  # viser moves to the next free port when the one asked for is taken
     print(f"dapf: serving {scenario.name} at http://{host}:{port} (reachable from {where}); Ctrl-C stops", flush=True)
     try:
         while True:

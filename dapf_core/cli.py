@@ -55,6 +55,9 @@ def _print_table(path: str, name: str, plans) -> None:
 def _serve(args: argparse.Namespace) -> int:
     from app.server import serve  # the UI shell is imported only when serving
 
+    if not 0 < args.port < 65536:
+        print(f"error: --port: must be between 1 and 65535, got {args.port}", file=sys.stderr)
+        return EXIT_INVALID
     if args.time_limit is not None and not args.time_limit > 0:
         print(f"error: --time-limit: must be a positive number of seconds, got {args.time_limit}", file=sys.stderr)
         return EXIT_INVALID

@@ -9,6 +9,7 @@ from .budget import Budget, TimeLimitReached
 from .dapf import dapf_plan
 from .field import Field, FieldParams
 from .freespace import FreeSpace, build_free_space
+from .geometry import polyline_length
 from .prune import prune, tighten
 from .result import PlanResult, found_path, not_found
 from .scenario import Scenario
@@ -117,45 +118,27 @@ def plan_all(
 def _dapf_all(scenario, free_space, params, memo, pruning, budget):
     """DAPF (one or two descents) with its pruning and tightening, all within one budget."""
     dapf, field = dapf_plan(scenario, free_space, params, memo, budget)
-    pruned, tight = _post_process(dapf, free_space, pruning, budget)
-    if dapf.found and params.descents_used == 2:
+    if not dapf.found:
+        return dapf, field, not_found("no DAPF path to prune"), not_found("no DAPF path to tighten")
+    raws = [("start", dapf.path)]
+    if params.descents_used == 2:
         # The same field with the roles swapped: a descent from the goal often wraps the
-        # obstacles on better sides; its pruned (and tightened) path is kept when shorter.
+        # obstacles on better sides. The shorter pruned path is kept (and tightened).
         back, _ = dapf_plan(replace(scenario, start=scenario.goal, goal=scenario.start), free_space, params, memo, budget)
         if back.found:
-            back = PlanResult(True, back.path[::-1].copy(), back.seconds, back.stats, back.reason)
-            b_pruned, b_tight = _post_process(back, free_space, pruning, budget)
-            pruned, tight = _better(pruned, tight, b_pruned, b_tight, pruning)
-        dapf = PlanResult(dapf.found, dapf.path, dapf.seconds + back.seconds, {**dapf.stats, "descents": 2}, dapf.reason)
-    return dapf, field, pruned, tight
-
-
-def _post_process(dapf: PlanResult, free_space: FreeSpace, pruning: str, budget: Budget) -> tuple[PlanResult, PlanResult]:
-    """The pruned and tightened versions of a DAPF result (each timed alone)."""
-    if not dapf.found:
-        return not_found("no DAPF path to prune"), not_found("no DAPF path to tighten")
+            raws.append(("goal", back.path[::-1].copy()))
+        dapf = PlanResult(True, dapf.path, dapf.seconds + back.seconds, {**dapf.stats, "descents": 2}, dapf.reason)
     if pruning == "none":
-        return not_found("pruning is off"), not_found("tightening is off")
+        return dapf, field, not_found("pruning is off"), not_found("tightening is off")
     t1 = time.perf_counter()
-    pruned_path = prune(dapf.path, free_space, budget)
-    pruned = found_path(pruned_path, time.perf_counter() - t1)
+    candidates = [(source, prune(path, free_space, budget)) for source, path in raws]
+    source, pruned_path = min(candidates, key=lambda c: polyline_length(c[1]))
+    pruned = found_path(pruned_path, time.perf_counter() - t1, descent_from=source)
     if pruning != "tight":
-        return pruned, not_found("tightening is off")
+        return dapf, field, pruned, not_found("tightening is off")
     t2 = time.perf_counter()
-    return pruned, found_path(tighten(pruned_path, free_space, budget=budget), time.perf_counter() - t2)
-
-
-def _better(pruned, tight, b_pruned, b_tight, pruning):
-    """Keep the descent whose final path is shorter; times add up (both were run)."""
-    final, b_final = (tight, b_tight) if pruning == "tight" else (pruned, b_pruned)
-    use_back = b_final.found and (not final.found or b_final.length < final.length)
-    chosen = (b_pruned, b_tight) if use_back else (pruned, tight)
-    others = (pruned, tight) if use_back else (b_pruned, b_tight)
-    source = "goal" if use_back else "start"
-    return tuple(
-        PlanResult(r.found, r.path, r.seconds + o.seconds, {**r.stats, "descent_from": source} if r.found else r.stats, r.reason)
-        for r, o in zip(chosen, others)
-    )
+    tight = found_path(tighten(pruned_path, free_space, budget=budget), time.perf_counter() - t2, descent_from=source)
+    return dapf, field, pruned, tight
 
 
 def _add_seconds(result: PlanResult, extra: float) -> PlanResult:

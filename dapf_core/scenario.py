@@ -99,7 +99,13 @@ class Scenario:
 
 
 def _fail(source: str, where: str, problem: str) -> ScenarioError:
-    return ScenarioError(f"{source}: {where}: {problem}")
+    """The one-line error: control characters from the file (e.g. in a key) are escaped, long parts cut."""
+    return ScenarioError(f"{_one_line(source, 300)}: {_one_line(where, 120)}: {_one_line(problem, 400)}")
+
+
+def _one_line(text: str, limit: int) -> str:
+    text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _number(value: Any, source: str, where: str) -> float:

@@ -208,3 +208,28 @@ def test_dragging_the_gizmo_is_deferred_to_the_worker_and_latest_wins(served):
     session._gizmo_moved("start", (300.0 * scale, 240.0 * scale, 2.3))  # into the obstacle
     assert session.replanner.idle(60)
     assert "inside obstacle" in session.status.content and session.scenario.start[0] == pytest.approx(x)
+
+
+def test_uploads_are_validated_and_a_bad_one_keeps_the_scenario(served, tmp_path):
+    from types import SimpleNamespace
+
+    from viser._gui_handles import UploadedFile
+
+    app, session, page = served
+    before = session.scenario
+    real = session.upload
+    for name, content, fragment in (
+        ("../../etc/evil.json", b'{"bounds": [0, 0, 1, 1], "start": [0, 0], "goal": [1, 1], "obstacles": [], "x": 1}', "unknown"),
+        ("huge.json", b" " * (3 * 1024 * 1024), "exceed the limit"),
+        ("nan.json", b'{"bounds": [0, 0, NaN, 1]}', "NaN"),
+    ):
+        session.upload = SimpleNamespace(value=UploadedFile(name, content))
+        session._uploaded()
+        assert fragment in session.status.content and session.scenario is before
+        assert "/" not in session.status.content.split(":")[1]  # the user's path is not echoed back as a path
+    maze = (STATIC / "maze.json").read_bytes()
+    session.upload = SimpleNamespace(value=UploadedFile("mine.json", maze))
+    session._uploaded()
+    assert session.replanner.idle(60)
+    assert session.scenario.name == "maze" and session.last_plans.vg.found
+    session.upload = real

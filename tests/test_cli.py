@@ -47,3 +47,24 @@ def test_plan_human_table_and_field_option():
 def test_plan_missing_file_is_one_line():
     out = run("plan", "/no/such/file.json")
     assert out.returncode == 2 and out.stderr.count("\n") == 1 and "Traceback" not in out.stderr
+
+
+def test_shot_without_a_browser_says_how_to_install_one(tmp_path, monkeypatch, capsys):
+    import app.browser
+
+    from dapf_core.cli import main
+
+    monkeypatch.setattr(app.browser, "CHROMIUM", str(tmp_path / "no-chromium"))
+    assert main(["shot", str(STATIC / "u_trap.json"), "-o", str(tmp_path / "x.png")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "apt-get install -y chromium" in err
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_serve_refuses_bad_options_and_files_before_starting(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text("[1, 2")
+    for args, fragment in ((["serve", str(bad)], "not valid JSON"), (["serve", "--port", "0"], "--port"),
+                           (["serve", "--time-limit", "-3"], "--time-limit")):
+        out = run(*args)
+        assert out.returncode == 2 and out.stderr.strip().count("\n") == 0 and fragment in out.stderr, out.stderr

@@ -114,6 +114,9 @@ def test_fuzz_random_bytes_only_validate_or_fail_cleanly(data):
     ('{"bounds": ' + "[" * 5000 + "]" * 5000 + "}", "nested too deeply|bounds"),
     (" " * (MAX_FILE_BYTES + 1), "exceed the limit"),
     (b"\xff\xfe{}", "not UTF-8"),
+    ('{"bounds": [0, 0, 1, 1], "start": [0, 0], "goal": [1, 1], "obstacles": [], "bad\\nkey": 1}', r"bad\\nkey: unknown field"),
+    ('{"bounds": [0, 0, 1, 1], "start": [0, 0], "goal": [1, 1], "obstacles": [], "' + "k" * 5000 + '": 1}',
+     r"k\.\.\.: unknown field"),
     ('{"bounds": [0, 0, 1e999, 1], "start": [0, 0], "goal": [1, 1], "obstacles": []}', "bounds"),
     ('{"bounds": [0, 0, ' + "9" * 400 + ', 1], "start": [0, 0], "goal": [1, 1], "obstacles": []}', "bounds"),
 ])
