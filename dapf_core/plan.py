@@ -131,14 +131,20 @@ def _dapf_all(scenario, free_space, params, memo, pruning, budget):
     if pruning == "none":
         return dapf, field, not_found("pruning is off"), not_found("tightening is off")
     t1 = time.perf_counter()
-    candidates = [(source, prune(path, free_space, budget)) for source, path in raws]
-    source, pruned_path = min(candidates, key=lambda c: polyline_length(c[1]))
-    pruned = found_path(pruned_path, time.perf_counter() - t1, descent_from=source)
+    pruned_paths = [(source, prune(path, free_space, budget)) for source, path in raws]
+    prune_seconds = time.perf_counter() - t1
     if pruning != "tight":
-        return dapf, field, pruned, not_found("tightening is off")
+        source, best = min(pruned_paths, key=lambda c: polyline_length(c[1]))
+        return dapf, field, found_path(best, prune_seconds, descent_from=source), not_found("tightening is off")
+    # Both are tightened: the shorter pruned path does not always tighten to the shorter one
+    # (the L-shaped trap). The pair kept is one descent's, so tight wraps what pruned wraps.
     t2 = time.perf_counter()
-    tight = found_path(tighten(pruned_path, free_space, budget=budget), time.perf_counter() - t2, descent_from=source)
-    return dapf, field, pruned, tight
+    tight_paths = [tighten(path, free_space, budget=budget) for _, path in pruned_paths]
+    tight_seconds = time.perf_counter() - t2
+    k = min(range(len(tight_paths)), key=lambda i: polyline_length(tight_paths[i]))
+    source = pruned_paths[k][0]
+    pruned = found_path(pruned_paths[k][1], prune_seconds, descent_from=source)
+    return dapf, field, pruned, found_path(tight_paths[k], tight_seconds, descent_from=source)
 
 
 def _add_seconds(result: PlanResult, extra: float) -> PlanResult:
