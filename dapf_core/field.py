@@ -217,16 +217,17 @@ def perimeter_points(scenario: Scenario, spacing: float, per_obstacle: int | Non
     With `per_obstacle` set, each obstacle gets exactly that many (eq. 6 for a square).
     Returns the points and the mean count per obstacle (the p of eq. 8).
     """
-    chunks, counts = [], []
-    for ring in scenario.obstacles:
-        line = Polygon(ring).exterior
-        count = per_obstacle or max(4, int(math.ceil(line.length / spacing)))
-        dist = np.arange(count) * (line.length / count)
-        chunks.append(shapely.get_coordinates(shapely.line_interpolate_point(line, dist)))
-        counts.append(count)
-    if not chunks:
+    if not scenario.obstacles:
         return np.zeros((0, 2)), 0
-    return np.concatenate(chunks), int(round(float(np.mean(counts))))
+    lines = shapely.linearrings([np.asarray(ring, dtype=float) for ring in scenario.obstacles]) \
+        if len({len(r) for r in scenario.obstacles}) == 1 else np.array([Polygon(r).exterior for r in scenario.obstacles])
+    lengths = shapely.length(lines)
+    counts = np.full(len(lines), per_obstacle) if per_obstacle else np.maximum(4, np.ceil(lengths / spacing)).astype(np.int64)
+    owner = np.repeat(np.arange(len(lines)), counts)
+    first = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    step = np.arange(len(owner)) - first[owner]  # 0, 1, ... along each obstacle
+    points = shapely.get_coordinates(shapely.line_interpolate_point(lines[owner], step * (lengths / counts)[owner]))
+    return points, int(round(float(np.mean(counts))))
 
 
 @lru_cache(maxsize=8)
