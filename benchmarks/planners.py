@@ -1,7 +1,7 @@
 """Quality and speed of DAPF (short and paper fields), pruning, tightening and the VG, side by
 side with extremitypathfinder in one run.
 
-    python benchmarks/planners.py [--scenes 10] [--epf /path/to/venv/bin/python]
+    python benchmarks/planners.py [--scenes 10] [--epf /path/to/venv/bin/python] [--only 'paper N=200,dense N=200']
 
 extremitypathfinder 2.7.2 pins numpy < 2, so it runs in its own venv as a subprocess
 (benchmarks/epf_runner.py); without --epf its columns are skipped. Prints medians, worst cases
@@ -59,10 +59,14 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--scenes", type=int, default=10)
     ap.add_argument("--epf", default=None, help="python of a venv with extremitypathfinder installed")
+    ap.add_argument("--only", default=None, help="comma-separated family names to run, e.g. 'paper N=200,dense N=200'")
     args = ap.parse_args()
     print(f"{'family':<14} {'field':<6} {'raw med':>8} {'pruned med/max':>15} {'tight med/max':>14} {'minima':>7} "
           f"{'dapf ms':>8} {'vg ms':>7} {'warm ms':>8} {'drag ms':>8} {'epf ms':>8} {'epf/vg':>7} {'epf/dapf':>8}")
+    wanted = {f.strip() for f in args.only.split(",")} if args.only else None
     for name, scenes in families(args.scenes):
+        if wanted is not None and name not in wanted:
+            continue
         epf = epf_times(args.epf, scenes) if args.epf else None
         for field in ("short", "paper"):
             raw, pru, tig, mins, t_dapf, t_vg, t_drag, t_warm = [], [], [], [], [], [], [], []
