@@ -1,5 +1,6 @@
 """Shared helpers: independent checks written with shapely only (not dapf's own predicates)."""
 
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -34,3 +35,28 @@ def assert_path_valid(scenario, path, union=None):
     for a, b in zip(path[:-1], path[1:]):
         geom = LineString([a, b]) if tuple(a) != tuple(b) else Point(a)
         assert not geom.relate_pattern(union, "T********"), f"segment {a} -> {b} enters an obstacle"
+
+
+@contextmanager
+def served_in_browser(name: str, width: int = 1000, height: int = 700):
+    """The app on a free port with one headless Chromium tab that has planned: (app, page, session).
+
+    Skips loudly when no browser can be had (see app.browser).
+    """
+    import pytest
+
+    from app.browser import Browser, browser_problem, free_port
+    from app.server import App
+    from dapf_core.scenario import load_scenario
+
+    problem = browser_problem()
+    if problem:
+        pytest.skip(f"BROWSER TESTS SKIPPED: {problem}")
+    app = App(load_scenario(STATIC / f"{name}.json"), port=free_port())
+    browser = Browser()
+    try:
+        page, session = browser.open(app, width, height)
+        yield app, page, session
+    finally:
+        browser.close()
+        app.stop()

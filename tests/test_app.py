@@ -6,29 +6,28 @@ import numpy as np
 import pytest
 from shapely.geometry import Polygon
 
-from dapf_core.scenario import load_scenario
-
-from .conftest import STATIC, assert_path_valid
+from .conftest import STATIC, assert_path_valid, served_in_browser
 
 pytestmark = pytest.mark.browser
 
 
 @pytest.fixture
 def served():
-    from app.browser import Browser, browser_problem, free_port
-    from app.server import App
-
-    problem = browser_problem()
-    if problem:
-        pytest.skip(f"BROWSER TESTS SKIPPED: {problem}")
-    app = App(load_scenario(STATIC / "u_trap.json"), port=free_port())
-    browser = Browser()
-    try:
-        page, session = browser.open(app)
+    with served_in_browser("u_trap") as (app, page, session):
         yield app, session, page
-    finally:
-        browser.close()
-        app.stop()
+
+
+def second_tab(app, page, session):
+    """Open another tab on the same server; its session once it has planned."""
+    other = page.context.new_page()
+    other.goto(page.url)
+    deadline = time.time() + 60
+    while len(app.sessions) < 2 and time.time() < deadline:
+        time.sleep(0.1)
+    assert len(app.sessions) == 2
+    second = [s for s in app.sessions.values() if s is not session][0]
+    assert second.replanner.idle(60)
+    return second
 
 
 def test_page_connects_plans_and_replans_on_moves(served):
@@ -67,14 +66,7 @@ def test_a_burst_of_moves_is_latest_wins(served):
 
 def test_each_tab_is_its_own_session(served):
     app, session, page = served
-    other = page.context.new_page()
-    other.goto(page.url)
-    deadline = time.time() + 60
-    while len(app.sessions) < 2 and time.time() < deadline:
-        time.sleep(0.1)
-    assert len(app.sessions) == 2
-    second = [s for s in app.sessions.values() if s is not session][0]
-    assert second.replanner.idle(60)
+    second = second_tab(app, page, session)
     session.move_endpoint("goal", (640.0, 380.0))
     assert session.replanner.idle(60)
     assert second.scenario.goal == (650.0, 375.0)
@@ -168,13 +160,7 @@ def test_play_animates_a_robot_along_the_path(served):
 
 def test_a_planner_that_raises_shows_in_its_own_tab_and_the_others_carry_on(served, caplog):
     app, session, page = served
-    other = page.context.new_page()
-    other.goto(page.url)
-    deadline = time.time() + 60
-    while len(app.sessions) < 2 and time.time() < deadline:
-        time.sleep(0.1)
-    second = [s for s in app.sessions.values() if s is not session][0]
-    assert second.replanner.idle(60)
+    second = second_tab(app, page, session)
     real = session.replanner._work
 
     def boom(request):

@@ -10,9 +10,8 @@ import numpy as np
 import pytest
 
 from dapf_core.cli import main
-from dapf_core.scenario import load_scenario
 
-from .conftest import ROOT, STATIC
+from .conftest import ROOT, STATIC, served_in_browser
 
 pytestmark = pytest.mark.browser
 W, H = 900, 640
@@ -21,20 +20,8 @@ HUE_TOLERANCE = 12.0  # degrees
 
 @pytest.fixture(scope="module")
 def tab():
-    from app.browser import Browser, browser_problem, free_port
-    from app.server import App
-
-    problem = browser_problem()
-    if problem:
-        pytest.skip(f"BROWSER TESTS SKIPPED: {problem}")
-    app = App(load_scenario(STATIC / "wall_gap.json"), port=free_port())
-    browser = Browser()
-    try:
-        page, session = browser.open(app, W, H)
+    with served_in_browser("wall_gap", W, H) as (app, page, session):
         yield page, session
-    finally:
-        browser.close()
-        app.stop()
 
 
 def pixels(png: bytes) -> np.ndarray:
