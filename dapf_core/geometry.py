@@ -15,23 +15,26 @@ ORIENT_ERRBOUND = (3.0 + 16.0 * 2.0**-53) * 2.0**-53
 
 
 def orient(ax, ay, bx, by, cx, cy) -> np.ndarray:
-    """Sign of the turn a -> b -> c (+1 left, -1 right, 0 collinear), exact, as int8 array."""
-    ax, ay, bx, by, cx, cy = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=float)) for v in (ax, ay, bx, by, cx, cy)))
-    dxa, dyb = ax - cx, by - cy
-    dya, dxb = ay - cy, bx - cx
+    """Sign of the turn a -> b -> c (+1 left, -1 right, 0 collinear), exact, as int8 array.
+
+    Inputs broadcast (scalars or arrays); the result has at least one dimension. The float
+    filter runs on the operands as given (no broadcast copies): this is called thousands of
+    times per plan on a few values, so per-call overhead is most of its cost.
+    """
+    dxa, dyb = np.subtract(ax, cx, dtype=float), np.subtract(by, cy, dtype=float)
+    dya, dxb = np.subtract(ay, cy, dtype=float), np.subtract(bx, cx, dtype=float)
     left = dxa * dyb
     right = dya * dxb
-    det = left - right
-    bound = ORIENT_ERRBOUND * (np.abs(left) + np.abs(right))
+    det = np.atleast_1d(left - right)
     sign = np.sign(det).astype(np.int8)
-    uncertain = np.abs(det) <= bound
+    uncertain = np.abs(det) <= ORIENT_ERRBOUND * (np.abs(left) + np.abs(right))
     if uncertain.any():
         # Exactly zero when each product has an exactly-zero factor (float subtraction is exact at 0).
         exact_zero = ((dxa == 0) | (dyb == 0)) & ((dya == 0) | (dxb == 0))
         sign[uncertain & exact_zero] = 0
         slow = np.flatnonzero(uncertain & ~exact_zero)
         if slow.size:
-            flat = [v.ravel() for v in (ax, ay, bx, by, cx, cy)]
+            flat = [np.broadcast_to(np.asarray(v, dtype=float), sign.shape).ravel() for v in (ax, ay, bx, by, cx, cy)]
             out = sign.ravel()
             for k in slow:
                 out[k] = _orient_exact(*(float(v[k]) for v in flat))
@@ -66,5 +69,16 @@ def polyline_length(path: np.ndarray) -> float:
 
 
 def orient_points(a, b, c) -> int:
-    """Exact sign of the turn a -> b -> c for three single points."""
-    return int(orient(a[0], a[1], b[0], b[1], c[0], c[1])[0])
+    """Exact sign of the turn a -> b -> c for three single points (plain floats, no arrays)."""
+    ax, ay, bx, by, cx, cy = float(a[0]), float(a[1]), float(b[0]), float(b[1]), float(c[0]), float(c[1])
+    dxa, dyb, dya, dxb = ax - cx, by - cy, ay - cy, bx - cx
+    left, right = dxa * dyb, dya * dxb
+    det = left - right
+    bound = ORIENT_ERRBOUND * (abs(left) + abs(right))
+    if det > bound:
+        return 1
+    if det < -bound:
+        return -1
+    if (dxa == 0 or dyb == 0) and (dya == 0 or dxb == 0):
+        return 0
+    return _orient_exact(ax, ay, bx, by, cx, cy)
