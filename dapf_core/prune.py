@@ -46,42 +46,68 @@ def prune(path: np.ndarray, free_space: FreeSpace, budget: Budget = UNLIMITED) -
 
 
 def tighten(path: np.ndarray, free_space: FreeSpace, max_passes: int = 20, budget: Budget = UNLIMITED) -> np.ndarray:
-    """Pull the path taut around the obstacle corners it already wraps (repeat until stable)."""
+    """Pull the path taut around the obstacle corners it already wraps (repeat until stable).
+
+    Red-black passes: first every odd waypoint is replaced between its two (fixed) neighbours,
+    then every even one. The replacements of a half-pass are independent, so all their
+    candidate chains are checked against the free space in one batched call.
+    """
     path = np.asarray(path, dtype=float)
     corners = free_space.vertices[free_space.reflex]
-    known: dict[bytes, list | None] = {}  # triples already worked out: later passes only redo what moved
-    for _ in range(max_passes):
-        out = [path[0]]
-        changed = False
+    known: dict[bytes, list | None] = {}  # triple -> its replacement (None: keep b); later passes redo only what moved
+    still = 0  # consecutive half-passes that changed nothing
+    for half in range(2 * max_passes):
+        if len(path) <= 2 or still == 2:
+            break
+        budget.check()
+        todo = {}
+        for k in range(1 + half % 2, len(path) - 1, 2):
+            key = path[k - 1 : k + 2].tobytes()
+            if key not in known and key not in todo:
+                todo[key] = _taut_candidate(path[k - 1], path[k], path[k + 1], corners)
+        _settle(todo, known, free_space)
+        out, changed = [path[0]], False
         for k in range(1, len(path) - 1):
-            budget.check()
-            key = np.concatenate([out[-1], path[k], path[k + 1]]).tobytes()
-            if key not in known:
-                known[key] = _taut_chain(out[-1], path[k], path[k + 1], corners, free_space)
-            chain = known[key]
+            chain = known[path[k - 1 : k + 2].tobytes()] if k % 2 == (1 + half % 2) % 2 else None
             if chain is None:
                 out.append(path[k])
-                continue
-            changed |= len(chain) != 1 or not np.array_equal(chain[0], path[k])
-            out.extend(chain)
+            else:
+                out.extend(chain)
+                changed = True
         out.append(path[-1])
         new = np.array(out)
         # Drop exact repeats (a corner reached twice in a row).
         keep = np.concatenate([[True], np.any(new[1:] != new[:-1], axis=1)])
         keep[-1] = True
-        new = new[keep]
-        if not changed or len(new) == len(path) and np.array_equal(new, path):
-            return new
-        path = new
+        path = new[keep]
+        still = 0 if changed else still + 1
     return path
 
 
-def _taut_chain(a: np.ndarray, b: np.ndarray, c: np.ndarray, corners: np.ndarray, free_space: FreeSpace):
-    """Corners replacing b on the shortest a -> c way inside triangle abc; None keeps b."""
+def _settle(todo: dict, known: dict, free_space: FreeSpace) -> None:
+    """Check each candidate's way a -> chain -> c in one free-space call; keep b where it fails."""
+    checks = [(key, way) for key, way in todo.items() if way is not None]
+    for key, way in todo.items():
+        if way is None:
+            known[key] = None
+    if not checks:
+        return
+    starts = np.vstack([way[:-1] for _, way in checks])
+    ends = np.vstack([way[1:] for _, way in checks])
+    free = free_space.segments_free(starts, ends)
+    first = np.cumsum([0] + [len(way) - 1 for _, way in checks[:-1]])
+    ok = np.logical_and.reduceat(free, first)
+    for (key, way), good in zip(checks, ok.tolist()):
+        known[key] = list(way[1:-1]) if good else None
+
+
+def _taut_candidate(a: np.ndarray, b: np.ndarray, c: np.ndarray, corners: np.ndarray) -> np.ndarray | None:
+    """The shortest a -> c way inside triangle abc around the corners in it, as (k, 2) points
+    from a to c, not yet checked free; None when it is b itself (nothing to gain)."""
     side = orient_points(a, c, b)
     if side == 0:
         # a, b, c collinear: b is dropped when a sees c (it does if b lies between them).
-        return [] if free_space.segment_is_free(a, c) else None
+        return np.vstack([a, c])
     lo = np.minimum(np.minimum(a, b), c)
     hi = np.maximum(np.maximum(a, b), c)
     box = np.all((corners >= lo) & (corners <= hi), axis=1)
@@ -93,12 +119,11 @@ def _taut_chain(a: np.ndarray, b: np.ndarray, c: np.ndarray, corners: np.ndarray
         s_ba = orient(b[0], b[1], a[0], a[1], pts[:, 0], pts[:, 1]) * side
         pts = pts[(s_ac > 0) & (s_cb >= 0) & (s_ba >= 0)]
     if len(pts) == 0:
-        return [] if free_space.segment_is_free(a, c) else None
+        return np.vstack([a, c])
     chain = _hull_chain(a, c, pts, side)
-    full = np.vstack([a, chain, c])
-    if not free_space.path_is_free(full):
-        return None
-    return list(chain)
+    if len(chain) == 1 and np.array_equal(chain[0], b):
+        return None  # b is the only corner that matters: already taut here
+    return np.vstack([a, chain, c])
 
 
 def _hull_chain(a: np.ndarray, c: np.ndarray, pts: np.ndarray, side: int) -> np.ndarray:
