@@ -24,6 +24,7 @@ from .result import PlanResult, found_path, not_found
 from .scenario import Scenario
 
 _MAX_REFINES = 4
+_NODES_BEFORE_ROW = 24  # nodes of a row evaluated one by one before the row is computed whole
 
 
 def attach_node(field: Field, free_space: FreeSpace, point) -> tuple[int, int] | None:
@@ -53,44 +54,58 @@ def descend(field: Field, start: tuple[int, int], goal: tuple[int, int], budget:
     """Best-first descent with memory; returns (node path or None, minima positions, visited)."""
     ny, nx = field.shape
     width = nx + 2  # a blocked border of one node removes all bounds checks
-    pot = np.full((ny + 2, width), np.inf)
-    pot[1:-1, 1:-1] = field.potential
-    potential = pot.ravel().tolist()
-    open_ = np.isfinite(pot).ravel()
-    closed = (~open_).tolist()
+    inf = float("inf")
+    border = [inf] * width
+    # Potentials by node while a row is touched a few times, then the whole row as a list:
+    # a walk across the grid costs a few nodes per row, a basin filled costs its rows.
+    rows: list[list[float] | None] = [border] + [None] * ny + [border]
+    touched = [0] * (ny + 2)
+    at_node = field.node_value()
+
+    def value(node: int) -> float:
+        i = node // width
+        row = rows[i]
+        if row is not None:
+            return row[node - i * width]
+        touched[i] += 1
+        if touched[i] > _NODES_BEFORE_ROW:
+            row = rows[i] = [inf, *field.rows(i - 1, i)[0].tolist(), inf]
+            return row[node - i * width]
+        j = node - i * width - 1
+        return at_node(i - 1, j) if 0 <= j < nx else inf
+
     s = (start[0] + 1) * width + start[1] + 1
     g = (goal[0] + 1) * width + goal[1] + 1
-    if closed[s] or closed[g]:
+    if value(s) == inf or value(g) == inf:
         return None, [], 0
     offsets = (1, -1, width, -width, width + 1, width - 1, -width + 1, -width - 1)
-    parent = {s: -1}
-    heap = [(potential[s], s)]
+    parent = {s: -1}  # every node seen: pushed once (free) or never (blocked)
+    heap = [(value(s), s)]
     minima: list[int] = []
-    last_value = potential[s]
+    last_value = heap[0][0]
     last_node = s
     descending = True
     visited = 0
     while heap:
-        value, u = heapq.heappop(heap)
-        if closed[u]:
-            continue
-        closed[u] = True
+        here, u = heapq.heappop(heap)
         visited += 1
         if not visited & 4095:
             budget.check()
-        if value > last_value and descending:
+        if here > last_value and descending:
             minima.append(last_node)  # stuck: no lower neighbour left, climb out
             descending = False
-        elif value < last_value:
+        elif here < last_value:
             descending = True
-        last_value, last_node = value, u
+        last_value, last_node = here, u
         if u == g:
             break
         for off in offsets:
             w = u + off
-            if not closed[w] and w not in parent:
+            if w not in parent:
                 parent[w] = u
-                heapq.heappush(heap, (potential[w], w))
+                v = value(w)
+                if v != inf:
+                    heapq.heappush(heap, (v, w))
     else:
         return None, [], visited
     chain = []
@@ -135,7 +150,7 @@ def dapf_plan(
             if memo is not None:
                 memo[("grid", dh)] = grid
         grid, labels = grid[:3], grid[3]
-        probe = Field(grid[0], grid[1], np.zeros(grid[2].shape), grid[2], {})
+        probe = Field(grid[0], grid[1], grid[2], {})
         s_node = attach_node(probe, free_space, start)
         g_node = attach_node(probe, free_space, goal)
         if s_node is not None and g_node is not None:

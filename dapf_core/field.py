@@ -20,12 +20,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 import shapely
 from scipy import fft as sfft
-from shapely.geometry import Polygon
+from scipy import ndimage
 
 from .freespace import FreeSpace
 from .scenario import FIELD_PRESETS, PARAM_LIMITS, Scenario
@@ -74,17 +74,64 @@ class FieldParams:
 
 @dataclass(frozen=True, eq=False)
 class Field:
-    """A potential grid: node (i, j) sits at (xs[j], ys[i]); `blocked` nodes are never entered."""
+    """A potential grid: node (i, j) sits at (xs[j], ys[i]); `blocked` nodes are never entered.
+
+    The potential is kept as its terms (eqs. 1-4) and evaluated by rows on demand: a descent
+    touches a few rows, the app's surface reads the whole grid (`potential`, computed once).
+    """
 
     xs: np.ndarray
     ys: np.ndarray
-    potential: np.ndarray  # (ny, nx), +inf where blocked
     blocked: np.ndarray  # (ny, nx) bool
     used: dict  # the parameter values actually used (reported with each result)
+    attractor: tuple[float, float, float] = (0.0, 0.0, 0.0)  # k_g and the point r_g is measured from
+    repeller: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)  # k_r, its point, the r clamp
+    obstacle_term: np.ndarray | None = None  # (ny, nx) V_o, summed over the perimeter points
 
     @property
     def shape(self) -> tuple[int, int]:
-        return self.potential.shape  # type: ignore[return-value]
+        return self.blocked.shape  # type: ignore[return-value]
+
+    @cached_property
+    def potential(self) -> np.ndarray:
+        """(ny, nx) V_total, +inf where blocked."""
+        return self.rows(0, len(self.ys))
+
+    def rows(self, i0: int, i1: int) -> np.ndarray:
+        """V_total on rows i0 .. i1 - 1, +inf where blocked."""
+        if "potential" in self.__dict__:
+            return self.__dict__["potential"][i0:i1]
+        k_g, gx, gy = self.attractor
+        k_r, sx, sy, clamp = self.repeller
+        x, y = self.xs[None, :], self.ys[i0:i1, None]
+        # sqrt(dx dx + dy dy) rather than hypot: the same IEEE operations as `node_value`, so
+        # a node's value does not depend on which of the two computed it.
+        out = k_g * np.sqrt((x - gx) * (x - gx) + (y - gy) * (y - gy))  # eq. 1
+        out += k_r / np.maximum(np.sqrt((x - sx) * (x - sx) + (y - sy) * (y - sy)), clamp)  # eq. 3
+        if self.obstacle_term is not None:
+            out += self.obstacle_term[i0:i1]  # eq. 2, summed (eq. 4)
+        out[self.blocked[i0:i1]] = np.inf
+        return out
+
+    def node_value(self):
+        """A function (i, j) -> V_total at one node, in plain floats: bit-identical to `rows`,
+        and far cheaper than a row when a walk touches a node or two per row."""
+        k_g, gx, gy = self.attractor
+        k_r, sx, sy, clamp = self.repeller
+        xs, ys = self.xs.tolist(), self.ys.tolist()
+        blocked = self.blocked.item
+        term = self.obstacle_term.item if self.obstacle_term is not None else None
+        sqrt, inf = math.sqrt, math.inf
+
+        def value(i: int, j: int) -> float:
+            if blocked(i, j):
+                return inf
+            x, y = xs[j], ys[i]
+            v = k_g * sqrt((x - gx) * (x - gx) + (y - gy) * (y - gy))
+            v += k_r / max(sqrt((x - sx) * (x - sx) + (y - sy) * (y - sy)), clamp)
+            return v + term(i, j) if term is not None else v
+
+        return value
 
     def node_xy(self, ij: np.ndarray) -> np.ndarray:
         ij = np.asarray(ij).reshape(-1, 2)
@@ -138,9 +185,9 @@ def blocked_mask(free_space: FreeSpace, xs: np.ndarray, ys: np.ndarray) -> np.nd
 
     Then every 8-neighbour move between free nodes stays inside two free footprints, so grid
     paths are collision-free by construction. Tested as: node inside the obstacles grown by
-    the footprint (their exact Minkowski sum with the cell box, a hair larger). A convex part
-    grows to the hull of its corners shifted to the box's corners and is tested by half-planes
-    on the nodes of its bounding box; other parts go through shapely in one vectorised call.
+    the footprint (their exact Minkowski sum with the cell box, a hair larger). Convex parts are
+    filled row by row from their grown interval on each grid row; other parts go through
+    shapely in one vectorised call.
     """
     union = free_space.obstacles
     blocked = np.zeros((len(ys), len(xs)), dtype=bool)
@@ -148,16 +195,13 @@ def blocked_mask(free_space: FreeSpace, xs: np.ndarray, ys: np.ndarray) -> np.nd
         return blocked
     hx = (xs[1] - xs[0]) / 2 * (1 + 1e-9) if len(xs) > 1 else 0.0
     hy = (ys[1] - ys[0]) / 2 * (1 + 1e-9) if len(ys) > 1 else 0.0
-    offsets = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
     parts = [g for g in getattr(union, "geoms", [union]) if not g.is_empty]
-    other = []
-    for part in parts:
-        ring = np.asarray(part.exterior.coords)[:-1]
-        if part.interiors or not _is_convex(ring):
-            other.append(part)
-            continue
-        hull = shapely.convex_hull(shapely.multipoints((ring[:, None, :] + offsets[None]).reshape(-1, 2)))
-        _stamp_convex(blocked, xs, ys, np.asarray(hull.exterior.coords)[:-1])
+    rings = [np.asarray(part.exterior.coords)[:-1] for part in parts]
+    convex = [not part.interiors and _is_convex(ring) for part, ring in zip(parts, rings)]
+    other = [part for part, ok in zip(parts, convex) if not ok]
+    convex_rings = [ring for ring, ok in zip(rings, convex) if ok]
+    if convex_rings:
+        _stamp_convex(blocked, xs, ys, convex_rings, hx, hy)
     if other:
         grown = minkowski_box(shapely.MultiPolygon(other) if len(other) > 1 else other[0], hx, hy)
         candidate = np.zeros_like(blocked)
@@ -179,21 +223,59 @@ def _is_convex(ring: np.ndarray) -> bool:
     return bool((cross >= 0).all() or (cross <= 0).all())
 
 
-def _stamp_convex(blocked: np.ndarray, xs: np.ndarray, ys: np.ndarray, hull: np.ndarray) -> None:
-    """Mark the nodes in the closed convex polygon `hull` (either orientation)."""
-    (x0, y0), (x1, y1) = hull.min(axis=0), hull.max(axis=0)
-    j0, j1 = np.searchsorted(xs, x0, "left"), np.searchsorted(xs, x1, "right")
-    i0, i1 = np.searchsorted(ys, y0, "left"), np.searchsorted(ys, y1, "right")
-    if j0 >= j1 or i0 >= i1:
+def _ring_edges(rings: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """All rings' edges in a row: (start points, end points, ring sizes, each ring's first edge)."""
+    sizes = np.array([len(r) for r in rings])
+    first = np.cumsum(sizes) - sizes
+    p0 = np.concatenate(rings)
+    nxt = np.arange(1, len(p0) + 1)
+    nxt[first + sizes - 1] = first  # each ring's closing edge returns to its first vertex
+    return p0, p0[nxt], sizes, first
+
+
+def _stamp_convex(blocked: np.ndarray, xs: np.ndarray, ys: np.ndarray, rings: list[np.ndarray], hx: float, hy: float) -> None:
+    """Mark the nodes whose box [-hx, hx] x [-hy, hy] meets one of the convex polygons `rings`.
+
+    Scanlines, all parts and rows at once: on the row at height y the grown polygon spans
+    [min xl - hx, max xr + hx], xl/xr the polygon's left/right ends over heights y - hy .. y + hy;
+    for a convex polygon those extremes lie at the two heights or at its leftmost/rightmost
+    vertex. Each row's span goes into a difference array; one cumulative sum fills them.
+    """
+    p0, p1, sizes, first = _ring_edges(rings)
+    ymin = np.minimum.reduceat(p0[:, 1], first)
+    ymax = np.maximum.reduceat(p0[:, 1], first)
+    left = first + np.array([np.argmin(r[:, 0]) for r in rings])
+    right = first + np.array([np.argmax(r[:, 0]) for r in rings])
+    i0, i1 = np.searchsorted(ys, ymin - hy, "left"), np.searchsorted(ys, ymax + hy, "right")
+    rows = np.maximum(i1 - i0, 0)
+    poly = np.repeat(np.arange(len(rings)), rows)
+    if not len(poly):
         return
-    px, py = xs[None, j0:j1], ys[i0:i1, None]
-    nxt = np.vstack([hull[1:], hull[:1]])
-    area2 = float(np.sum(hull[:, 0] * nxt[:, 1] - nxt[:, 0] * hull[:, 1]))
-    sign = 1.0 if area2 >= 0 else -1.0
-    inside = np.ones((i1 - i0, j1 - j0), dtype=bool)
-    for (ax, ay), (bx, by) in zip(hull.tolist(), nxt.tolist()):
-        inside &= sign * ((bx - ax) * (py - ay) - (by - ay) * (px - ax)) >= 0
-    blocked[i0:i1, j0:j1] |= inside
+    row = i0[poly] + np.arange(len(poly)) - np.repeat(np.cumsum(rows) - rows, rows)
+    y_lo = np.clip(ys[row] - hy, ymin[poly], ymax[poly])
+    y_hi = np.clip(ys[row] + hy, ymin[poly], ymax[poly])
+    xl, xr = np.full(len(poly), np.inf), np.full(len(poly), -np.inf)
+    for m in range(int(sizes.max())):  # edge m of each ring (shorter rings repeat their last one)
+        e = first[poly] + np.minimum(m, sizes[poly] - 1)
+        ax, ay, bx, by = p0[e, 0], p0[e, 1], p1[e, 0], p1[e, 1]
+        flat = ay == by
+        slope = np.where(flat, 0.0, (bx - ax) / np.where(flat, 1.0, by - ay))
+        for y in (y_lo, y_hi):
+            spans = (np.minimum(ay, by) <= y) & (y <= np.maximum(ay, by))
+            x = ax + (y - ay) * slope
+            xl = np.where(spans, np.minimum(xl, np.where(flat, np.minimum(ax, bx), x)), xl)
+            xr = np.where(spans, np.maximum(xr, np.where(flat, np.maximum(ax, bx), x)), xr)
+    for vertex, pick, out in ((left, np.minimum, xl), (right, np.maximum, xr)):
+        vx, vy = p0[vertex[poly], 0], p0[vertex[poly], 1]
+        within = (y_lo <= vy) & (vy <= y_hi)
+        out[within] = pick(out[within], vx[within])
+    j0 = np.searchsorted(xs, xl - hx, "left")
+    j1 = np.searchsorted(xs, xr + hx, "right")
+    keep = j0 < j1
+    width = len(xs) + 1
+    size = len(ys) * width
+    diff = np.bincount(row[keep] * width + j0[keep], minlength=size) - np.bincount(row[keep] * width + j1[keep], minlength=size)
+    blocked |= np.cumsum(diff.reshape(len(ys), width), axis=1)[:, :-1] > 0
 
 
 def minkowski_box(geometry, hx: float, hy: float):
@@ -219,14 +301,21 @@ def perimeter_points(scenario: Scenario, spacing: float, per_obstacle: int | Non
     """
     if not scenario.obstacles:
         return np.zeros((0, 2)), 0
-    lines = shapely.linearrings([np.asarray(ring, dtype=float) for ring in scenario.obstacles]) \
-        if len({len(r) for r in scenario.obstacles}) == 1 else np.array([Polygon(r).exterior for r in scenario.obstacles])
-    lengths = shapely.length(lines)
-    counts = np.full(len(lines), per_obstacle) if per_obstacle else np.maximum(4, np.ceil(lengths / spacing)).astype(np.int64)
-    owner = np.repeat(np.arange(len(lines)), counts)
+    rings = [np.asarray(ring, dtype=float) for ring in scenario.obstacles]
+    p0, p1, sizes, edge_first = _ring_edges(rings)
+    edge = np.hypot(*(p1 - p0).T)
+    ring_of_edge = np.repeat(np.arange(len(rings)), sizes)
+    lengths = np.bincount(ring_of_edge, edge, minlength=len(rings))
+    counts = np.full(len(rings), per_obstacle) if per_obstacle else np.maximum(4, np.ceil(lengths / spacing)).astype(np.int64)
+    owner = np.repeat(np.arange(len(rings)), counts)
     first = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    step = np.arange(len(owner)) - first[owner]  # 0, 1, ... along each obstacle
-    points = shapely.get_coordinates(shapely.line_interpolate_point(lines[owner], step * (lengths / counts)[owner]))
+    along = (np.arange(len(owner)) - first[owner]) * (lengths / counts)[owner]  # 0, L/n, 2L/n ... along each ring
+    # The edge each sample falls on, by its distance from the first ring's start (rings in a row).
+    edge_end = np.cumsum(edge)
+    position = (np.cumsum(lengths) - lengths)[owner] + along
+    k = np.clip(np.searchsorted(edge_end, position, "right"), edge_first[owner], edge_first[owner] + sizes[owner] - 1)
+    t = (position - (edge_end[k] - edge[k])) / np.where(edge[k] > 0, edge[k], 1.0)
+    points = p0[k] + np.clip(t, 0.0, 1.0)[:, None] * (p1[k] - p0[k])
     return points, int(round(float(np.mean(counts))))
 
 
@@ -249,19 +338,15 @@ def repulsion(counts: np.ndarray, dx: float, dy: float, clamp: float, cutoff: fl
 
     kernel = 1/max(r, clamp), minus 1/cutoff and zero beyond it when the cutoff is finite.
     Full range: circular FFT convolution on a grid padded to 2n - 1, spectrum cached. Short
-    range: the few kernel offsets are stamped directly, cheaper than any FFT.
+    range (up to 15 x 15 taps): a direct correlation (scipy.ndimage), cheaper than any FFT.
     """
     ny, nx = counts.shape
-    if math.isfinite(cutoff) and cutoff < 0.25 * max(nx * dx, ny * dy):
-        ry, rx = int(math.ceil(cutoff / dy)), int(math.ceil(cutoff / dx))
+    ry, rx = (int(math.ceil(cutoff / dy)), int(math.ceil(cutoff / dx))) if math.isfinite(cutoff) else (ny, nx)
+    if (2 * ry + 1) * (2 * rx + 1) <= 225 and cutoff < 0.25 * max(nx * dx, ny * dy):
         oy, ox = np.mgrid[-ry : ry + 1, -rx : rx + 1]
         r = np.maximum(np.hypot(oy * dy, ox * dx), clamp)
         weight = np.where(r < cutoff, 1.0 / r - 1.0 / cutoff, 0.0)
-        padded = np.zeros((ny + 2 * ry, nx + 2 * rx))
-        for (a, b), w in np.ndenumerate(weight):
-            if w:
-                padded[a : a + ny, b : b + nx] += w * counts
-        return padded[ry : ry + ny, rx : rx + nx]
+        return ndimage.correlate(counts, weight, mode="constant", cval=0.0)
     fast = (sfft.next_fast_len(2 * ny - 1, real=True), sfft.next_fast_len(2 * nx - 1, real=True))
     spectrum = _kernel_spectrum(ny, nx, dx, dy, clamp, cutoff, fast)
     out = sfft.irfft2(sfft.rfft2(counts, s=fast) * spectrum, s=fast)
@@ -326,30 +411,26 @@ def compute_field(
             # of the start and sends the descent the wrong way; one cell's worth instead.
             k_r = k_g * dh * dh
 
-    gx, gy = np.meshgrid(xs, ys)
     goal_x, goal_y = attractor if attractor is not None else scenario.goal
     start_x, start_y = repeller if repeller is not None else scenario.start
     clamp = dh / 2.0
-    potential = k_g * np.hypot(gx - goal_x, gy - goal_y)  # eq. 1
-    potential += k_r / np.maximum(np.hypot(gx - start_x, gy - start_y), clamp)  # eq. 3
+    term = None
     if len(points) and obstacle_gain:
         key = (float(dx), float(dy), len(xs), len(ys), params.p, float(obstacle_gain), cutoff)
         term = memo.get(key) if memo is not None else None
         if term is None:
-            counts = np.zeros((len(ys), len(xs)))
             j = np.rint((points[:, 0] - xs[0]) / dx).astype(np.int64)
             i = np.rint((points[:, 1] - ys[0]) / dy).astype(np.int64)
             keep = (i >= 0) & (i < len(ys)) & (j >= 0) & (j < len(xs))
-            np.add.at(counts, (i[keep], j[keep]), 1.0)
+            counts = np.bincount(i[keep] * len(xs) + j[keep], minlength=len(ys) * len(xs)).reshape(len(ys), len(xs))
+            counts = counts.astype(float)
             term = obstacle_gain * repulsion(counts, dx, dy, clamp, cutoff)  # eq. 2, summed
             if memo is not None:
                 memo[key] = term
-        potential += term
-
-    potential[blocked] = np.inf
     used = dict(
         field=params.field, dh=float(dh), dh_rule=why, p=p, k_g=k_g, k_o=k_o, k_r=k_r,
         obstacle_gain=obstacle_gain, cutoff_cells=params.cutoff_cells if params.field == "short" else None,
         grid=[len(xs), len(ys)],
     )
-    return Field(xs, ys, potential, blocked, used)
+    return Field(xs, ys, blocked, used, (float(k_g), float(goal_x), float(goal_y)),
+                 (float(k_r), float(start_x), float(start_y), float(clamp)), term)

@@ -1,7 +1,5 @@
 """20 real websocket clients dragging at once for 10 s (viser's own protocol, 127.0.0.1 only)."""
 
-import pytest
-
 from app.loadtest import run_load
 from dapf_core.scenario import load_scenario
 
