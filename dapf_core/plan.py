@@ -10,6 +10,7 @@ from .dapf import dapf_plan
 from .field import Field, FieldParams
 from .freespace import FreeSpace, build_free_space
 from .geometry import polyline_length
+from .join import shortest_union
 from .prune import prune, tighten
 from .result import PlanResult, found_path, not_found
 from .scenario import Scenario
@@ -116,14 +117,20 @@ def plan_all(
 
 
 def _dapf_all(scenario, free_space, params, memo, pruning, budget):
-    """DAPF (one or two descents) with its pruning and tightening, all within one budget."""
+    """DAPF (one or two descents) with its pruning and tightening, all within one budget.
+
+    With two descents there are three candidates: each descent's pruned path, and the paper's
+    pruning of the shortest walk over both (they cross; the walk may switch at a crossing).
+    All are tightened (sharing their worked-out triples) and the candidate with the shortest
+    tight path supplies both `pruned` and `tight`, so tight always wraps what pruned wraps.
+    """
     dapf, field = dapf_plan(scenario, free_space, params, memo, budget)
     if not dapf.found:
         return dapf, field, not_found("no DAPF path to prune"), not_found("no DAPF path to tighten")
     raws = [("start", dapf.path)]
     if params.descents_used == 2:
         # The same field with the roles swapped: a descent from the goal often wraps the
-        # obstacles on better sides. The shorter pruned path is kept (and tightened).
+        # obstacles on better sides.
         back, _ = dapf_plan(replace(scenario, start=scenario.goal, goal=scenario.start), free_space, params, memo, budget)
         if back.found:
             raws.append(("goal", back.path[::-1].copy()))
@@ -131,19 +138,24 @@ def _dapf_all(scenario, free_space, params, memo, pruning, budget):
     if pruning == "none":
         return dapf, field, not_found("pruning is off"), not_found("tightening is off")
     t1 = time.perf_counter()
-    pruned_paths = [(source, prune(path, free_space, budget)) for source, path in raws]
+    candidates = [(source, prune(path, free_space, budget)) for source, path in raws]
+    if len(candidates) == 2:
+        joined = shortest_union([path for _, path in candidates])
+        shorter = polyline_length(joined) < min(polyline_length(path) for _, path in candidates) - 1e-9
+        if shorter and free_space.path_is_free(joined):  # crossing points are rounded: checked
+            candidates.append(("both", prune(joined, free_space, budget)))
     prune_seconds = time.perf_counter() - t1
     if pruning != "tight":
-        source, best = min(pruned_paths, key=lambda c: polyline_length(c[1]))
+        source, best = min(candidates, key=lambda c: polyline_length(c[1]))
         return dapf, field, found_path(best, prune_seconds, descent_from=source), not_found("tightening is off")
-    # Both are tightened: the shorter pruned path does not always tighten to the shorter one
-    # (the L-shaped trap). The pair kept is one descent's, so tight wraps what pruned wraps.
+    # The shortest pruned path does not always tighten to the shortest (the L-shaped trap).
     t2 = time.perf_counter()
-    tight_paths = [tighten(path, free_space, budget=budget) for _, path in pruned_paths]
+    known: dict = {}
+    tight_paths = [tighten(path, free_space, budget=budget, known=known) for _, path in candidates]
     tight_seconds = time.perf_counter() - t2
     k = min(range(len(tight_paths)), key=lambda i: polyline_length(tight_paths[i]))
-    source = pruned_paths[k][0]
-    pruned = found_path(pruned_paths[k][1], prune_seconds, descent_from=source)
+    source = candidates[k][0]
+    pruned = found_path(candidates[k][1], prune_seconds, descent_from=source)
     return dapf, field, pruned, found_path(tight_paths[k], tight_seconds, descent_from=source)
 
 

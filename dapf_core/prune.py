@@ -45,16 +45,19 @@ def prune(path: np.ndarray, free_space: FreeSpace, budget: Budget = UNLIMITED) -
     return path[keep]
 
 
-def tighten(path: np.ndarray, free_space: FreeSpace, max_passes: int = 20, budget: Budget = UNLIMITED) -> np.ndarray:
+def tighten(
+    path: np.ndarray, free_space: FreeSpace, max_passes: int = 20, budget: Budget = UNLIMITED, known: dict | None = None,
+) -> np.ndarray:
     """Pull the path taut around the obstacle corners it already wraps (repeat until stable).
 
     Red-black passes: first every odd waypoint is replaced between its two (fixed) neighbours,
     then every even one. The replacements of a half-pass are independent, so all their
-    candidate chains are checked against the free space in one batched call.
+    candidate chains are checked against the free space in one batched call. `known` (triple
+    -> replacement, None: keep b) may be shared by tightenings in the same free space.
     """
     path = np.asarray(path, dtype=float)
     corners = free_space.vertices[free_space.reflex]
-    known: dict[bytes, list | None] = {}  # triple -> its replacement (None: keep b); later passes redo only what moved
+    known = {} if known is None else known  # later passes (and paths) redo only triples not seen
     still = 0  # consecutive half-passes that changed nothing
     for half in range(2 * max_passes):
         if len(path) <= 2 or still == 2:

@@ -129,10 +129,19 @@ def test_two_descents_keep_the_shorter_and_paper_preset_uses_one():
     one = plan_all(s, FieldParams(descents=1))
     two = plan_all(s, FieldParams())
     check_all(s, two)
-    assert two.tight.length <= one.tight.length + 1e-9 and two.pruned.stats["descent_from"] in ("start", "goal")
+    assert two.tight.length <= one.tight.length + 1e-9 and two.pruned.stats["descent_from"] in ("start", "goal", "both")
     np.testing.assert_array_equal(two.dapf.path, one.dapf.path)  # the raw path is the start's descent
     assert two.dapf.stats["descents"] == 2 and "descents" not in one.dapf.stats
     assert "descents" not in plan_all(s, FieldParams(field="paper")).dapf.stats
+
+
+def test_walk_joining_both_descents_is_pruned_tightened_and_collision_free():
+    """Seed 211 is a scene where the walk over both descents' pruned paths wins."""
+    s = random_scenario(60, 211, side=(20, 40))
+    plans = plan_all(s)
+    check_all(s, plans)
+    assert plans.pruned.stats["descent_from"] == plans.tight.stats["descent_from"] == "both"
+    assert plans.tight.length < plan_all(s, FieldParams(descents=1)).tight.length - 1e-6
 
 
 @pytest.mark.parametrize("bad", [0, 3, 1.5, "2"])
