@@ -394,11 +394,8 @@ class Session:
             self._frame_pending = False
             self._frame_camera()
         self.stats.content = stats_markdown(plans)
-        if plans.field is not None:
-            finite = plans.field.potential[np.isfinite(plans.field.potential)]
-            if finite.size:
-                self.potential_range = (float(finite.min()), float(np.percentile(finite, 90)))
-                self.legend.content = legend_html(*self.potential_range)
+        if plans.field is not None and self.potential_range is not None:
+            self.legend.content = legend_html(*self.potential_range)  # the range the surface was drawn with
         if request.serial == self.serial:
             self._message(f"**{request.scenario.name}**: planned")
         if not self.replanner.pending and self.cache.graph is not None:
@@ -506,8 +503,10 @@ class Session:
         scene = self.client.scene
         xs = ys = z = None
         if plans.field is not None:
-            mesh, xs, ys, z = surface_mesh(plans.field, scenario.bounds, SURFACE_HEIGHT)
+            mesh, xs, ys, z, vrange = surface_mesh(plans.field, scenario.bounds, SURFACE_HEIGHT)
             self.surface = scene.add_mesh_trimesh("/surface", mesh)
+            if vrange is not None:
+                self.potential_range = vrange
         elif getattr(self, "surface", None) is not None:
             self.surface.remove()
             self.surface = None

@@ -15,13 +15,19 @@ def world_scale(bounds) -> float:
     return 10.0 / max(bounds[2] - bounds[0], bounds[3] - bounds[1])
 
 
-def surface_heights(field: Field, height: float) -> np.ndarray:
-    """Potential mapped to [0, height]: clipped at its 90th percentile so basins stay visible."""
-    pot = field.potential
+def potential_range(pot: np.ndarray) -> tuple[float, float] | None:
+    """The range the surface shows: the lowest potential to its 90th percentile (None: all blocked)."""
     finite = pot[np.isfinite(pot)]
     if finite.size == 0:
+        return None
+    return float(finite.min()), float(np.percentile(finite, 90))
+
+
+def surface_heights(pot: np.ndarray, vrange: tuple[float, float] | None, height: float) -> np.ndarray:
+    """Potential mapped to [0, height]: clipped at the top of `vrange` so basins stay visible."""
+    if vrange is None:
         return np.full(pot.shape, height)
-    lo, hi = float(finite.min()), float(np.percentile(finite, 90))
+    lo, hi = vrange
     scaled = (np.clip(np.where(np.isfinite(pot), pot, hi), lo, hi) - lo) / max(hi - lo, 1e-12)
     return scaled * height
 
@@ -43,13 +49,16 @@ def colormap(t: np.ndarray) -> np.ndarray:
     return (stops[i] * (1 - f) + stops[i + 1] * f).astype(np.uint8)
 
 
-def surface_mesh(field: Field, bounds, height: float = 2.0) -> tuple[trimesh.Trimesh, np.ndarray, np.ndarray, np.ndarray]:
-    """The decimated surface as a vertex-coloured trimesh, plus (xs, ys, heights) it used."""
+def surface_mesh(field: Field, bounds, height: float = 2.0):
+    """The decimated surface as a vertex-coloured trimesh, plus (xs, ys, heights) it used and
+    the potential range its colours span. Only the displayed nodes' potentials are computed."""
     step_y = max(1, int(np.ceil(len(field.ys) / MAX_SIDE)))
     step_x = max(1, int(np.ceil(len(field.xs) / MAX_SIDE)))
     rows = np.unique(np.r_[np.arange(0, len(field.ys), step_y), len(field.ys) - 1])
     cols = np.unique(np.r_[np.arange(0, len(field.xs), step_x), len(field.xs) - 1])
-    z = surface_heights(field, height)[np.ix_(rows, cols)]
+    pot = field.sample(rows, cols)
+    vrange = potential_range(pot)
+    z = surface_heights(pot, vrange, height)
     xs, ys = field.xs[cols], field.ys[rows]
     s = world_scale(bounds)
     gx, gy = np.meshgrid((xs - bounds[0]) * s, (ys - bounds[1]) * s)
@@ -60,7 +69,7 @@ def surface_mesh(field: Field, bounds, height: float = 2.0) -> tuple[trimesh.Tri
     faces = np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
     colors = colormap(z.ravel() / height)
     mesh = trimesh.Trimesh(vertices, faces, vertex_colors=np.column_stack([colors, np.full(len(colors), 255)]), process=False)
-    return mesh, xs, ys, z
+    return mesh, xs, ys, z, vrange
 
 
 def height_at(xs: np.ndarray, ys: np.ndarray, z: np.ndarray, points: np.ndarray) -> np.ndarray:

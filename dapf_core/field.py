@@ -2,7 +2,9 @@
 
 V_total = K_g r_g + K_r / r_r + sum over obstacle perimeter points of K_o / r_o  (eqs. 1-4).
 The obstacle sum is a convolution of a point-count image with a 1/r kernel, done by FFT with
-the kernel's spectrum cached per grid. Two presets:
+the kernel's spectrum cached per grid (a short cut-off kernel by direct correlation). The
+goal and start terms are evaluated where the descent needs them (`Field.rows`,
+`Field.node_value`). Two presets:
 
 - ``paper``: eqs. 7-9 as printed. Its flaw, measured: the 1/r sum over every perimeter point
   is a dome over the whole scene several times larger than the whole attractive drop (0.8),
@@ -111,6 +113,21 @@ class Field:
         if self.obstacle_term is not None:
             out += self.obstacle_term[i0:i1]  # eq. 2, summed (eq. 4)
         out[self.blocked[i0:i1]] = np.inf
+        return out
+
+    def sample(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        """V_total on the sub-grid rows x cols (what a decimated display needs), +inf where blocked."""
+        rows, cols = np.asarray(rows), np.asarray(cols)
+        if "potential" in self.__dict__:
+            return self.__dict__["potential"][np.ix_(rows, cols)]
+        k_g, gx, gy = self.attractor
+        k_r, sx, sy, clamp = self.repeller
+        x, y = self.xs[cols][None, :], self.ys[rows][:, None]
+        out = k_g * np.sqrt((x - gx) * (x - gx) + (y - gy) * (y - gy))
+        out += k_r / np.maximum(np.sqrt((x - sx) * (x - sx) + (y - sy) * (y - sy)), clamp)
+        if self.obstacle_term is not None:
+            out += self.obstacle_term[np.ix_(rows, cols)]
+        out[self.blocked[np.ix_(rows, cols)]] = np.inf
         return out
 
     def node_value(self):

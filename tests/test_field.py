@@ -86,4 +86,7 @@ def test_node_by_node_values_equal_the_grid_bit_for_bit(params):
     by_node = np.array([[at(i, j) for j in range(nx)] for i in range(ny)])
     assert np.isinf(by_node[field.blocked]).all() and np.isfinite(by_node[~field.blocked]).all()
     assert np.array_equal(by_node, field.rows(0, ny))
+    rows, cols = np.arange(0, ny, 7), np.r_[np.arange(0, nx, 5), nx - 1]
+    assert np.array_equal(field.sample(rows, cols), by_node[np.ix_(rows, cols)])  # before the full grid ...
     assert np.array_equal(field.potential, field.rows(0, ny)) and field.potential.shape == (ny, nx)
+    assert np.array_equal(field.sample(rows, cols), by_node[np.ix_(rows, cols)])  # ... and after it
