@@ -29,7 +29,7 @@ from dapf_core.plan import plan_all  # noqa: E402
 from dapf_core.scenario import load_scenario  # noqa: E402
 from dapf_core.visibility import VisibilityGraph  # noqa: E402
 
-TRAPS = ["u_trap", "wall_gap", "narrow_passage", "l_shape", "maze", "goal_touching_obstacle"]
+TRAPS = ["u_trap", "wall_gap", "narrow_passage", "l_shape", "maze", "goal_touching_obstacle", "pinch_wall"]
 
 
 def families(scenes: int):

@@ -46,8 +46,8 @@ def _print_table(path: str, name: str, plans) -> None:
         length = f"{r.length:10.2f}" if r.found else f"{'-':>10}"
         ratio = f"{r.length / vg:7.4f}" if r.found and vg else f"{'-':>7}"
         notes = r.reason if not r.found else ""
-        if key == "dapf" and r.found:
-            used = r.stats["params"]
+        used = r.stats.get("params") if key == "dapf" and r.found else None
+        if used and "grid" in used:
             notes = f"local minima {r.stats['local_minima']}, grid {used['grid'][0]}x{used['grid'][1]}, dh {used['dh']:.3g} ({used['dh_rule']})"
         print(f"  {key:<8} {str(r.found).lower():<6} {length} {ratio} {r.seconds:9.4f}  {notes}")
 

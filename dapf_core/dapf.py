@@ -20,6 +20,7 @@ from scipy import ndimage
 from .budget import UNLIMITED, Budget
 from .field import Field, FieldParams, compute_field, make_grid, rule_dh
 from .freespace import FreeSpace
+from .portals import grid_portals
 from .result import PlanResult, found_path, not_found
 from .scenario import Scenario
 
@@ -50,10 +51,20 @@ def attach_node(field: Field, free_space: FreeSpace, point) -> tuple[int, int] |
     return None
 
 
-def descend(field: Field, start: tuple[int, int], goal: tuple[int, int], budget: Budget = UNLIMITED):
-    """Best-first descent with memory; returns (node path or None, minima positions, visited)."""
+def descend(
+    field: Field, start: tuple[int, int], goal: tuple[int, int], budget: Budget = UNLIMITED, portals=(),
+):
+    """Best-first descent with memory; returns (node path or None, minima positions, visited).
+
+    `portals` ((node a, node b, pinch point), see portals.py) are extra neighbour pairs.
+    """
     ny, nx = field.shape
     width = nx + 2  # a blocked border of one node removes all bounds checks
+    across: dict[int, list[int]] = {}
+    for (ai, aj), (bi, bj), _ in portals:
+        a, b = (ai + 1) * width + aj + 1, (bi + 1) * width + bj + 1
+        across.setdefault(a, []).append(b)
+        across.setdefault(b, []).append(a)
     inf = float("inf")
     border = [inf] * width
     # Potentials by node while a row is touched a few times, then the whole row as a list:
@@ -106,6 +117,11 @@ def descend(field: Field, start: tuple[int, int], goal: tuple[int, int], budget:
                 v = value(w)
                 if v != inf:
                     heapq.heappush(heap, (v, w))
+        if across and u in across:
+            for w in across[u]:
+                if w not in parent:
+                    parent[w] = u
+                    heapq.heappush(heap, (value(w), w))
     else:
         return None, [], visited
     chain = []
@@ -117,6 +133,22 @@ def descend(field: Field, start: tuple[int, int], goal: tuple[int, int], budget:
     nodes = np.array([(c // width - 1, c % width - 1) for c in chain], dtype=np.int64)
     minima_nodes = np.array([(c // width - 1, c % width - 1) for c in minima], dtype=np.int64).reshape(-1, 2)
     return nodes, minima_nodes, visited
+
+
+def _through_pinches(points: np.ndarray, nodes: np.ndarray, portals) -> np.ndarray:
+    """Grid path points with the pinch point inserted wherever the walk crossed a portal."""
+    if not portals or len(nodes) < 2:
+        return points
+    via = {}
+    for a, b, p in portals:
+        via[(a, b)] = via[(b, a)] = p
+    out = [points[0]]
+    for k in range(1, len(nodes)):
+        step = (tuple(nodes[k - 1].tolist()), tuple(nodes[k].tolist()))
+        if step in via:
+            out.append(via[step])
+        out.append(points[k])
+    return np.array(out, dtype=float)
 
 
 def dapf_plan(
@@ -131,6 +163,8 @@ def dapf_plan(
     start, goal = scenario.start, scenario.goal
     if not free_space.connected(start, goal):
         return not_found("goal is not reachable from start", time.perf_counter() - t0, local_minima=0), None
+    if tuple(start) == tuple(goal):  # already there: no grid, no walk
+        return found_path(np.array([start, goal], dtype=float), time.perf_counter() - t0, local_minima=0, minima=[]), None
     dh_key = ("dh", params.dh, params.max_cells)
     dh, why = memo[dh_key] if memo is not None and dh_key in memo else rule_dh(scenario, free_space, params)
     if memo is not None:
@@ -153,7 +187,15 @@ def dapf_plan(
         probe = Field(grid[0], grid[1], grid[2], {})
         s_node = attach_node(probe, free_space, start)
         g_node = attach_node(probe, free_space, goal)
+        portals = ()
         if s_node is not None and g_node is not None:
+            if labels[s_node] != labels[g_node]:  # apart on the grid: through a neck?
+                found = memo.get(("portals", dh)) if memo is not None else None
+                if found is None:
+                    found = grid_portals(*grid, labels, free_space, budget.check)
+                    if memo is not None:
+                        memo[("portals", dh)] = found
+                portals, labels = found
             if labels[s_node] == labels[g_node]:
                 attractor = (float(grid[0][g_node[1]]), float(grid[1][g_node[0]]))
                 repeller = (float(grid[0][s_node[1]]), float(grid[1][s_node[0]]))
@@ -162,9 +204,9 @@ def dapf_plan(
                     memo=memo,
                 )
                 budget.check()
-                nodes, minima, visited = descend(field, s_node, g_node, budget)
+                nodes, minima, visited = descend(field, s_node, g_node, budget, portals)
                 if nodes is not None:
-                    path = np.vstack([start, field.node_xy(nodes), goal])
+                    path = np.vstack([start, _through_pinches(field.node_xy(nodes), nodes, portals), goal])
                     stats = {
                         "local_minima": int(len(minima)),
                         "minima": field.node_xy(minima).tolist() if len(minima) else [],

@@ -53,6 +53,8 @@ def shortest_union(paths: list[np.ndarray]) -> np.ndarray:
             if p != q:
                 rows.append(p)
                 cols.append(q)
+    if not rows:  # every segment has zero length: start and goal coincide
+        return np.asarray(paths[0], dtype=float)
     pairs = np.unique(np.sort(np.column_stack([rows, cols]), axis=1), axis=0)  # a shared piece once
     rows, cols = pairs[:, 0], pairs[:, 1]
     weight = np.hypot(*(xy[rows] - xy[cols]).T)

@@ -122,7 +122,8 @@ def _dapf_all(scenario, free_space, params, memo, pruning, budget):
     With two descents there are three candidates: each descent's pruned path, and the paper's
     pruning of the shortest walk over both (they cross; the walk may switch at a crossing).
     All are tightened (sharing their worked-out triples) and the candidate with the shortest
-    tight path supplies both `pruned` and `tight`, so tight always wraps what pruned wraps.
+    tight path supplies both `pruned` and `tight`, so tight always wraps what pruned wraps
+    (among those whose pruned path is no longer than the start's raw path).
     """
     dapf, field = dapf_plan(scenario, free_space, params, memo, budget)
     if not dapf.found:
@@ -149,6 +150,10 @@ def _dapf_all(scenario, free_space, params, memo, pruning, budget):
         source, best = min(candidates, key=lambda c: polyline_length(c[1]))
         return dapf, field, found_path(best, prune_seconds, descent_from=source), not_found("tightening is off")
     # The shortest pruned path does not always tighten to the shortest (the L-shaped trap).
+    # Only candidates whose pruned path is no longer than the start's raw one: `pruned` is
+    # never longer than `dapf` (the start's own candidate always qualifies).
+    raw_length = polyline_length(dapf.path) + 1e-9
+    candidates = [c for i, c in enumerate(candidates) if i == 0 or polyline_length(c[1]) <= raw_length]
     t2 = time.perf_counter()
     known: dict = {}
     tight_paths = [tighten(path, free_space, budget=budget, known=known) for _, path in candidates]

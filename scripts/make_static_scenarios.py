@@ -54,6 +54,10 @@ def curated() -> list[Scenario]:
              rect(300, 550, 400, 600)]
     out.append(make("touching_obstacles", "Squares sharing edges (merged, no seam) and corners.",
                     [100, 300], [650, 450], seams))
+    pinched = [rect(75 * k, 300 + 75 * (k % 2), 75 * k + 75, 375 + 75 * (k % 2)) for k in range(10)]
+    out.append(make("pinch_wall", "A wall of squares touching only at their corners: the only ways through are "
+                    "nine pinch points, one point wide, which no grid cell fits through (the grid crosses them by portals).",
+                    [100, 100], [650, 650], pinched))
     flush = [rect(-50, 300, 300, 340), rect(450, 400, 800, 440), rect(300, 700, 340, 800), rect(600, -20, 640, 200)]
     out.append(make("bounds_crossing", "Obstacles flush with and crossing the bounds.", [50, 50], [700, 700], flush))
     out.append(make("empty", "No obstacles: every planner gives the straight segment.", [50, 50], [700, 600], []))

@@ -11,7 +11,7 @@ from dapf_core.scenario import load_scenario
 from .conftest import STATIC, assert_path_valid, obstacle_union
 
 TRAPS = ["u_trap", "wall_gap", "narrow_passage", "l_shape", "maze", "goal_touching_obstacle",
-         "touching_obstacles", "bounds_crossing", "empty", "dense_n150", "rotated_n60"]
+         "touching_obstacles", "pinch_wall", "bounds_crossing", "empty", "dense_n150", "rotated_n60"]
 
 
 def check_all(scenario, plans):
@@ -151,3 +151,40 @@ def test_descents_parameter_is_validated(bad):
     doc = {"bounds": [0, 0, 10, 10], "start": [1, 1], "goal": [9, 9], "obstacles": [], "params": {"descents": bad}}
     with pytest.raises(ScenarioError, match="params.descents"):
         scenario_from_dict(doc)
+
+
+def test_grid_crosses_pinch_points_by_portals():
+    """The wall's only gaps are corner pinches no grid cell fits through: the descent steps
+    across one (the raw path holds a pinch point) and the tight path is optimal."""
+    s = load_scenario(STATIC / "pinch_wall.json")
+    plans = plan_all(s)
+    check_all(s, plans)
+    pinches = {(75.0 * k, 375.0) for k in range(1, 10)}
+    assert pinches & {tuple(p) for p in plans.dapf.path.tolist()}
+    assert plans.tight.length <= plans.vg.length * 1.02
+    for field in ("paper",):  # one descent, the paper's field: the portals serve it too
+        check_all(s, plan_all(s, FieldParams(field=field)))
+
+
+def test_gap_narrower_than_the_finest_grid_is_crossed_at_its_neck():
+    """An obstacle flush with the bounds but 0.05 from them at one corner: the only way round
+    is that gap, far below the grid spacing the cell cap allows."""
+    from dapf_core.scenario import scenario_from_dict
+
+    doc = {"bounds": [0, 0, 100, 100], "start": [20, 20], "goal": [20, 80], "obstacles": [
+        [[0, 45], [99.95, 45], [99.95, 55], [0, 55]],  # leaves 0.05 at the right bound
+    ]}
+    s = scenario_from_dict(doc)
+    plans = plan_all(s, FieldParams(max_cells=2_000))
+    check_all(s, plans)
+    assert (plans.dapf.path[:, 0] > 99.9).any()  # through the neck, by the right bound
+
+
+def test_start_equal_to_goal_is_found_with_no_walk():
+    from dapf_core.scenario import scenario_from_dict
+
+    s = scenario_from_dict({"bounds": [0, 0, 10, 10], "start": [3, 3], "goal": [3, 3], "obstacles": [[[5, 5], [6, 5], [6, 6]]]})
+    plans = plan_all(s)
+    for key in ("dapf", "pruned", "tight", "vg"):
+        r = getattr(plans, key)
+        assert r.found and r.length == 0.0 and tuple(r.path[0]) == tuple(r.path[-1]) == (3.0, 3.0)
