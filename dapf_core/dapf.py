@@ -56,7 +56,7 @@ def descend(
 ):
     """Best-first descent with memory; returns (node path or None, minima positions, visited).
 
-    `portals` ((node a, node b, pinch point), see portals.py) are extra neighbour pairs.
+    `portals` ((node a, node b, neck point), see portals.py) are extra neighbour pairs.
     """
     ny, nx = field.shape
     width = nx + 2  # a blocked border of one node removes all bounds checks
@@ -135,8 +135,8 @@ def descend(
     return nodes, minima_nodes, visited
 
 
-def _through_pinches(points: np.ndarray, nodes: np.ndarray, portals) -> np.ndarray:
-    """Grid path points with the pinch point inserted wherever the walk crossed a portal."""
+def _through_necks(points: np.ndarray, nodes: np.ndarray, portals) -> np.ndarray:
+    """Grid path points with the neck point inserted wherever the walk crossed a portal."""
     if not portals or len(nodes) < 2:
         return points
     via = {}
@@ -206,7 +206,7 @@ def dapf_plan(
                 budget.check()
                 nodes, minima, visited = descend(field, s_node, g_node, budget, portals)
                 if nodes is not None:
-                    path = np.vstack([start, _through_pinches(field.node_xy(nodes), nodes, portals), goal])
+                    path = np.vstack([start, _through_necks(field.node_xy(nodes), nodes, portals), goal])
                     stats = {
                         "local_minima": int(len(minima)),
                         "minima": field.node_xy(minima).tolist() if len(minima) else [],
