@@ -42,6 +42,39 @@ class FreeSpace:
         return inverse, counts[inverse] > 1
 
     @cached_property
+    def pinch_points(self) -> np.ndarray:
+        """(P, 2) distinct points where several boundary-ring vertices meet (corner touches)."""
+        pinch = self._location[1]
+        if not pinch.any():
+            return np.zeros((0, 2))
+        return np.unique(self.vertices[pinch], axis=0)
+
+    def neck_points(self, width: float) -> np.ndarray:
+        """(K, 2) free points in every gap narrower than `width`: the pinch points, and the
+        midpoint between a ring vertex and the nearest point of a ring edge near it (the
+        narrowest place of a gap between polygons is always at a vertex of one of them)."""
+        verts, nxt = self.vertices, self.next_index
+        if len(verts) == 0:
+            return np.zeros((0, 2))
+        vi, ei = self._edge_tree.query(shapely.points(verts), predicate="dwithin", distance=width)
+        keep = (ei != vi) & (nxt[ei] != vi)  # not the vertex's own edges
+        vi, ei = vi[keep], ei[keep]
+        v, a, b = verts[vi], verts[ei], verts[nxt[ei]]
+        d = b - a
+        t = np.clip(np.einsum("ij,ij->i", v - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0.0, 1.0)
+        mid = (v + a + t[:, None] * d) / 2.0
+        # A neck's midpoint lies inside the free region; one on its boundary is a short edge's.
+        keep = shapely.contains_xy(self.region, mid[:, 0], mid[:, 1])
+        mid, v = mid[keep], v[keep]
+        keep = self.segments_free(v, mid)
+        points = np.concatenate([self.pinch_points, mid[keep]])
+        if not len(points):
+            return points
+        # Near-duplicates (the same gap seen from both sides) are one neck.
+        _, first = np.unique(np.round(points / max(width / 4, 1e-12)), axis=0, return_index=True)
+        return points[np.sort(first)]
+
+    @cached_property
     def _edge_tree(self) -> shapely.STRtree:
         lines = shapely.linestrings(np.stack([self.vertices, self.vertices[self.next_index]], axis=1))
         return shapely.STRtree(lines)

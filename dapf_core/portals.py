@@ -12,7 +12,6 @@ Portals are looked for only when the grid leaves start and goal apart.
 from __future__ import annotations
 
 import numpy as np
-import shapely
 
 from .freespace import FreeSpace
 
@@ -20,40 +19,6 @@ _REACHES = (2, 4, 8, 16)  # cells around the neck searched, widened until two si
 _PER_LABEL = 3  # nearest free nodes of each grid label tested for a free segment to the neck
 _BATCH_CELLS = 400_000  # window cells gathered at a time over many necks (bounded memory)
 NECK_CELLS = 3.0  # gaps narrower than this many cells are necks (wider ones hold a chain of free nodes)
-
-
-def pinch_points(free_space: FreeSpace) -> np.ndarray:
-    """(P, 2) distinct points where several boundary-ring vertices of the free region meet."""
-    pinch = free_space._location[1]
-    if not pinch.any():
-        return np.zeros((0, 2))
-    return np.unique(free_space.vertices[pinch], axis=0)
-
-
-def neck_points(free_space: FreeSpace, width: float) -> np.ndarray:
-    """(K, 2) free points in every gap narrower than `width`: pinch points, and the midpoint
-    between a ring vertex and the nearest point of a ring edge near it (the narrowest place of
-    a gap between polygons is always at a vertex of one of them)."""
-    verts, nxt = free_space.vertices, free_space.next_index
-    if len(verts) == 0:
-        return np.zeros((0, 2))
-    vi, ei = free_space._edge_tree.query(shapely.points(verts), predicate="dwithin", distance=width)
-    keep = (ei != vi) & (nxt[ei] != vi)  # not the vertex's own edges
-    vi, ei = vi[keep], ei[keep]
-    v, a, b = verts[vi], verts[ei], verts[nxt[ei]]
-    d = b - a
-    t = np.clip(np.einsum("ij,ij->i", v - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0.0, 1.0)
-    mid = (v + a + t[:, None] * d) / 2.0
-    # A neck's midpoint lies inside the free region; one on its boundary is a short edge's.
-    keep = shapely.contains_xy(free_space.region, mid[:, 0], mid[:, 1])
-    mid, v = mid[keep], v[keep]
-    keep = free_space.segments_free(v, mid)
-    points = np.concatenate([pinch_points(free_space), mid[keep]])
-    if not len(points):
-        return points
-    # Near-duplicates (the same gap seen from both sides) are one neck.
-    _, first = np.unique(np.round(points / max(width / 4, 1e-12)), axis=0, return_index=True)
-    return points[np.sort(first)]
 
 
 def grid_portals(
@@ -66,7 +31,7 @@ def grid_portals(
     portals = []
     if len(xs) < 2 or len(ys) < 2:
         return portals, labels
-    points = neck_points(free_space, NECK_CELLS * max(xs[1] - xs[0], ys[1] - ys[0]))
+    points = free_space.neck_points(NECK_CELLS * max(xs[1] - xs[0], ys[1] - ys[0]))
     for k, nodes in _sides(points, xs, ys, blocked, labels, free_space, check).items():
         px, py = points[k].tolist()
         for a, b in zip(nodes[:-1], nodes[1:]):  # a chain joins every side seen

@@ -93,3 +93,19 @@ def test_segments_match_shapely_on_degenerate_integer_scenes(obstacles, seed):
         geom = LineString([a[k], b[k]]) if tuple(a[k]) != tuple(b[k]) else Point(a[k])
         expected = not geom.relate_pattern(union, "T********") and not Point(a[k]).relate_pattern(union, "T********")
         assert mine[k] == expected, (a[k], b[k])
+
+
+def test_neck_points_are_pinches_and_midpoints_of_narrow_gaps():
+    doc = {"bounds": [0, 0, 100, 100], "start": [5, 5], "goal": [95, 95], "obstacles": [
+        [[20, 20], [40, 20], [40, 40], [20, 40]],
+        [[40.5, 20], [60, 20], [60, 40], [40.5, 40]],  # 0.5 from the first along x = 40..40.5
+        [[60, 40], [80, 40], [80, 60], [60, 60]],  # touches the second at the corner (60, 40)
+    ]}
+    fs = build_free_space(scenario_from_dict(doc))
+    np.testing.assert_array_equal(fs.pinch_points, [[60.0, 40.0]])
+    necks = fs.neck_points(1.0)
+    assert [60.0, 40.0] in necks.tolist()
+    gap = necks[(np.abs(necks[:, 0] - 40.25) < 1e-12)]
+    assert len(gap) >= 1 and ((gap[:, 1] >= 20) & (gap[:, 1] <= 40)).all()
+    assert fs.points_free(necks).all()
+    assert fs.neck_points(0.4).tolist() == [[60.0, 40.0]]  # the 0.5 gap is wider than 0.4
