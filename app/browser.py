@@ -11,26 +11,60 @@ import shutil
 import socket
 import time
 
-CHROMIUM = "/usr/bin/chromium"
+DEFAULT_CHROMIUM = "/usr/bin/chromium"
 FLAGS = [
     "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--disable-quic", "--no-first-run",
     "--disable-background-networking", "--disable-component-update", "--disable-sync",
 ]
 HIDE_TOASTS = ".mantine-Notifications-root, .mantine-Notification-root { display: none !important; }"
+INSTALL_HINT = ("install it with `apt-get install -y chromium` (Debian/Ubuntu) or point DAPF_CHROMIUM "
+                "(dapf shot --browser) at a Chromium executable")
 
 
 class BrowserMissing(RuntimeError):
     """No usable headless browser on this machine (the message says how to install one)."""
 
 
+def chromium_path() -> str | None:
+    """The browser to launch: $DAPF_CHROMIUM, else the system's Chromium, else None (Playwright's own).
+
+    An explicit $DAPF_CHROMIUM is returned as given, even when it does not exist (browser_problem says so).
+    """
+    explicit = os.environ.get("DAPF_CHROMIUM")
+    if explicit:
+        return explicit
+    for candidate in (DEFAULT_CHROMIUM, "chromium", "chromium-browser", "google-chrome"):
+        found = shutil.which(candidate)
+        if found:
+            return found
+    return None
+
+
+def _playwright_browser() -> str | None:
+    """The Chromium a `playwright install` put on this machine, if any."""
+    try:
+        from playwright.sync_api import sync_playwright
+
+        with sync_playwright() as pw:
+            path = pw.chromium.executable_path
+    except Exception:
+        return None
+    return path if path and os.path.exists(path) else None
+
+
 def browser_problem() -> str | None:
     """Why no browser can be launched here, or None when one can."""
-    if not (os.path.exists(CHROMIUM) and shutil.which(CHROMIUM)):
-        return f"{CHROMIUM} not found: install it with `apt-get install -y chromium` (Debian)"
     try:
         import playwright.sync_api  # noqa: F401
     except ImportError:
-        return "Python Playwright is not installed: pip install playwright (never `playwright install`)"
+        return "Python Playwright is not installed: pip install 'dapf[shot]'"
+    path = chromium_path()
+    if path is not None:
+        if os.environ.get("DAPF_CHROMIUM") and not (os.path.exists(path) and os.access(path, os.X_OK)):
+            return f"DAPF_CHROMIUM={path} is not an executable file: {INSTALL_HINT}"
+        return None
+    if _playwright_browser() is None:
+        return f"no Chromium found: {INSTALL_HINT}"
     return None
 
 
@@ -51,10 +85,10 @@ class Browser:
 
         self._pw = sync_playwright().start()
         try:
-            self.browser = self._pw.chromium.launch(executable_path=CHROMIUM, args=FLAGS)
+            self.browser = self._pw.chromium.launch(executable_path=chromium_path(), args=FLAGS)
         except Exception as exc:
             self._pw.stop()
-            raise BrowserMissing(f"{CHROMIUM} did not start: {str(exc).splitlines()[0]}") from None
+            raise BrowserMissing(f"{chromium_path() or 'Chromium'} did not start: {str(exc).splitlines()[0]}") from None
 
     def open(self, app, width: int = 1000, height: int = 700, timeout: float = 60.0):
         """A new page (own context) on `app`; returns (page, session) once the tab has planned."""
@@ -80,7 +114,7 @@ class Browser:
         finally:
             self._pw.stop()
 
-    def __enter__(self) -> "Browser":
+    def __enter__(self) -> Browser:
         return self
 
     def __exit__(self, *exc) -> None:

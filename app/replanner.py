@@ -1,68 +1,86 @@
-"""Latest-wins background replanning: a burst of requests never queues stale work."""
+"""Latest-wins background re-planning: a burst of changes never queues stale work.
+
+The owner says *that* its state changed (`poke`); the worker, when it is free, takes an
+immutable snapshot of the newest state (`snapshot()`), plans it and hands the result back.
+Changes arriving while it plans are folded into the next snapshot, so at most one plan is
+ever waiting, and it is always of the newest state.
+"""
 
 from __future__ import annotations
 
 import logging
 import threading
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Generic, TypeVar
 
 log = logging.getLogger(__name__)
+Request = TypeVar("Request")
+Result = TypeVar("Result")
 
 
-class Replanner:
-    """One worker thread; `submit` replaces any request not yet started with the newest one.
+class Replanner(Generic[Request, Result]):
+    """One worker thread running snapshot() -> work(request) -> done(request, result).
 
-    `work(request)` runs off the caller's thread; `done(request, result)` gets its result,
-    `failed(request, exc)` any exception (logged, never raised into the event thread).
+    `snapshot()` returns None when there is nothing new to plan; exceptions from `work` go to
+    `failed(request, exc)` and are logged, never raised into the caller's thread.
     """
 
-    def __init__(self, work: Callable[[Any], Any], done: Callable[[Any, Any], None], failed: Callable[[Any, BaseException], None]):
-        self._work, self._done, self._failed = work, done, failed
-        self._pending: Any = None
-        self._has_pending = False
-        self._cond = threading.Condition()
-        self._stopped = False
+    def __init__(
+        self,
+        snapshot: Callable[[], Request | None],
+        work: Callable[[Request], Result],
+        done: Callable[[Request, Result], None],
+        failed: Callable[[Request, BaseException], None],
+    ):
+        self._snapshot, self._work, self._done, self._failed = snapshot, work, done, failed
+        self._dirty = False
         self._busy = False
-        self.runs = 0
+        self._stopped = False
+        self._cond = threading.Condition()
+        self.runs = 0  # plans finished (benchmarks and tests read it)
         self._thread = threading.Thread(target=self._loop, daemon=True, name="dapf-replanner")
         self._thread.start()
 
-    def submit(self, request: Any) -> None:
+    def poke(self) -> None:
+        """The state changed: plan its newest snapshot when the worker is free."""
         with self._cond:
-            self._pending, self._has_pending = request, True
-            self._cond.notify()
+            self._dirty = True
+            self._cond.notify_all()
 
     @property
     def pending(self) -> bool:
-        """Is a request waiting to start?"""
-        return self._has_pending
+        """Is a change waiting to be planned?"""
+        return self._dirty
 
     def stop(self) -> None:
         with self._cond:
             self._stopped = True
-            self._cond.notify()
+            self._cond.notify_all()
 
     def idle(self, timeout: float = 30.0) -> bool:
-        """Wait until no request is pending or running (for tests and benchmarks)."""
+        """Wait until nothing is waiting or running (for tests and benchmarks); False on timeout."""
         with self._cond:
-            return self._cond.wait_for(lambda: not self._has_pending and not self._busy, timeout)
+            return self._cond.wait_for(lambda: (not self._dirty and not self._busy) or self._stopped, timeout)
 
     def _loop(self) -> None:
         while True:
             with self._cond:
-                self._cond.wait_for(lambda: self._has_pending or self._stopped)
+                self._cond.wait_for(lambda: self._dirty or self._stopped)
                 if self._stopped:
                     return
-                request, self._has_pending = self._pending, False
+                self._dirty = False
                 self._busy = True
+            request = None
             try:
-                result = self._work(request)
-                self.runs += 1
-                self._done(request, result)
+                request = self._snapshot()
+                if request is not None:
+                    result = self._work(request)
+                    self.runs += 1
+                    self._done(request, result)
             except Exception as exc:  # a planner failure must not kill the session
                 log.exception("planning failed (the session logs the scenario)")
                 try:
-                    self._failed(request, exc)
+                    self._failed(request, exc)  # type: ignore[arg-type]
                 except Exception:
                     log.exception("reporting a planning failure failed")
             finally:

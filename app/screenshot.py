@@ -11,14 +11,15 @@ from __future__ import annotations
 
 import html
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Sequence
 
 from dapf_core.scenario import Scenario
 
 from .browser import Browser, free_port
-from .server import CAMERA_PRESETS, COLORS, LABELS, App, legend_html
+from .server import App
+from .style import COLORS, LABELS, check_camera, legend_html
 
 SETTLE_TIMEOUT = 90.0
 
@@ -34,8 +35,10 @@ def plan_shots(scenarios: Sequence[Scenario], cameras: Sequence[str], output: st
     """Output names: OUT itself for one shot; for several, OUT as a directory (ends with /
     or exists as one), a pattern with {name} and {camera}, or OUT-<name>-<camera>.png."""
     for camera in cameras:
-        if camera not in CAMERA_PRESETS:
-            raise ValueError(f"--camera: unknown preset {camera!r} (known: {', '.join(CAMERA_PRESETS)})")
+        try:
+            check_camera(camera)
+        except ValueError as exc:
+            raise ValueError(f"--{exc}") from None
     pairs = [(s, c) for s in scenarios for c in cameras]
     out = Path(output)
     if len(pairs) == 1 and not output.endswith("/") and not out.is_dir():
@@ -71,16 +74,17 @@ def render(
     try:
         with Browser() as browser:
             page, session = browser.open(app, width, height)
+            tab = app.tab_of(session)
             for k, shot in enumerate(shots):
                 progress(f"[{k + 1}/{len(shots)}] {shot.scenario.name} ({shot.camera}) -> {shot.output}")
                 if session.scenario is not shot.scenario:
                     session.set_scenario(shot.scenario, frame_camera=True)
                 if layers is not None:
-                    session.show_layers(layers)
-                session.show_gizmos(panel)  # drag handles only with the panel, i.e. for UI pictures
-                session._frame_camera(shot.camera)
+                    tab.show_layers(layers)
+                tab.scene.show_handles(panel)  # drag handles only with the panel, i.e. for UI pictures
+                tab.scene.frame_camera(shot.camera)
                 wait_planned(session)
-                decorate(page, session, panel)
+                decorate(page, session, tab, panel)
                 png = settled_screenshot(page)
                 shot.output.parent.mkdir(parents=True, exist_ok=True)
                 shot.output.write_bytes(png)
@@ -146,14 +150,14 @@ _OVERLAY_SCRIPT = """
 """
 
 
-def decorate(page, session, panel: bool) -> None:
+def decorate(page, session, tab, panel: bool) -> None:
     """Overlay the legend and the scenario's path lengths; hide the GUI panel unless wanted."""
     plans = session.last_plans
     rows = []
     vg = plans.vg.length if plans is not None and plans.vg.found else None
     for key, color in COLORS.items():
-        r = getattr(plans, key, None) if plans is not None else None
-        if r is None or not r.found or not session.layers[key].value:
+        r = plans.results.get(key) if plans is not None else None
+        if r is None or not r.found or key not in tab.scene.layers:
             continue
         ratio = f" ({r.length / vg:.3f}x)" if vg else ""
         rows.append(f"<span style='color:rgb{color};text-shadow:0 0 1px #000'>&#9644;</span> {LABELS[key]}: {r.length:.1f}{ratio}")
@@ -163,7 +167,7 @@ def decorate(page, session, panel: bool) -> None:
     legend = (
         f"<div>{title}</div><div style='margin:4px 0'>{'<br>'.join(rows)}</div>"
         f"<div style='font-size:0.9em'>local minima escaped: {minima}</div>"
-        + legend_html(*(session.potential_range or (None, None)), paths=False)
+        + legend_html(*(tab.scene.potential_range or (None, None)), paths=False)
     )
     page.evaluate(_OVERLAY_SCRIPT, [legend, not panel])
 

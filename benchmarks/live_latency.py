@@ -20,8 +20,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from app.browser import Browser, free_port  # noqa: E402
-from app.server import App  # noqa: E402
+from dapf.browser import Browser, free_port  # noqa: E402
+from dapf.server import App  # noqa: E402
 from dapf_core.freespace import build_free_space  # noqa: E402
 from dapf_core.scenario import load_scenario  # noqa: E402
 
@@ -32,7 +32,7 @@ def instrument(session):
     """Record when each serial's paths and surface have been sent."""
     shown: dict[int, float] = {}
     done = threading.Condition()
-    real = session._show
+    real = session.replanner._done
 
     def show(request, plans):
         real(request, plans)
@@ -40,7 +40,6 @@ def instrument(session):
             shown[request.serial] = time.perf_counter()
             done.notify_all()
 
-    session._show = show
     session.replanner._done = show
     return shown, done
 

@@ -2,7 +2,7 @@
 
     python benchmarks/load_sessions.py [--sessions 20] [--seconds 10] [--scenario static_scenarios/paper_n50.json]
 
-Clients speak viser's protocol (app/loadtest.py); all on 127.0.0.1. Prints sessions held,
+Clients speak viser's protocol (tests/loadtest.py); all on 127.0.0.1. Prints sessions held,
 events sent and handled, re-plans, errors, HTTP responsiveness during the drags and memory.
 """
 
@@ -14,8 +14,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from app.loadtest import run_load  # noqa: E402
 from dapf_core.scenario import load_scenario  # noqa: E402
+from tests.loadtest import run_load  # noqa: E402
 
 
 def main() -> None:

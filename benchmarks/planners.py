@@ -25,7 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from dapf_core.field import FieldParams  # noqa: E402
 from dapf_core.freespace import build_free_space  # noqa: E402
 from dapf_core.generate import random_scenario  # noqa: E402
-from dapf_core.plan import plan_all  # noqa: E402
+from dapf_core.plan import plan  # noqa: E402
 from dapf_core.scenario import load_scenario  # noqa: E402
 from dapf_core.visibility import VisibilityGraph  # noqa: E402
 
@@ -71,7 +71,7 @@ def main() -> None:
         for field in ("short", "paper"):
             raw, pru, tig, mins, t_dapf, t_vg, t_drag, t_warm = [], [], [], [], [], [], [], []
             for s in scenes:
-                plans = plan_all(s, FieldParams(field=field))
+                plans = plan(s, FieldParams(field=field))
                 vg = plans.vg.length
                 raw.append(plans.dapf.length / vg)
                 pru.append(plans.pruned.length / vg)
@@ -94,7 +94,7 @@ def main() -> None:
             epf_ms = med([e["seconds"] for e in epf if "seconds" in e]) * 1000 if epf else float("nan")
             if epf:
                 ok = [e for e in epf if e.get("length")]
-                agree = sum(abs(e["length"] - plan_all(scenes[e["id"]], run_vg=True).vg.length) <= 1e-9 * e["length"] for e in ok) if field == "short" else None
+                agree = sum(abs(e["length"] - plan(scenes[e["id"]]).vg.length) <= 1e-9 * e["length"] for e in ok) if field == "short" else None
             print(f"{name:<14} {field:<6} {med(raw):8.3f} {med(pru):7.4f}/{max(pru):.4f} {med(tig):7.4f}/{max(tig):.4f} "
                   f"{med(mins):7.1f} {med(t_dapf) * 1000:8.1f} {med(t_vg) * 1000:7.1f} "
                   f"{(med(t_warm) * 1000 if t_warm else float('nan')):8.1f} "

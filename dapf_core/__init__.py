@@ -1,0 +1,60 @@
+"""dapf_core: DAPF path planning, its pruning and tightening, and the exact visibility graph.
+
+The public API, imported on first use so that `import dapf_core` stays cheap::
+
+    import dapf_core
+    plans = dapf_core.plan(dapf_core.load_scenario("u_trap.json"))
+    print(plans.tight.length, plans.vg.length)
+
+`plan(scenario, params=None, *, pruning="tight", time_limit=None, cache=None) -> Plans` runs
+every registered planner (`PLANNERS`); `Plans` maps each name to a `PlanResult` (found, path,
+length, seconds, stats, reason). Scenarios are loaded, parsed and saved as JSON, or generated
+in the paper's setting with `random_scenario`; invalid input raises `ScenarioError` (source,
+field, problem) and invalid parameters `ParameterError` (field, problem).
+"""
+
+from __future__ import annotations
+
+from importlib import import_module
+from typing import TYPE_CHECKING, Any
+
+__version__ = "0.2.0"
+
+_EXPORTS = {
+    "plan": "plan", "Plans": "plan", "PlanCache": "plan",
+    "PlanResult": "result",
+    "FieldParams": "params", "FieldPreset": "params", "Pruning": "params", "ParameterError": "params",
+    "FIELD_PRESETS": "params", "PRUNING_OPTIONS": "params",
+    "Scenario": "scenario", "ScenarioError": "scenario", "load_scenario": "scenario",
+    "parse_scenario": "scenario", "save_scenario": "scenario", "dump_scenario": "scenario",
+    "random_scenario": "generate",
+    "PLANNERS": "planners", "Planner": "planners",
+    "bundled_scenarios": "bundled", "bundled_scenario": "bundled",
+}
+__all__ = [
+    "FIELD_PRESETS", "PLANNERS", "PRUNING_OPTIONS", "FieldParams", "FieldPreset", "ParameterError", "PlanCache",
+    "PlanResult", "Planner", "Plans", "Pruning", "Scenario", "ScenarioError", "__version__", "bundled_scenario",
+    "bundled_scenarios", "dump_scenario", "load_scenario", "parse_scenario", "plan", "random_scenario", "save_scenario",
+]
+
+if TYPE_CHECKING:
+    from .bundled import bundled_scenario, bundled_scenarios
+    from .generate import random_scenario
+    from .params import FIELD_PRESETS, PRUNING_OPTIONS, FieldParams, FieldPreset, ParameterError, Pruning
+    from .plan import PlanCache, Plans, plan
+    from .planners import PLANNERS, Planner
+    from .result import PlanResult
+    from .scenario import Scenario, ScenarioError, dump_scenario, load_scenario, parse_scenario, save_scenario
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'dapf_core' has no attribute {name!r}")
+    value = getattr(import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

@@ -13,14 +13,15 @@ from __future__ import annotations
 import csv
 import math
 import statistics
+from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterable, Iterator
 
 from .field import FieldParams
 from .generate import random_scenario
-from .plan import PLANNERS, plan_all
+from .plan import plan
+from .planners import PLANNER_NAMES
 
 COLUMNS = ["scene", "n", "seed", "planner", "found", "length", "seconds", "local_minima", "grid", "field"]
 CSV_NAME, REPORT_NAME = "runs.csv", "report.md"
@@ -62,13 +63,13 @@ def run_scene(task: SceneTask, field: str = "short") -> list[dict]:
     """Plan one scene with every planner; one CSV row per planner."""
     global _warm
     if not _warm:  # a process's first plan pays one-off costs (imports, caches): keep them out of the times
-        plan_all(random_scenario(20, 1), FieldParams(field=field))
+        plan(random_scenario(20, 1), FieldParams(field=field))
         _warm = True
     scenario = random_scenario(task.n, task.seed)
-    plans = plan_all(scenario, FieldParams(field=field))
+    plans = plan(scenario, FieldParams(field=field))
     grid = plans.dapf.stats.get("params", {}).get("grid") if plans.dapf.found else None
     rows = []
-    for planner in PLANNERS:
+    for planner in PLANNER_NAMES:
         r = getattr(plans, planner)
         rows.append({
             "scene": task.scene, "n": task.n, "seed": task.seed, "planner": planner, "found": int(r.found),
@@ -148,7 +149,7 @@ def run_bench(
         for row in read_runs(csv_path):
             if row["field"] == field:
                 by_scene.setdefault((row["scene"], row["seed"]), set()).add(row["planner"])
-        done = {key for key, planners in by_scene.items() if planners >= set(PLANNERS)}
+        done = {key for key, planners in by_scene.items() if planners >= set(PLANNER_NAMES)}
     elif csv_path.exists():
         csv_path.unlink()
     todo = [t for t in tasks if (t.scene, t.seed) not in done]
@@ -266,11 +267,11 @@ def report_markdown(rows: list[dict]) -> str:
         "",
         "## Success rate (found / runs)",
         "",
-        "| N | " + " | ".join(PLANNERS) + " |",
-        "|---|" + "---|" * len(PLANNERS),
+        "| N | " + " | ".join(PLANNER_NAMES) + " |",
+        "|---|" + "---|" * len(PLANNER_NAMES),
     ]
     for n in counts:
-        cells = [f"{s[(n, p)]['found']}/{s[(n, p)]['runs']}" if (n, p) in s else "-" for p in PLANNERS]
+        cells = [f"{s[(n, p)]['found']}/{s[(n, p)]['runs']}" if (n, p) in s else "-" for p in PLANNER_NAMES]
         lines.append(f"| {n} | " + " | ".join(cells) + " |")
     lines += ["", "The paper reports that DAPF never failed.", ""]
     lines += ["## Plots", ""] + [f"![{name}]({name})" for name in PLOTS] + [""]

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 
 class TimeLimitReached(Exception):
-    """Raised inside a planner whose budget is spent; plan_all turns it into found: false."""
+    """Raised inside a planner whose budget is spent; plan turns it into found: false."""
 
     def __init__(self, seconds: float):
         super().__init__(f"stopped at the time limit of {seconds:g} s")
@@ -22,7 +22,7 @@ class Budget:
     deadline: float | None = None
 
     @classmethod
-    def start(cls, seconds: float | None) -> "Budget":
+    def start(cls, seconds: float | None) -> Budget:
         if seconds is None:
             return UNLIMITED
         if not seconds > 0:

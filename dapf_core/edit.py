@@ -12,7 +12,7 @@ from .scenario import Scenario, ScenarioError
 
 def _obstacle_index(scenario: Scenario, index: int) -> int:
     if not 0 <= index < len(scenario.obstacles):
-        raise ScenarioError(f"edit: obstacles[{index}]: no such obstacle ({len(scenario.obstacles)} in the scenario)")
+        raise ScenarioError("edit", f"obstacles[{index}]", f"no such obstacle ({len(scenario.obstacles)} in the scenario)")
     return index
 
 
@@ -44,7 +44,7 @@ def add_square(scenario: Scenario, center, side: float | None = None) -> Scenari
     """Add an axis-aligned square centred at `center` (clipped into the bounds)."""
     side = default_square_side(scenario) if side is None else float(side)
     if not (math.isfinite(side) and side > 0):
-        raise ScenarioError(f"edit: side: must be a positive number, got {side!r}")
+        raise ScenarioError("edit", "side", f"must be a positive number, got {side!r}")
     x0, y0, x1, y1 = scenario.bounds
     h = side / 2
     cx = min(max(float(center[0]), x0 + h), x1 - h) if x1 - x0 > side else (x0 + x1) / 2
@@ -67,11 +67,3 @@ def free_spot(scenario: Scenario, side: float | None = None) -> tuple[float, flo
                 return x, y
     return cx, cy
 
-
-def obstacle_at(scenario: Scenario, point) -> int | None:
-    """Index of the topmost (last) obstacle containing `point`, if any."""
-    p = Point(float(point[0]), float(point[1]))
-    for k in range(len(scenario.obstacles) - 1, -1, -1):
-        if Polygon(scenario.obstacles[k]).covers(p):
-            return k
-    return None

@@ -26,52 +26,11 @@ from functools import cached_property, lru_cache
 
 import numpy as np
 import shapely
-from scipy import fft as sfft
-from scipy import ndimage
+from scipy import fft as sfft, ndimage
 
 from .freespace import FreeSpace
-from .scenario import FIELD_PRESETS, PARAM_LIMITS, Scenario
-
-DEFAULT_MAX_CELLS = 1_000_000
-
-
-@dataclass(frozen=True)
-class FieldParams:
-    """Planner parameters; None means 'from the paper's rule'. Every value can be overridden."""
-
-    field: str = "short"
-    dh: float | None = None
-    p: int | None = None  # perimeter points per obstacle (eq. 6 for squares: 4 p_side - 4)
-    k_g: float | None = None
-    k_o: float | None = None
-    k_r: float | None = None
-    cutoff_cells: float = 3.0
-    max_cells: int = DEFAULT_MAX_CELLS
-    descents: int | None = None  # 1: from the start (the paper); 2: also from the goal. Default: 2 short, 1 paper
-
-    def __post_init__(self) -> None:
-        if self.field not in FIELD_PRESETS:
-            raise ValueError(f"field: unknown preset {self.field!r} (known: {', '.join(FIELD_PRESETS)})")
-        for key in ("dh", "p", "k_g", "k_o", "k_r", "cutoff_cells", "max_cells"):
-            value = getattr(self, key)
-            if value is None:
-                continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                raise ValueError(f"{key}: must be a positive finite number, got {value!r}")
-            if key in PARAM_LIMITS and value > PARAM_LIMITS[key]:
-                raise ValueError(f"{key}: {value!r} exceeds the limit {PARAM_LIMITS[key]:g}")
-        if self.descents not in (None, 1, 2):
-            raise ValueError(f"descents: must be 1 or 2, got {self.descents!r}")
-
-    @property
-    def descents_used(self) -> int:
-        return self.descents if self.descents is not None else (2 if self.field == "short" else 1)
-
-    @classmethod
-    def from_scenario(cls, scenario: Scenario, **overrides) -> "FieldParams":
-        values = {k: v for k, v in dict(scenario.params).items() if k in cls.__dataclass_fields__}
-        values.update({k: v for k, v in overrides.items() if v is not None})
-        return cls(**values)
+from .params import FieldParams
+from .scenario import Scenario
 
 
 @dataclass(frozen=True, eq=False)

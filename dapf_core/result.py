@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -27,6 +27,12 @@ class PlanResult:
     @property
     def length(self) -> float | None:
         return polyline_length(self.path) if self.found else None
+
+    def with_seconds(self, seconds: float) -> PlanResult:
+        return replace(self, seconds=seconds)
+
+    def plus_seconds(self, extra: float) -> PlanResult:
+        return replace(self, seconds=self.seconds + extra)
 
     def to_json(self) -> dict[str, Any]:
         """The public JSON form (`dapf plan --json`): found, length, seconds, path, then stats."""

@@ -10,13 +10,16 @@ from __future__ import annotations
 import json
 import math
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import shapely
 from shapely.geometry import Point, Polygon
+
+from .params import ParameterError, check_parameter
 
 Vec = tuple[float, float]
 Ring = tuple[Vec, ...]
@@ -28,29 +31,26 @@ MAX_VERTICES = 20_000
 MAX_ABS_COORD = 1e9
 MAX_NAME_LENGTH = 200
 
-#: Planner parameters a scenario file may carry under "params" (all optional), with their types.
-PARAM_TYPES: dict[str, tuple[type, ...]] = {
-    "field": (str,),
-    "dh": (int, float),
-    "p": (int,),
-    "k_g": (int, float),
-    "k_o": (int, float),
-    "k_r": (int, float),
-    "cutoff_cells": (int, float),
-    "max_cells": (int,),
-    "descents": (int,),
-}
-FIELD_PRESETS = ("short", "paper")
-#: Upper limits of planner parameters: beyond them a grid, a perimeter sampling or a kernel
-#: would need gigabytes or hours. Files and FieldParams both enforce them.
-PARAM_LIMITS: dict[str, float] = {"p": 2000, "max_cells": 4_000_000, "cutoff_cells": 50}
-
 _REQUIRED = ("bounds", "start", "goal", "obstacles")
 _OPTIONAL = ("name", "description", "params")
 
 
 class ScenarioError(ValueError):
-    """A scenario document is invalid; the message is one line: '<source>: <field>: <problem>'."""
+    """A scenario is invalid: `source` (file name, "upload", "edit"), `field` (e.g. "start",
+    "obstacles[3]") and `problem` say where and why; str() is the one line '<source>: <field>: <problem>'.
+
+    Control characters from the document (e.g. in a key) are escaped and long parts cut, so the
+    line stays one line whatever the input.
+    """
+
+    def __init__(self, source: str, field: str, problem: str) -> None:
+        super().__init__(source, field, problem)
+        self.source = _one_line(source, 300)
+        self.field = _one_line(field, 120)
+        self.problem = _one_line(problem, 400)
+
+    def __str__(self) -> str:
+        return f"{self.source}: {self.field}: {self.problem}"
 
 
 @dataclass(frozen=True)
@@ -77,7 +77,7 @@ class Scenario:
     def height(self) -> float:
         return self.bounds[3] - self.bounds[1]
 
-    def with_endpoint(self, which: str, xy, source: str = "edit") -> "Scenario":
+    def with_endpoint(self, which: str, xy, source: str = "edit") -> Scenario:
         """A copy with start or goal moved, checked as the loader checks it (raises ScenarioError).
 
         The obstacles are not re-validated (they have not changed), so a drag stays cheap.
@@ -93,14 +93,13 @@ class Scenario:
         _check_endpoints_not_inside(self.obstacles, point, point, source, labels=(which,))
         return replace(self, **{which: point})
 
-    def with_changes(self, **changes: Any) -> "Scenario":
+    def with_changes(self, **changes: Any) -> Scenario:
         """A copy with some fields replaced, re-validated (raises ScenarioError)."""
         return scenario_from_dict(scenario_to_dict(replace(self, **changes)), source="edit")
 
 
 def _fail(source: str, where: str, problem: str) -> ScenarioError:
-    """The one-line error: control characters from the file (e.g. in a key) are escaped, long parts cut."""
-    return ScenarioError(f"{_one_line(source, 300)}: {_one_line(where, 120)}: {_one_line(problem, 400)}")
+    return ScenarioError(source, where, problem)
 
 
 def _one_line(text: str, limit: int) -> str:
@@ -163,27 +162,12 @@ def _params(value: Any, source: str) -> dict[str, Any]:
         raise _fail(source, "params", f"expected an object, got {_describe(value)}")
     out: dict[str, Any] = {}
     for key, item in value.items():
-        where = f"params.{key}"
-        if key not in PARAM_TYPES:
-            raise _fail(source, where, f"unknown parameter (known: {', '.join(PARAM_TYPES)})")
-        if item is None:
-            continue
-        types = PARAM_TYPES[key]
-        if isinstance(item, bool) or not isinstance(item, types):
-            raise _fail(source, where, f"expected {' or '.join(t.__name__ for t in types)}, got {_describe(item)}")
-        if key == "field":
-            if item not in FIELD_PRESETS:
-                raise _fail(source, where, f"unknown field preset {item!r} (known: {', '.join(FIELD_PRESETS)})")
-        elif key == "descents":
-            if item not in (1, 2):
-                raise _fail(source, where, f"must be 1 (from the start) or 2 (from both ends), got {item!r}")
-        else:
-            number = _number(item, source, where)
-            if number <= 0:
-                raise _fail(source, where, f"must be positive, got {item!r}")
-            if key in PARAM_LIMITS and number > PARAM_LIMITS[key]:
-                raise _fail(source, where, f"{item!r} exceeds the limit {PARAM_LIMITS[key]:g}")
-        out[key] = item
+        try:
+            checked = check_parameter(key, item)
+        except ParameterError as exc:
+            raise _fail(source, f"params.{key}", exc.problem) from None
+        if checked is not None:
+            out[key] = checked
     return out
 
 

@@ -41,16 +41,20 @@ def assert_path_valid(scenario, path, union=None):
 def served_in_browser(name: str, width: int = 1000, height: int = 700):
     """The app on a free port with one headless Chromium tab that has planned: (app, page, session).
 
-    Skips loudly when no browser can be had (see app.browser).
+    Skips loudly when no browser can be had (see dapf.browser); under CI=true that fails instead.
     """
+    import os
+
     import pytest
 
-    from app.browser import Browser, browser_problem, free_port
-    from app.server import App
+    from dapf.browser import Browser, browser_problem, free_port
+    from dapf.server import App
     from dapf_core.scenario import load_scenario
 
     problem = browser_problem()
     if problem:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"BROWSER MISSING ON CI: {problem}")
         pytest.skip(f"BROWSER TESTS SKIPPED: {problem}")
     app = App(load_scenario(STATIC / f"{name}.json"), port=free_port())
     browser = Browser()

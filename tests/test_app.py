@@ -17,6 +17,10 @@ def served():
         yield app, session, page
 
 
+def status(app, session) -> str:
+    return app.tab_of(session).panel.status.content
+
+
 def second_tab(app, page, session):
     """Open another tab on the same server; its session once it has planned."""
     other = page.context.new_page()
@@ -34,7 +38,7 @@ def test_page_connects_plans_and_replans_on_moves(served):
     app, session, page = served
     plans = session.last_plans
     assert plans is not None and plans.vg.found and plans.dapf.found
-    assert "| visibility graph | yes |" in session.stats.content
+    assert "| visibility graph | yes |" in app.tab_of(session).panel.stats.content
     first = plans.vg.length
 
     assert session.move_endpoint("start", (120.0, 300.0))
@@ -47,9 +51,10 @@ def test_page_connects_plans_and_replans_on_moves(served):
     # Into the obstacle: refused with a message, the last valid scenario and paths are kept.
     serial = session.shown_serial
     assert not session.move_endpoint("start", (300.0, 240.0))
-    assert "inside obstacle" in session.status.content
+    assert "inside obstacle" in status(app, session)
     assert session.scenario.start == (120.0, 300.0)
     assert session.shown_serial == serial
+    assert app.tab_of(session).panel.endpoints["start"].value == (120.0, 300.0)  # the widget went back
 
 
 def test_a_burst_of_moves_is_latest_wins(served):
@@ -104,7 +109,7 @@ def test_obstacles_move_add_delete_and_clear(served):
     inner = Polygon(before.obstacles[0]).representative_point()
     cx, cy = inner.x, inner.y
     assert not session.move_obstacle(0, sx - cx, sy - cy)
-    assert "start" in session.status.content and session.scenario is before
+    assert "start" in status(app, session) and session.scenario is before
     # Add (free spot and a given point), select, delete, clear.
     assert session.add_obstacle(None)
     assert len(session.scenario.obstacles) == n + 1 and session.selected == n
@@ -123,39 +128,50 @@ def test_obstacles_move_add_delete_and_clear(served):
 
 def test_parameter_widgets_reach_the_planner(served):
     app, session, page = served
-    session.dh.value = 5.0
-    session.field_choice.value = "paper"
-    session.pruning.value = "prune (paper, Fig. 4)"
-    session.replan()
+    panel = app.tab_of(session).panel
+    panel.numbers["dh"].value = 5.0
+    panel.field_choice.value = "paper"
+    panel.pruning.value = "prune (paper, Fig. 4)"
+    assert panel.submit_settings()  # what a user's change of any of them does
     assert session.replanner.idle(60)
     plans = session.last_plans
     used = plans.dapf.stats["params"]
     assert used["dh"] == pytest.approx(5.0) and used["field"] == "paper"
     assert plans.pruned.found and not plans.tight.found
-    assert "dh 5" in session.stats.content
-    session.pruning.value = "none (raw only)"
-    session.replan()
+    assert "dh 5" in panel.stats.content
+    panel.pruning.value = "none (raw only)"
+    assert panel.submit_settings()
     assert session.replanner.idle(60)
     assert session.last_plans.dapf.found and not session.last_plans.pruned.found
+    # A value the planner refuses: one line naming it, the widget back to the last accepted value.
+    panel.numbers["cutoff_cells"].value = 0.1
+    assert not panel.submit_settings()
+    assert "cutoff_cells" in status(app, session) and panel.numbers["cutoff_cells"].value == 3.0
 
 
 def test_play_animates_a_robot_along_the_path(served):
     app, session, page = served
+    tab = app.tab_of(session)
     seen = []
-    real = session._animate
+    real = tab.show_robot
 
-    def spy(token, pts):
-        seen.append(pts)
-        real(token, pts)
+    def spy(position):
+        seen.append(position)
+        real(position)
 
-    session._animate = spy
-    assert session.play()
-    deadline = time.time() + 10
-    while not seen and time.time() < deadline:
+    tab.show_robot = spy  # the session calls its view's method
+    assert session.play("tight")
+    deadline = time.time() + 20
+    while len(seen) < 10 and time.time() < deadline:
         time.sleep(0.05)
-    assert seen and np.allclose(seen[0][:, :2], session._xy(session.last_plans.tight.path))
-    session.set_scenario(session.scenario)  # a new scene stops the animation
-    assert session._animation > 1
+    path = tab.path_points("tight", session.last_plans.tight.path)
+    assert len(seen) >= 10 and np.allclose(seen[0][:2], path[0, :2])
+    assert tab.scene.robot is not None
+    # The robot moves forward along the path: its distance from the start only grows.
+    along = [np.hypot(*(np.array(p[:2]) - path[0, :2])) for p in seen[:10]]
+    assert along == sorted(along) and along[-1] > along[0]
+    session.set_scenario(session.scenario)  # a new scene stops the animation and removes the robot
+    assert session.playback.wait(5) and seen[-1] is None and tab.scene.robot is None
 
 
 def test_a_planner_that_raises_shows_in_its_own_tab_and_the_others_carry_on(served, caplog):
@@ -170,12 +186,12 @@ def test_a_planner_that_raises_shows_in_its_own_tab_and_the_others_carry_on(serv
     kept = session.last_plans
     assert session.move_endpoint("start", (110.0, 310.0))
     assert session.replanner.idle(60)
-    assert "planning failed (RuntimeError: boom)" in session.status.content
+    assert "planning failed (RuntimeError: boom)" in status(app, session)
     assert session.last_plans is kept and session.errors == ["RuntimeError: boom"]
     assert any("u_trap" in r.getMessage() and "boom" in r.getMessage() for r in caplog.records)  # logged with its scenario
     assert second.move_endpoint("goal", (640.0, 360.0))
     assert second.replanner.idle(60)
-    assert second.last_plans.vg.path[-1].tolist() == [640.0, 360.0] and "planned" in second.status.content
+    assert second.last_plans.vg.path[-1].tolist() == [640.0, 360.0] and "planned" in status(app, second)
     session.replanner._work = real  # the tab recovers on its next change
     assert session.move_endpoint("start", (115.0, 315.0))
     assert session.replanner.idle(60)
@@ -185,15 +201,16 @@ def test_a_planner_that_raises_shows_in_its_own_tab_and_the_others_carry_on(serv
 def test_dragging_the_gizmo_is_deferred_to_the_worker_and_latest_wins(served):
     app, session, page = served
     scale = 10.0 / 750.0
+    scene = app.tab_of(session).scene
     for k in range(40):  # what viser calls for each TransformControlsUpdate message
-        session._gizmo_moved("start", (100.0 * scale + k * 0.01, 300.0 * scale, 2.3))
+        scene._handle_moved("start", (100.0 * scale + k * 0.01, 300.0 * scale, 2.3))
     assert session.replanner.idle(60)
     x = (100.0 * scale + 39 * 0.01) / scale
     assert session.scenario.start[0] == pytest.approx(x) and session.shown_scenario == session.scenario
     assert session.last_plans.vg.path[0][0] == pytest.approx(x)
-    session._gizmo_moved("start", (300.0 * scale, 240.0 * scale, 2.3))  # into the obstacle
+    scene._handle_moved("start", (300.0 * scale, 240.0 * scale, 2.3))  # into the obstacle
     assert session.replanner.idle(60)
-    assert "inside obstacle" in session.status.content and session.scenario.start[0] == pytest.approx(x)
+    assert "inside obstacle" in status(app, session) and session.scenario.start[0] == pytest.approx(x)
 
 
 def test_uploads_are_validated_and_a_bad_one_keeps_the_scenario(served, tmp_path):
@@ -202,20 +219,21 @@ def test_uploads_are_validated_and_a_bad_one_keeps_the_scenario(served, tmp_path
     from viser._gui_handles import UploadedFile
 
     app, session, page = served
+    panel = app.tab_of(session).panel
     before = session.scenario
-    real = session.upload
+    real = panel.upload
     for name, content, fragment in (
         ("../../etc/evil.json", b'{"bounds": [0, 0, 1, 1], "start": [0, 0], "goal": [1, 1], "obstacles": [], "x": 1}', "unknown"),
         ("huge.json", b" " * (3 * 1024 * 1024), "exceed the limit"),
         ("nan.json", b'{"bounds": [0, 0, NaN, 1]}', "NaN"),
     ):
-        session.upload = SimpleNamespace(value=UploadedFile(name, content))
-        session._uploaded()
-        assert fragment in session.status.content and session.scenario is before
-        assert "/" not in session.status.content.split(":")[1]  # the user's path is not echoed back as a path
+        panel.upload = SimpleNamespace(value=UploadedFile(name, content))
+        panel._uploaded()
+        assert fragment in status(app, session) and session.scenario is before
+        assert "/" not in status(app, session).split(":")[1]  # the user's path is not echoed back as a path
     maze = (STATIC / "maze.json").read_bytes()
-    session.upload = SimpleNamespace(value=UploadedFile("mine.json", maze))
-    session._uploaded()
+    panel.upload = SimpleNamespace(value=UploadedFile("mine.json", maze))
+    panel._uploaded()
     assert session.replanner.idle(60)
     assert session.scenario.name == "maze" and session.last_plans.vg.found
-    session.upload = real
+    panel.upload = real

@@ -6,8 +6,9 @@ import statistics
 
 import pytest
 
-from dapf_core.bench import CSV_NAME, PLANNERS, PLOTS, REPORT_NAME, run_bench
-from dapf_core.cli import main
+from dapf_core.bench import CSV_NAME, PLOTS, REPORT_NAME, run_bench
+from dapf_core.planners import PLANNER_NAMES
+from dapf.cli import main
 
 
 def csv_rows(path):
@@ -31,8 +32,8 @@ def tiny(tmp_path_factory):
 
 def test_tiny_run_writes_csv_report_and_plots(tiny):
     rows = csv_rows(tiny / CSV_NAME)
-    assert len(rows) == 2 * 3 * len(PLANNERS)
-    assert {(r["n"], r["planner"]) for r in rows} == {(n, p) for n in ("10", "30") for p in PLANNERS}
+    assert len(rows) == 2 * 3 * len(PLANNER_NAMES)
+    assert {(r["n"], r["planner"]) for r in rows} == {(n, p) for n in ("10", "30") for p in PLANNER_NAMES}
     assert all(r["found"] == "1" for r in rows)  # every scene of the paper's setting is solvable
     for name in PLOTS:
         from PIL import Image
@@ -64,7 +65,7 @@ def test_report_tables_are_the_csv_numbers(tiny):
             checked += 1
     assert checked == 2 * 2 + 2 * 3
     success = dict((row[0], row[1:]) for row in table_rows(report, "Success rate"))
-    assert success["10"] == ["3/3"] * len(PLANNERS)
+    assert success["10"] == ["3/3"] * len(PLANNER_NAMES)
 
 
 def test_resume_finishes_an_interrupted_run(tmp_path, tiny):
@@ -80,12 +81,12 @@ def test_resume_finishes_an_interrupted_run(tmp_path, tiny):
     with pytest.raises(KeyboardInterrupt):
         run_bench([10, 30], 3, tmp_path, seed=5, progress=progress)
     kept = csv_rows(tmp_path / CSV_NAME)
-    assert len({r["scene"] for r in kept}) == 4 and len(kept) == 4 * len(PLANNERS)
+    assert len({r["scene"] for r in kept}) == 4 and len(kept) == 4 * len(PLANNER_NAMES)
     assert (tmp_path / REPORT_NAME).exists()  # the report of what finished is written on the way out
     summary = run_bench([10, 30], 3, tmp_path, seed=5, resume=True)
     assert summary["skipped"] == 4
     rows = csv_rows(tmp_path / CSV_NAME)
-    assert len(rows) == 6 * len(PLANNERS) and len({(r["scene"], r["planner"]) for r in rows}) == len(rows)
+    assert len(rows) == 6 * len(PLANNER_NAMES) and len({(r["scene"], r["planner"]) for r in rows}) == len(rows)
     # Seeded: the resumed run has the same scenes and lengths as the uninterrupted one.
     full = {(r["scene"], r["planner"]): r["length"] for r in csv_rows(tiny / CSV_NAME)}
     assert {(r["scene"], r["planner"]): r["length"] for r in rows} == full

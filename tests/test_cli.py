@@ -4,7 +4,7 @@ import sys
 
 from .conftest import STATIC
 
-DAPF = [sys.executable, "-m", "dapf_core.cli"]
+DAPF = [sys.executable, "-m", "dapf"]
 
 
 def run(*args):
@@ -50,11 +50,9 @@ def test_plan_missing_file_is_one_line():
 
 
 def test_shot_without_a_browser_says_how_to_install_one(tmp_path, monkeypatch, capsys):
-    import app.browser
+    from dapf.cli import main
 
-    from dapf_core.cli import main
-
-    monkeypatch.setattr(app.browser, "CHROMIUM", str(tmp_path / "no-chromium"))
+    monkeypatch.setenv("DAPF_CHROMIUM", str(tmp_path / "no-chromium"))
     assert main(["shot", str(STATIC / "u_trap.json"), "-o", str(tmp_path / "x.png")]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "apt-get install -y chromium" in err

@@ -5,7 +5,7 @@ from dapf_core.field import FieldParams, compute_field, rule_dh
 from dapf_core.freespace import build_free_space
 from dapf_core.generate import random_scenario
 from dapf_core.geometry import polyline_length
-from dapf_core.plan import plan_all
+from dapf_core.plan import plan
 from dapf_core.scenario import load_scenario
 
 from .conftest import STATIC, assert_path_valid, obstacle_union
@@ -31,25 +31,25 @@ def check_all(scenario, plans):
 @pytest.mark.parametrize("field", ["short", "paper"])
 def test_traps_found_and_collision_free(name, field):
     s = load_scenario(STATIC / f"{name}.json")
-    check_all(s, plan_all(s, FieldParams(field=field)))
+    check_all(s, plan(s, FieldParams(field=field)))
 
 
 @pytest.mark.parametrize("n", [10, 50, 100, 150, 200])
 def test_paper_setting_random_scenes(n):
     for seed in range(6 if n <= 100 else 3):
         s = random_scenario(n, 1000 + seed)
-        check_all(s, plan_all(s))
+        check_all(s, plan(s))
 
 
 def test_rotated_and_dense_scenes():
     for seed in range(4):
         for s in (random_scenario(60, seed, rotated=True), random_scenario(100, seed, side=(20, 40))):
-            check_all(s, plan_all(s))
+            check_all(s, plan(s))
 
 
 def test_unreachable_is_prompt_and_builds_no_grid():
     s = load_scenario(STATIC / "unreachable.json")
-    plans = plan_all(s)
+    plans = plan(s)
     for key in ("dapf", "pruned", "tight", "vg"):
         r = getattr(plans, key)
         assert not r.found and r.length is None and len(r.path) == 0
@@ -59,7 +59,7 @@ def test_unreachable_is_prompt_and_builds_no_grid():
 
 def test_trap_escapes_a_local_minimum_and_reports_it():
     s = load_scenario(STATIC / "u_trap.json")
-    plans = plan_all(s)
+    plans = plan(s)
     assert plans.dapf.stats["local_minima"] >= 1
     minima = np.array(plans.dapf.stats["minima"])
     # The recorded minimum lies in the cup of the U (x in 250..400, y in 255..495).
@@ -126,22 +126,22 @@ def test_blocked_mask_is_exactly_the_nodes_whose_cell_touches_an_obstacle(make):
 
 def test_two_descents_keep_the_shorter_and_paper_preset_uses_one():
     s = load_scenario(STATIC / "l_shape.json")
-    one = plan_all(s, FieldParams(descents=1))
-    two = plan_all(s, FieldParams())
+    one = plan(s, FieldParams(descents=1))
+    two = plan(s, FieldParams())
     check_all(s, two)
     assert two.tight.length <= one.tight.length + 1e-9 and two.pruned.stats["descent_from"] in ("start", "goal", "both")
     np.testing.assert_array_equal(two.dapf.path, one.dapf.path)  # the raw path is the start's descent
     assert two.dapf.stats["descents"] == 2 and "descents" not in one.dapf.stats
-    assert "descents" not in plan_all(s, FieldParams(field="paper")).dapf.stats
+    assert "descents" not in plan(s, FieldParams(field="paper")).dapf.stats
 
 
 def test_walk_joining_both_descents_is_pruned_tightened_and_collision_free():
     """Seed 211 is a scene where the walk over both descents' pruned paths wins."""
     s = random_scenario(60, 211, side=(20, 40))
-    plans = plan_all(s)
+    plans = plan(s)
     check_all(s, plans)
     assert plans.pruned.stats["descent_from"] == plans.tight.stats["descent_from"] == "both"
-    assert plans.tight.length < plan_all(s, FieldParams(descents=1)).tight.length - 1e-6
+    assert plans.tight.length < plan(s, FieldParams(descents=1)).tight.length - 1e-6
 
 
 @pytest.mark.parametrize("bad", [0, 3, 1.5, "2"])
@@ -157,13 +157,13 @@ def test_grid_crosses_pinch_points_by_portals():
     """The wall's only gaps are corner pinches no grid cell fits through: the descent steps
     across one (the raw path holds a pinch point) and the tight path is optimal."""
     s = load_scenario(STATIC / "pinch_wall.json")
-    plans = plan_all(s)
+    plans = plan(s)
     check_all(s, plans)
     pinches = {(75.0 * k, 375.0) for k in range(1, 10)}
     assert pinches & {tuple(p) for p in plans.dapf.path.tolist()}
     assert plans.tight.length <= plans.vg.length * 1.02
     for field in ("paper",):  # one descent, the paper's field: the portals serve it too
-        check_all(s, plan_all(s, FieldParams(field=field)))
+        check_all(s, plan(s, FieldParams(field=field)))
 
 
 def test_gap_narrower_than_the_finest_grid_is_crossed_at_its_neck():
@@ -175,7 +175,7 @@ def test_gap_narrower_than_the_finest_grid_is_crossed_at_its_neck():
         [[0, 45], [99.95, 45], [99.95, 55], [0, 55]],  # leaves 0.05 at the right bound
     ]}
     s = scenario_from_dict(doc)
-    plans = plan_all(s, FieldParams(max_cells=2_000))
+    plans = plan(s, FieldParams(max_cells=2_000))
     check_all(s, plans)
     assert (plans.dapf.path[:, 0] > 99.9).any()  # through the neck, by the right bound
 
@@ -184,7 +184,7 @@ def test_start_equal_to_goal_is_found_with_no_walk():
     from dapf_core.scenario import scenario_from_dict
 
     s = scenario_from_dict({"bounds": [0, 0, 10, 10], "start": [3, 3], "goal": [3, 3], "obstacles": [[[5, 5], [6, 5], [6, 6]]]})
-    plans = plan_all(s)
+    plans = plan(s)
     for key in ("dapf", "pruned", "tight", "vg"):
         r = getattr(plans, key)
         assert r.found and r.length == 0.0 and tuple(r.path[0]) == tuple(r.path[-1]) == (3.0, 3.0)

@@ -1,9 +1,13 @@
 """20 real websocket clients dragging at once for 10 s (viser's own protocol, 127.0.0.1 only)."""
 
-from app.loadtest import run_load
+import pytest
+
 from dapf_core.scenario import load_scenario
 
 from .conftest import STATIC
+from .loadtest import run_load
+
+pytestmark = pytest.mark.load
 
 
 def test_twenty_sessions_dragging_hold_and_each_ends_on_its_own_last_state():

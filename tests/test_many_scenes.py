@@ -9,7 +9,7 @@ from shapely.geometry import Point, Polygon, box
 
 from dapf_core.field import FieldParams
 from dapf_core.generate import random_scenario
-from dapf_core.plan import plan_all
+from dapf_core.plan import plan
 from dapf_core.scenario import scenario_from_dict
 
 from .conftest import assert_path_valid, obstacle_union
@@ -140,7 +140,7 @@ def test_hundreds_of_random_scenes(block):
     counts = {"reachable": 0, "unreachable": 0}
     for seed in range(block * 50, block * 50 + 50):
         s = scene(seed)
-        plans = plan_all(s, FieldParams(max_cells=60_000))
+        plans = plan(s, FieldParams(max_cells=60_000))
         want = reachable(s)
         counts["reachable" if want else "unreachable"] += 1
         union = obstacle_union(s)

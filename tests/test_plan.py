@@ -5,14 +5,15 @@ import numpy as np
 from dapf_core.field import FieldParams
 from dapf_core.freespace import build_free_space
 from dapf_core.generate import random_scenario
-from dapf_core.plan import PLANNERS, PlanCache, plan_all
+from dapf_core.plan import PlanCache, plan
+from dapf_core.planners import PLANNER_NAMES
 from dapf_core.scenario import load_scenario
 
 from .conftest import STATIC
 
 
 def same_plans(a, b):
-    for key in PLANNERS:
+    for key in PLANNER_NAMES:
         ra, rb = getattr(a, key), getattr(b, key)
         assert ra.found == rb.found, key
         if ra.found:
@@ -28,20 +29,20 @@ def test_cache_reuses_obstacle_work_across_endpoint_moves():
     for step, start in enumerate(starts[free][:8]):
         moved = s.with_changes(start=(float(start[0]), float(start[1])))
         before = cache.free_space
-        cached = plan_all(moved, cache=cache)
+        cached = plan(moved, cache=cache)
         if step:
             assert cache.free_space is before  # obstacles unchanged: nothing rebuilt
         if step == 3:
             cache.graph.warm()
-        same_plans(cached, plan_all(moved))
+        same_plans(cached, plan(moved))
     assert cache.hits == 7
 
 
 def test_cache_is_emptied_when_obstacles_or_params_change():
     s = load_scenario(STATIC / "u_trap.json")
     cache = PlanCache()
-    plan_all(s, cache=cache)
+    plan(s, cache=cache)
     fewer = s.with_changes(obstacles=s.obstacles[1:])
-    same_plans(plan_all(fewer, cache=cache), plan_all(fewer))
+    same_plans(plan(fewer, cache=cache), plan(fewer))
     for params in (FieldParams(field="paper"), FieldParams(dh=3.0), FieldParams(p=12)):
-        same_plans(plan_all(s, params, cache=cache), plan_all(s, params))
+        same_plans(plan(s, params, cache=cache), plan(s, params))

@@ -10,9 +10,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from dapf_core.field import FieldParams
+from dapf_core.params import FieldParams, ParameterError
 from dapf_core.generate import random_scenario
-from dapf_core.plan import PLANNERS, plan_all
+from dapf_core.plan import plan
+from dapf_core.planners import PLANNER_NAMES
 from dapf_core.scenario import (MAX_FILE_BYTES, MAX_OBSTACLES, MAX_VERTICES, Scenario, ScenarioError, dump_scenario,
                                 load_scenario,
                                 parse_scenario, scenario_from_dict)
@@ -140,7 +141,7 @@ def test_huge_bounds_coarsen_the_grid_with_a_notice_instead_of_allocating_it():
     doc = {"bounds": [0, 0, 1e6, 1e6], "start": [1e4, 1e4], "goal": [9.9e5, 9.9e5],
            "obstacles": [[[4e5, 4e5], [6e5, 4e5], [6e5, 6e5], [4e5, 6e5]]]}
     s = scenario_from_dict(doc)
-    plans = plan_all(s, FieldParams(max_cells=200_000))
+    plans = plan(s, FieldParams(max_cells=200_000))
     used = plans.dapf.stats["params"]
     assert used["grid"][0] * used["grid"][1] <= 200_000 * 1.01
     assert "cell cap" in used["dh_rule"]
@@ -149,15 +150,15 @@ def test_huge_bounds_coarsen_the_grid_with_a_notice_instead_of_allocating_it():
 
 def test_time_limit_stops_every_planner_with_a_clear_answer():
     s = random_scenario(200, 11)
-    plans = plan_all(s, time_limit=1e-4)
-    for key in PLANNERS:
+    plans = plan(s, time_limit=1e-4)
+    for key in PLANNER_NAMES:
         r = getattr(plans, key)
         assert not r.found and r.reason == "stopped at the time limit of 0.0001 s", (key, r.reason)
     # A generous limit changes nothing.
-    free = plan_all(s, time_limit=120)
-    assert all(getattr(free, k).found for k in PLANNERS)
+    free = plan(s, time_limit=120)
+    assert all(getattr(free, k).found for k in PLANNER_NAMES)
     with pytest.raises(ValueError, match="time_limit"):
-        plan_all(s, time_limit=-1)
+        plan(s, time_limit=-1)
 
 
 def test_scenario_files_on_disk_fail_cleanly(tmp_path):
@@ -182,8 +183,8 @@ def test_whatever_the_loader_accepts_plans_without_raising(doc):
         params = FieldParams.from_scenario(s, max_cells=20_000)
     except (TypeError, ValueError) as exc:  # pragma: no cover - the loader vets params
         pytest.fail(f"accepted params do not build: {exc}")
-    plans = plan_all(s, params, time_limit=10)
-    for key in PLANNERS:
+    plans = plan(s, params, time_limit=10)
+    for key in PLANNER_NAMES:
         r = getattr(plans, key)
         if r.found:
             assert_path_valid(s, r.path)
@@ -195,12 +196,18 @@ def test_whatever_the_loader_accepts_plans_without_raising(doc):
     ({"p": 10**6}, "params.p: 1000000 exceeds the limit 2000"),
     ({"max_cells": 10**8}, "params.max_cells: 100000000 exceeds the limit 4e\\+06"),
     ({"cutoff_cells": 1e4}, "params.cutoff_cells"),
-    ({"dh": -1}, "params.dh: must be positive"),
+    ({"dh": -1}, "params.dh: must be a positive"),
+    ({"cutoff_cells": 0.1}, "params.cutoff_cells: 0.1 is below the minimum 1"),
 ])
 def test_parameters_that_would_exhaust_memory_are_refused(params, fragment):
     doc = dict(VALID[0], params=params)
-    with pytest.raises(ScenarioError, match=fragment):
-        scenario_from_dict(doc)
+    with pytest.raises(ScenarioError, match=fragment) as refused:
+        scenario_from_dict(doc, source="s.json")
     key, value = next(iter(params.items()))
-    with pytest.raises(ValueError, match=key):
+    # The error is structured: no caller parses its text.
+    assert (refused.value.source, refused.value.field) == ("s.json", f"params.{key}")
+    assert str(refused.value) == f"s.json: params.{key}: {refused.value.problem}"
+    # The same validator answers for the API (and the CLI and the panel), with the same problem.
+    with pytest.raises(ParameterError) as direct:
         FieldParams(**params)
+    assert direct.value.field == key and direct.value.problem == refused.value.problem

@@ -9,7 +9,8 @@ import time
 import numpy as np
 import pytest
 
-from dapf_core.cli import main
+from dapf.cli import main
+from dapf.world import to_scene
 
 from .conftest import ROOT, STATIC, served_in_browser
 
@@ -21,7 +22,7 @@ HUE_TOLERANCE = 12.0  # degrees
 @pytest.fixture(scope="module")
 def tab():
     with served_in_browser("wall_gap", W, H) as (app, page, session):
-        yield page, session
+        yield page, session, app.tab_of(session)
 
 
 def pixels(png: bytes) -> np.ndarray:
@@ -30,14 +31,14 @@ def pixels(png: bytes) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
 
 
-def shot(page, session, layers, camera="top"):
-    from app.screenshot import decorate, settled_screenshot, wait_planned
+def shot(page, session, view, layers, camera="top"):
+    from dapf.screenshot import decorate, settled_screenshot, wait_planned
 
-    session.show_layers(layers)
-    session.show_gizmos(False)
-    session._frame_camera(camera)
+    view.show_layers(layers)
+    view.scene.show_handles(False)
+    view.scene.frame_camera(camera)
     wait_planned(session)
-    decorate(page, session, panel=False)
+    decorate(page, session, view, panel=False)
     img = pixels(settled_screenshot(page))
     # Blank the legend overlay: its colour swatches are not the scene.
     x, y, w, h = page.evaluate("() => { const r = document.getElementById('dapf-overlay').getBoundingClientRect();"
@@ -76,20 +77,20 @@ def distance_to_polyline(points, poly):
     return np.linalg.norm(points[:, None, :] - closest, axis=2).min(axis=1)
 
 
-def projected_path(session, key):
-    from app.screenshot import project_to_pixels
+def projected_path(session, view, key):
+    from dapf.screenshot import project_to_pixels
 
-    pts = session._path_points(key, getattr(session.last_plans, key).path)
+    pts = view.path_points(key, session.last_plans[key].path)
     # Densify so that checks along the path sample it every few pixels.
     dense = np.concatenate([np.linspace(p, q, 30, endpoint=False) for p, q in zip(pts[:-1], pts[1:])] + [pts[-1:]])
-    return project_to_pixels(session.client.camera, dense, W, H)
+    return project_to_pixels(view.client.camera, dense, W, H)
 
 
-def assert_path_drawn(img, session, key, rgb):
+def assert_path_drawn(img, session, view, key, rgb):
     mask = colour_mask(img, rgb)
     ys, xs = np.nonzero(mask)
     assert len(xs) > 50, f"{key}: hardly any pixels of its colour on screen"
-    poly = projected_path(session, key)
+    poly = projected_path(session, view, key)
     assert np.isfinite(poly).all()
     # Where its colour is, the path is (tone mapping blurs edges: a few pixels of slack) ...
     near = distance_to_polyline(np.column_stack([xs, ys]).astype(float), poly) < 10
@@ -102,12 +103,12 @@ def assert_path_drawn(img, session, key, rgb):
 
 
 def test_surface_and_each_path_are_where_they_should_be(tab):
-    from app.screenshot import project_to_pixels
-    from app.server import COLORS
+    from dapf.screenshot import project_to_pixels
+    from dapf.style import COLORS
 
-    page, session = tab
-    surface = shot(page, session, ["surface"])
-    cam = session.client.camera
+    page, session, view = tab
+    surface = shot(page, session, view, ["surface"])
+    cam = view.client.camera
     b = session.scenario.bounds
     scale = 10.0 / max(b[2] - b[0], b[3] - b[1])
     w, h = (b[2] - b[0]) * scale, (b[3] - b[1]) * scale
@@ -121,8 +122,8 @@ def test_surface_and_each_path_are_where_they_should_be(tab):
     assert colourful[220: H - 90, : max(0, x0 - 20)].mean() < 0.01
     assert colour_mask(surface, COLORS["dapf"]).sum() < 30  # path colours are absent with their layers off
     # The colour ramp runs the right way: low potential (purple-blue) at the goal, high (yellow) at the start.
-    sx, sy = project_to_pixels(cam, np.append(session._xy(session.scenario.start)[0], 1.0), W, H)[0]
-    gx, gy = project_to_pixels(cam, np.append(session._xy(session.scenario.goal)[0], 1.0), W, H)[0]
+    sx, sy = project_to_pixels(cam, np.append(to_scene(session.scenario.bounds, session.scenario.start)[0], 1.0), W, H)[0]
+    gx, gy = project_to_pixels(cam, np.append(to_scene(session.scenario.bounds, session.scenario.goal)[0], 1.0), W, H)[0]
 
     def around(x, y):
         patch = surface[int(y) - 25: int(y) + 26, int(x) - 25: int(x) + 26].reshape(-1, 3)
@@ -133,24 +134,24 @@ def test_surface_and_each_path_are_where_they_should_be(tab):
     r, g, bl = around(sx, sy)
     assert g > bl and r > bl, f"start neighbourhood should be yellow-green, got {(r, g, bl)}"
 
-    vg = shot(page, session, ["vg"])
-    poly = assert_path_drawn(vg, session, "vg", COLORS["vg"])
+    vg = shot(page, session, view, ["vg"])
+    poly = assert_path_drawn(vg, session, view, "vg", COLORS["vg"])
     start, goal = poly[0], poly[-1]
     ys, xs = np.nonzero(colour_mask(vg, COLORS["vg"]))
     inside = (xs >= min(start[0], goal[0]) - 10) & (xs <= max(start[0], goal[0]) + 10)
     assert inside.mean() > 0.9  # the VG path's pixels lie between start and goal
 
-    raw = shot(page, session, ["surface", "dapf"])
-    assert_path_drawn(raw, session, "dapf", COLORS["dapf"])
-    pruned = shot(page, session, ["pruned"])
-    assert_path_drawn(pruned, session, "pruned", COLORS["pruned"])
+    raw = shot(page, session, view, ["surface", "dapf"])
+    assert_path_drawn(raw, session, view, "dapf", COLORS["dapf"])
+    pruned = shot(page, session, view, ["pruned"])
+    assert_path_drawn(pruned, session, view, "pruned", COLORS["pruned"])
 
 
 def test_moving_the_goal_in_the_gui_changes_the_next_screenshot(tab):
-    from app.server import COLORS
+    from dapf.style import COLORS
 
-    page, session = tab
-    before = shot(page, session, ["vg"])
+    page, session, view = tab
+    before = shot(page, session, view, ["vg"])
     old_goal = session.scenario.goal
     new_goal = (old_goal[0], old_goal[1] - 150.0)
     # Type the new y into the panel's "Goal (x, y)" field, as a person would.
@@ -165,9 +166,9 @@ def test_moving_the_goal_in_the_gui_changes_the_next_screenshot(tab):
         }
         return 0;
     }""", int(old_goal[1]))
-    from app.screenshot import decorate
+    from dapf.screenshot import decorate
 
-    decorate(page, session, panel=True)  # the figure shots hid the panel
+    decorate(page, session, view, panel=True)  # the figure shots hid the panel
     field = page.locator("[data-dapf=goal-y]")
     field.fill(str(int(new_goal[1])))
     field.press("Enter")
@@ -175,9 +176,9 @@ def test_moving_the_goal_in_the_gui_changes_the_next_screenshot(tab):
     while session.scenario.goal != new_goal and time.time() < deadline:
         time.sleep(0.1)
     assert session.scenario.goal == new_goal
-    after = shot(page, session, ["vg"])
+    after = shot(page, session, view, ["vg"])
     assert session.last_plans.vg.path[-1].tolist() == list(new_goal)
-    assert_path_drawn(after, session, "vg", COLORS["vg"])
+    assert_path_drawn(after, session, view, "vg", COLORS["vg"])
     changed = colour_mask(before, COLORS["vg"]) != colour_mask(after, COLORS["vg"])
     assert changed.sum() > 200
 
@@ -195,14 +196,14 @@ def chromium_processes() -> int:
 
 
 def test_dapf_shot_writes_two_different_pngs_and_leaves_nothing_running(tmp_path):
-    from app.browser import browser_problem
+    from dapf.browser import browser_problem
 
     if browser_problem():
         pytest.skip(f"BROWSER TESTS SKIPPED: {browser_problem()}")
     before = chromium_processes()
     out = tmp_path / "{name}.png"
     # As a user runs it: its own process (and its own Playwright, apart from this module's tab).
-    done = subprocess.run([sys.executable, "-m", "dapf_core.cli", "shot", str(STATIC / "u_trap.json"),
+    done = subprocess.run([sys.executable, "-m", "dapf", "shot", str(STATIC / "u_trap.json"),
                            str(STATIC / "maze.json"), "-o", str(out), "--width", "640", "--height", "420"],
                           capture_output=True, text=True, timeout=300, cwd=ROOT)
     assert done.returncode == 0, done.stderr

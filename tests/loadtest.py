@@ -20,8 +20,9 @@ import msgspec
 import viser
 from websockets.sync.client import connect
 
-from .browser import free_port
-from .server import SURFACE_HEIGHT, App
+from dapf.browser import free_port
+from dapf.server import App
+from dapf.style import SURFACE_HEIGHT
 
 
 def rss_mb() -> float:
@@ -109,7 +110,7 @@ def run_load(scenario, sessions: int = 20, seconds: float = 10.0, rate: float = 
         scale = 10.0 / max(b[2] - b[0], b[3] - b[1])
         threads = []
         for cid, c in by_client.items():
-            owner = app.sessions[cid].client.scene._owner_id  # echoed by a real client from the node messages
+            owner = app.tabs[cid].client.scene._owner_id  # echoed by a real client from the node messages
             threads.append(threading.Thread(target=c.drag, args=(owner, scale, scenario.start, seconds, rate)))
         for t in threads:
             t.start()

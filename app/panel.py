@@ -1,0 +1,167 @@
+"""The tab's GUI panel: widgets to and from parameters and scenario fields, messages, stats, legend.
+
+It reads its widgets only on the event side and tells its owner what the user did through
+`PanelEvents`; changes the program makes to a widget (client None) are not the user's and
+are not reported back.
+"""
+
+from __future__ import annotations
+
+import html
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any, Protocol
+
+import viser
+
+from dapf_core.params import FIELD_PRESETS, FieldParams, Pruning
+
+from .style import COLORS, LABELS, LAYERS, PRUNING_LABELS, legend_html, stats_markdown
+
+_DEFAULTS = FieldParams()
+#: Number widgets of planner parameters: key -> (label, step, hint). 0 in a widget means "by the rule".
+_NUMBERS: dict[str, tuple[str, float, str]] = {
+    "dh": ("dh (0 = rule)", 0.1, "grid spacing; 0 uses eq. 5 with its clamps"),
+    "p": ("p (0 = rule)", 1, "perimeter points per obstacle"),
+    "k_g": ("K_g (0 = rule)", 1e-4, "attractive gain, eq. 7"),
+    "k_o": ("K_o (0 = rule)", 1e-3, "obstacle gain, eq. 8"),
+    "k_r": ("K_r (0 = rule)", 1e-3, "start repulsion gain, eq. 9"),
+    "cutoff_cells": ("cutoff cells", 0.5, "short field: repulsion range in cells (1 to 50)"),
+}
+
+
+class PanelEvents(Protocol):
+    """What the panel reports: the session's methods of the same names."""
+
+    def choose_scenario(self, name: str) -> bool: ...
+    def generate(self, obstacles: int, seed: int) -> bool: ...
+    def download(self) -> None: ...
+    def upload(self, name: str, content: bytes) -> bool: ...
+    def move_endpoint(self, which: str, xy: Sequence[float], move_handle: bool = True) -> bool: ...
+    def add_obstacle(self, center: Sequence[float] | None = None) -> bool: ...
+    def delete_selected(self) -> bool: ...
+    def clear_obstacles(self) -> bool: ...
+    def change_settings(self, values: Mapping[str, Any], pruning: str) -> bool: ...
+    def play(self, key: str) -> bool: ...
+
+
+def _by_user(handler: Callable[[], Any]) -> Callable[[Any], None]:
+    """A widget callback that runs `handler` for the user's changes only (not the program's)."""
+    def callback(event: Any) -> None:
+        if getattr(event, "client", None) is not None:
+            handler()
+    return callback
+
+
+class Panel:
+    """The widgets of one tab, built on `gui`; `events` hears what the user does; `on_layers`
+    gets the names of the layers to show whenever a layer box changes."""
+
+    def __init__(self, gui: viser.GuiApi, events: PanelEvents, scenario_names: Sequence[str],
+                 on_layers: Callable[[list[str]], None]):
+        self._events = events
+        self._on_layers = on_layers
+        names = list(scenario_names) or ["(none)"]
+        self.status = gui.add_markdown("")
+        with gui.add_folder("Scenario"):
+            self.scenario_choice = gui.add_dropdown("Scenario", names, initial_value=names[0])
+            self.scenario_choice.on_update(_by_user(lambda: events.choose_scenario(self.scenario_choice.value)))
+            self.n_obstacles = gui.add_slider("Random: obstacles", 0, 200, 1, 50)
+            self.seed = gui.add_number("Random: seed", 0, min=0, max=2**31 - 1, step=1)
+            gui.add_button("Generate random scene").on_click(lambda _: self._generate())
+            gui.add_button("Download scenario").on_click(lambda _: events.download())
+            self.upload = gui.add_upload_button("Load scenario", mime_type="application/json")
+            self.upload.on_upload(lambda _: self._uploaded())
+        with gui.add_folder("Edit"):
+            gui.add_markdown("Drag start, goal or an obstacle. Click an obstacle to select it; "
+                             "Shift+click the ground to add a square.")
+            self.endpoints = {which: gui.add_vector2(f"{which.capitalize()} (x, y)", (0.0, 0.0), step=1.0)
+                              for which in ("start", "goal")}
+            for which, widget in self.endpoints.items():
+                widget.on_update(_by_user(lambda which=which: events.move_endpoint(
+                    which, tuple(float(v) for v in self.endpoints[which].value))))
+            gui.add_button("Add square").on_click(lambda _: events.add_obstacle(None))
+            self.delete_button = gui.add_button("Delete selected", disabled=True)
+            self.delete_button.on_click(lambda _: events.delete_selected())
+            gui.add_button("Clear all obstacles").on_click(lambda _: events.clear_obstacles())
+        with gui.add_folder("Planner"):
+            self.field_choice = gui.add_dropdown("Field", list(FIELD_PRESETS), initial_value=_DEFAULTS.field)
+            self.numbers = {
+                key: gui.add_number(label, 0.0, step=step, hint=hint) for key, (label, step, hint) in _NUMBERS.items()
+            }
+            self.pruning = gui.add_dropdown("Pruning", list(PRUNING_LABELS.values()), initial_value=PRUNING_LABELS["tight"])
+            for widget in (self.field_choice, self.pruning, *self.numbers.values()):
+                widget.on_update(_by_user(self.submit_settings))
+        with gui.add_folder("Layers"):
+            self.layers = {name: gui.add_checkbox(LABELS.get(name, name), True) for name in LAYERS}
+            for box in self.layers.values():
+                box.on_update(lambda _: on_layers(self.visible_layers()))
+        with gui.add_folder("Play"):
+            self.play_path = gui.add_dropdown("Robot follows", [LABELS[k] for k in COLORS], initial_value=LABELS["tight"])
+            gui.add_button("Play").on_click(lambda _: events.play(self._play_key()))
+        self.stats = gui.add_markdown("")
+        self.legend = gui.add_html(legend_html())
+
+    # ---- from the widgets ------------------------------------------------------------------
+    def settings(self) -> tuple[dict[str, Any], str]:
+        """The parameter values (None where a widget says 0: by the rule) and the pruning option."""
+        values: dict[str, Any] = {"field": self.field_choice.value}
+        for key, widget in self.numbers.items():
+            number = float(widget.value)
+            values[key] = None if number == 0 else (int(number) if key == "p" and number.is_integer() else number)
+        pruning = next(k for k, label in PRUNING_LABELS.items() if label == self.pruning.value)
+        return values, pruning
+
+    def submit_settings(self) -> bool:
+        """Send the widgets' parameters to the owner (what a user's change of one does)."""
+        values, pruning = self.settings()
+        return self._events.change_settings(values, pruning)
+
+    def visible_layers(self) -> list[str]:
+        return [name for name, box in self.layers.items() if box.value]
+
+    def _play_key(self) -> str:
+        return next(k for k, label in LABELS.items() if label == self.play_path.value)
+
+    def _generate(self) -> None:
+        if self._events.generate(int(self.n_obstacles.value), int(self.seed.value)):
+            self.seed.value = int(self.seed.value) + 1  # the next press gives the next scene
+
+    def _uploaded(self) -> None:
+        upload = self.upload.value
+        self._events.upload(Path(upload.name).name, upload.content)
+
+    # ---- to the widgets --------------------------------------------------------------------
+    def show_scenario_name(self, name: str) -> None:
+        if name in self.scenario_choice.options:
+            self.scenario_choice.value = name
+
+    def show_endpoint(self, which: str, xy: tuple[float, float]) -> None:
+        widget = self.endpoints[which]
+        if tuple(float(v) for v in widget.value) != tuple(xy):
+            widget.value = xy
+
+    def show_settings(self, values: Mapping[str, Any], pruning: Pruning) -> None:
+        self.field_choice.value = values.get("field") or _DEFAULTS.field
+        for key, widget in self.numbers.items():
+            default = getattr(_DEFAULTS, key) if key == "cutoff_cells" else 0.0
+            widget.value = float(values.get(key) or default)
+        self.pruning.value = PRUNING_LABELS[pruning]
+
+    def show_selection(self, selected: int | None) -> None:
+        self.delete_button.disabled = selected is None
+
+    def show_layers(self, names: Sequence[str]) -> None:
+        for key, box in self.layers.items():
+            box.value = key in names
+
+    def show_status(self, text: str) -> None:
+        self.status.content = text
+
+    def show_error(self, text: str) -> None:
+        self.status.content = f"**error:** {html.escape(text)}"
+
+    def show_stats(self, plans: Any, potential_range: tuple[float, float] | None) -> None:
+        self.stats.content = stats_markdown(plans)
+        if potential_range is not None:
+            self.legend.content = legend_html(*potential_range)  # the range the surface was drawn with

@@ -1,0 +1,360 @@
+"""One browser tab's state and its re-plan cycle, with no viser in sight.
+
+Events (a drag, a click, a widget) arrive from the tab's views on viser's threads; the session
+decides what they mean under one lock: a valid edit becomes the new scenario and pokes the
+re-planner, an invalid one keeps the last valid scenario, says why and greys the paths. The
+worker takes an immutable `PlanRequest` of the newest state, plans it and the session hands
+the result to the views. The views are anything with `TabView`'s methods (the viser views in
+view.py, fakes in the tests).
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import threading
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from dapf_core import edit
+from dapf_core.bundled import bundled_scenario
+from dapf_core.generate import random_scenario
+from dapf_core.params import FieldParams, ParameterError, Pruning, check_pruning
+from dapf_core.plan import PlanCache, Plans, plan
+from dapf_core.scenario import Scenario, ScenarioError, dump_scenario, parse_scenario
+
+from .playback import Playback
+from .replanner import Replanner
+
+log = logging.getLogger("dapf.app")
+DEFAULT_TIME_LIMIT = 10.0  # seconds per planner per re-plan (`dapf serve --time-limit`)
+
+# Planning is CPU-bound and holds the GIL much of the time: with many tabs, more planner
+# threads than cores would starve the event loop that receives everyone's drags.
+PLANNING_SLOTS = threading.BoundedSemaphore(max(1, os.cpu_count() or 1))
+
+
+@dataclass(frozen=True)
+class PlanRequest:
+    """One re-plan: everything the worker needs, taken under the session's lock."""
+
+    scenario: Scenario
+    params: FieldParams
+    pruning: Pruning
+    serial: int
+
+
+class TabView(Protocol):
+    """What a session asks of its tab's views (the panel and the scene together)."""
+
+    def show_scenario(self, scenario: Scenario, selected: int | None, frame_camera: bool) -> None: ...
+    def show_obstacles(self, scenario: Scenario, selected: int | None) -> None: ...
+    def show_selection(self, scenario: Scenario, old: int | None, new: int | None) -> None: ...
+    def show_endpoint(self, which: str, xy: tuple[float, float], move_handle: bool) -> None: ...
+    def show_obstacle_offset(self, index: int, dx: float, dy: float) -> None: ...
+    def show_settings(self, values: Mapping[str, Any], pruning: Pruning) -> None: ...
+    def show_planning(self) -> None: ...
+    def show_plans(self, scenario: Scenario, plans: Plans, current: bool) -> None: ...
+    def show_error(self, text: str | None) -> None: ...
+    def grey_paths(self) -> None: ...
+    def path_points(self, key: str, path: np.ndarray) -> np.ndarray: ...
+    def show_robot(self, position: tuple[float, float, float] | None) -> None: ...
+    def send_file(self, name: str, content: bytes) -> None: ...
+
+
+class Session:
+    """One tab: its scenario, selection, parameters, last plans and the worker that plans them.
+
+    Create it, then `attach` its views (they need the session's methods as callbacks).
+    """
+
+    def __init__(self, scenario: Scenario, time_limit: float | None = DEFAULT_TIME_LIMIT, label: str = "session",
+                 planner: Callable[..., Plans] = plan):
+        self.scenario = scenario
+        self.time_limit = time_limit
+        self.label = label  # names the tab in logs
+        self.values: dict[str, Any] = dict(scenario.params)  # the parameters as the user set them
+        self.params = FieldParams.from_values(self.values)
+        self.pruning: Pruning = "tight"
+        self.selected: int | None = None
+        self.serial = 0  # bumped by every change that needs a re-plan
+        self.shown_serial = -1
+        self.shown_scenario: Scenario | None = None
+        self.last_plans: Plans | None = None
+        self.error: str | None = None  # the message of the last refused change, until a valid state
+        self.errors: list[str] = []  # planner failures, as "Type: message"
+        self.replans = 0
+        self.drag_events = 0
+        self.closed = False
+        self.view: TabView | None = None
+        self.cache = PlanCache()  # the worker's own
+        self._planner = planner
+        self._drag_ring: tuple[int, Any] | None = None  # obstacle index and its ring when its drag began
+        self._lock = threading.RLock()
+        self.playback = Playback(self._show_robot)
+        self.replanner: Replanner[PlanRequest, Plans] = Replanner(self._snapshot, self._plan, self._show, self._failed)
+
+    # ---- life ------------------------------------------------------------------------------
+    def attach(self, view: TabView) -> None:
+        """Give the session its views, draw the scenario and plan it."""
+        with self._lock:
+            self.view = view
+            view.show_settings(self.values, self.pruning)
+            self._set_scenario(self.scenario, frame_camera=True)
+
+    def close(self) -> None:
+        self.closed = True
+        self.playback.stop()
+        self.replanner.stop()
+
+    # ---- whole scenarios -------------------------------------------------------------------
+    def set_scenario(self, scenario: Scenario, frame_camera: bool = True) -> None:
+        """Show and plan another scenario; its file's parameters apply, the user's preset stays
+        unless the file names one."""
+        with self._lock:
+            values = dict(scenario.params)
+            values.setdefault("field", self.values.get("field", "short"))
+            self.values = values
+            self.params = FieldParams.from_values(values)
+            if self.view is not None:
+                self.view.show_settings(self.values, self.pruning)
+            self._set_scenario(scenario, frame_camera)
+
+    def _set_scenario(self, scenario: Scenario, frame_camera: bool) -> None:
+        self.scenario = scenario
+        self.selected = None
+        self._drag_ring = None
+        self.playback.stop()
+        if self.view is not None:
+            self.view.show_scenario(scenario, None, frame_camera)
+        self._changed()
+
+    def load_with(self, load: Callable[[], Scenario]) -> bool:
+        """Show the scenario `load` returns (a file, a generated scene); its error keeps the current one."""
+        try:
+            scenario = load()
+        except KeyError as exc:
+            return self._refuse(str(exc.args[0]))
+        except (ScenarioError, ValueError, OverflowError, OSError) as exc:
+            return self._refuse(str(exc))
+        self.set_scenario(scenario)
+        return True
+
+    def choose_scenario(self, name: str) -> bool:
+        """One of the bundled scenarios, by name."""
+        return self.load_with(lambda: bundled_scenario(name))
+
+    def generate(self, obstacles: int, seed: int) -> bool:
+        """A random scene in the paper's setting."""
+        return self.load_with(lambda: random_scenario(int(obstacles), int(seed)))
+
+    def upload(self, name: str, content: bytes) -> bool:
+        """A scenario file sent by the browser, parsed in memory; a bad one keeps the current one."""
+        source = os.path.basename(name.replace("\\", "/")) or "upload"
+        return self.load_with(lambda: parse_scenario(content, source=source))
+
+    def download(self) -> None:
+        if self.view is not None:
+            self.view.send_file(f"{self.scenario.name}.json", dump_scenario(self.scenario).encode())
+
+    # ---- edits -----------------------------------------------------------------------------
+    def _refuse(self, text: str) -> bool:
+        """A refused change: the last valid state stays; the message stays until the next valid state."""
+        self.error = text
+        if self.view is not None:
+            self.view.show_error(text)
+            self.view.grey_paths()
+        return False
+
+    def _edit(self, change: Callable[[], Scenario]) -> Scenario | None:
+        try:
+            return change()
+        except ScenarioError as exc:
+            self._refuse(f"{exc.field}: {exc.problem}" if exc.source == "edit" else str(exc))
+            return None
+
+    def move_endpoint(self, which: str, xy: Sequence[float], move_handle: bool = True) -> bool:
+        """Move start or goal (typed or by the API); an invalid place is refused and the widget
+        goes back to the last valid place."""
+        with self._lock:
+            target = (float(xy[0]), float(xy[1]))
+            if target == tuple(getattr(self.scenario, which)):  # unchanged: nothing to plan, no error to keep
+                self._clear_error()
+                if self.view is not None:
+                    self.view.show_endpoint(which, target, move_handle)
+                return True
+            scenario = self._edit(lambda: self.scenario.with_endpoint(which, target))
+            if scenario is None:
+                if self.view is not None:
+                    self.view.show_endpoint(which, getattr(self.scenario, which), move_handle)
+                return False
+            self.scenario = scenario
+            if self.view is not None:
+                self.view.show_endpoint(which, target, move_handle)
+            self._changed()
+            return True
+
+    def drag_endpoint(self, which: str, xy: Sequence[float]) -> bool:
+        """A drag event of start's or goal's handle: validated here (cheap), planned by the worker."""
+        self.drag_events += 1
+        return self.move_endpoint(which, xy, move_handle=False)
+
+    def move_obstacle(self, index: int, dx: float, dy: float, original: Any = None) -> bool:
+        """Translate one obstacle by (dx, dy) from `original` (its ring when a drag began; default now)."""
+        with self._lock:
+            scenario = self._edit(lambda: edit.translate_obstacle(self.scenario, index, dx, dy, original))
+            if scenario is None:
+                return False
+            self.scenario = scenario
+            self._changed()
+            return True
+
+    def drag_obstacle(self, index: int, phase: str, dx: float = 0.0, dy: float = 0.0) -> bool:
+        """A drag of obstacle `index` ("start", "update" or "end") by (dx, dy) from where it began."""
+        with self._lock:
+            if phase == "start":
+                if not 0 <= index < len(self.scenario.obstacles):
+                    return False
+                self.select(index)
+                self._drag_ring = (index, self.scenario.obstacles[index])
+                return True
+            if self._drag_ring is None or self._drag_ring[0] != index:
+                return False
+            moved = self.move_obstacle(index, dx, dy, self._drag_ring[1])
+            if self.view is not None:
+                if phase == "end":
+                    self._drag_ring = None
+                    self.view.show_obstacles(self.scenario, self.selected)  # redrawn in place, offset reset
+                elif moved:
+                    self.view.show_obstacle_offset(index, dx, dy)
+            return moved
+
+    def add_obstacle(self, center: Sequence[float] | None = None) -> bool:
+        """Add a square at `center` (scenario units), or at a free spot near the middle; selects it."""
+        with self._lock:
+            where = center if center is not None else edit.free_spot(self.scenario)
+            scenario = self._edit(lambda: edit.add_square(self.scenario, where))
+            return scenario is not None and self._replace_obstacles(scenario, len(scenario.obstacles) - 1)
+
+    def delete_selected(self) -> bool:
+        with self._lock:
+            if self.selected is None:
+                return self._refuse("select an obstacle first (click it)")
+            index = self.selected
+            scenario = self._edit(lambda: edit.remove_obstacle(self.scenario, index))
+            return scenario is not None and self._replace_obstacles(scenario, None)
+
+    def clear_obstacles(self) -> bool:
+        with self._lock:
+            scenario = self._edit(lambda: edit.clear_obstacles(self.scenario))
+            return scenario is not None and self._replace_obstacles(scenario, None)
+
+    def _replace_obstacles(self, scenario: Scenario, select: int | None) -> bool:
+        self.scenario = scenario
+        self.selected = select
+        if self.view is not None:
+            self.view.show_obstacles(scenario, select)
+        self._changed()
+        return True
+
+    def select(self, index: int | None) -> None:
+        """Select obstacle `index` (None: nothing); out-of-range indices select nothing."""
+        with self._lock:
+            if index is not None and not 0 <= index < len(self.scenario.obstacles):
+                index = None
+            old, self.selected = self.selected, index
+            if self.view is not None and old != index:
+                self.view.show_selection(self.scenario, old, index)
+
+    # ---- parameters ------------------------------------------------------------------------
+    def change_settings(self, values: Mapping[str, Any], pruning: str) -> bool:
+        """New planner parameters (None: by the paper's rule) and pruning option; refused ones keep the old."""
+        with self._lock:
+            try:
+                params = FieldParams.from_values(values)
+                option = check_pruning(pruning)
+            except ParameterError as exc:
+                self._refuse(f"parameters: {exc.field}: {exc.problem}")
+                if self.view is not None:
+                    self.view.show_settings(self.values, self.pruning)
+                return False
+            self.values = {k: v for k, v in values.items() if v is not None}
+            self.params, self.pruning = params, option
+            self._changed()
+            return True
+
+    # ---- the re-plan cycle -----------------------------------------------------------------
+    def _clear_error(self) -> None:
+        if self.error is not None:
+            self.error = None
+            if self.view is not None:
+                self.view.show_error(None)
+
+    def _changed(self) -> None:
+        """The state changed validly: the error goes, a re-plan of the newest state is due."""
+        self._clear_error()
+        self.serial += 1
+        if self.view is not None:
+            self.view.show_planning()
+        self.replanner.poke()
+
+    def replan(self) -> None:
+        """Plan the current state again (e.g. after a planner failure)."""
+        with self._lock:
+            self._changed()
+
+    def _snapshot(self) -> PlanRequest | None:
+        with self._lock:
+            if self.closed or self.serial == self.shown_serial:
+                return None
+            return PlanRequest(self.scenario, self.params, self.pruning, self.serial)
+
+    def _plan(self, request: PlanRequest) -> Plans:
+        with PLANNING_SLOTS:
+            return self._planner(request.scenario, request.params, cache=self.cache, pruning=request.pruning,
+                                 time_limit=self.time_limit)
+
+    def _show(self, request: PlanRequest, plans: Plans) -> None:
+        with self._lock:
+            if self.closed:
+                return
+            self.replans += 1
+            self.last_plans, self.shown_scenario, self.shown_serial = plans, request.scenario, request.serial
+            if self.view is not None:
+                self.view.show_plans(request.scenario, plans, current=request.serial == self.serial)
+                if self.error is not None:
+                    self.view.grey_paths()  # a refused change is still on screen
+        if not self.replanner.pending and self.cache.graph is not None:
+            self.cache.graph.warm()  # idle: make the next drag's VG queries cheap
+
+    def _failed(self, request: PlanRequest | None, exc: BaseException) -> None:
+        """A planner raised: log it with the scenario that did it, tell this tab, keep the last paths."""
+        self.errors.append(f"{type(exc).__name__}: {exc}")
+        if self.closed:
+            return
+        text = dump_scenario(request.scenario if request is not None else self.scenario).replace("\n", "")
+        log.error("planning failed in %s (%s: %s) on scenario %s%s", self.label, type(exc).__name__, exc,
+                  text[:20_000], " [truncated]" if len(text) > 20_000 else "")
+        with self._lock:
+            if request is not None:
+                self.shown_serial = request.serial  # that state is answered (by a failure), not pending
+            self._refuse(f"planning failed ({type(exc).__name__}: {exc}); the last paths are kept")
+
+    # ---- playback --------------------------------------------------------------------------
+    def play(self, key: str) -> bool:
+        """A robot follows planner `key`'s last path; a new scenario stops it."""
+        with self._lock:
+            plans = self.last_plans
+            result = plans.results.get(key) if plans is not None else None
+            if result is None or not result.found or self.view is None:
+                return self._refuse(f"no {key} path to follow")
+            points = self.view.path_points(key, result.path)
+        self.playback.play(points)
+        return True
+
+    def _show_robot(self, position: tuple[float, float, float] | None) -> None:
+        if self.view is not None and not self.closed:
+            self.view.show_robot(position)

@@ -1,0 +1,96 @@
+"""The planner registry: one entry per planner, naming it, drawing it and saying how it runs.
+
+A planner run (`Planner.run`) takes one `PlanContext` and returns the `PlanResult`s it
+produces, by name: the DAPF run yields the raw descent and its pruned and tight paths, the
+visibility graph one path. `plan` (plan.py), `dapf plan`, the bench and the app iterate over
+`PLANNERS`, so a new planner is its own module plus one entry here.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from .budget import Budget, TimeLimitReached
+from .field import FieldParams
+from .freespace import FreeSpace
+from .params import Pruning
+from .pipeline import dapf_pipeline
+from .result import PlanResult, not_found
+from .scenario import Scenario
+from .visibility import VisibilityGraph
+
+
+@dataclass(frozen=True)
+class PlanContext:
+    """What one plan gives every planner run: the scenario and its free space, the parameters,
+    the pruning option, the time limit, what may be reused across plans (`memo`, `graph`), and
+    the time spent building the free space (each planner counts it in its own time)."""
+
+    scenario: Scenario
+    free_space: FreeSpace
+    params: FieldParams
+    pruning: Pruning
+    time_limit: float | None
+    memo: dict
+    graph: VisibilityGraph | None
+    build_seconds: float
+
+
+@dataclass(frozen=True)
+class RunOutput:
+    """A planner run's results by name, and what it leaves for display (e.g. the DAPF field)."""
+
+    results: Mapping[str, PlanResult]
+    extras: Mapping[str, Any]
+
+
+@dataclass(frozen=True)
+class Planner:
+    """One path a plan answers: its key (`dapf plan --json`, `Plans`), label and display style,
+    and the run that produces it (several planners may share one run)."""
+
+    name: str
+    label: str
+    color: tuple[int, int, int]
+    dashed: bool
+    run: str  # the key of the run in RUNS
+
+
+def run_dapf(ctx: PlanContext) -> RunOutput:
+    """DAPF with its pruning and tightening; its field is kept for the app's surface."""
+    t0 = time.perf_counter()
+    try:
+        dapf, field, pruned, tight = dapf_pipeline(ctx.scenario, ctx.free_space, ctx.params, ctx.memo, ctx.pruning,
+                                                   Budget.start(ctx.time_limit))
+    except TimeLimitReached as stop:
+        seconds = ctx.build_seconds + time.perf_counter() - t0
+        return RunOutput({"dapf": not_found(str(stop), seconds, local_minima=0), "pruned": not_found(str(stop)),
+                          "tight": not_found(str(stop))}, {"field": None})
+    return RunOutput({"dapf": dapf.plus_seconds(ctx.build_seconds), "pruned": pruned, "tight": tight},
+                     {"field": field})
+
+
+def run_vg(ctx: PlanContext) -> RunOutput:
+    """The exact visibility graph's shortest path (reusing a cached graph of the same obstacles)."""
+    t0 = time.perf_counter()
+    graph = ctx.graph or VisibilityGraph(ctx.free_space)
+    try:
+        vg = graph.shortest_path(ctx.scenario.start, ctx.scenario.goal, Budget.start(ctx.time_limit))
+    except TimeLimitReached as stop:
+        vg = not_found(str(stop))
+    return RunOutput({"vg": vg.with_seconds(ctx.build_seconds + time.perf_counter() - t0)}, {})
+
+
+RUNS: dict[str, Callable[[PlanContext], RunOutput]] = {"dapf": run_dapf, "vg": run_vg}
+
+PLANNERS: tuple[Planner, ...] = (
+    Planner("dapf", "DAPF raw", (230, 60, 50), False, "dapf"),
+    Planner("pruned", "DAPF pruned", (255, 150, 30), False, "dapf"),
+    Planner("tight", "DAPF tight", (250, 250, 250), False, "dapf"),
+    Planner("vg", "visibility graph", (40, 200, 255), True, "vg"),
+)
+PLANNER_NAMES: tuple[str, ...] = tuple(p.name for p in PLANNERS)
+BY_NAME: dict[str, Planner] = {p.name: p for p in PLANNERS}
