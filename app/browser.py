@@ -1,7 +1,8 @@
 """Headless Chromium for the app: launch flags, a page on a served App, and its clean shutdown.
 
 Shared by `dapf shot`, the browser tests and the live benchmarks, so all drive the real web
-client the same way (Debian's chromium through Python Playwright; see DESIGN.md).
+client the same way (a Chromium driven by Python Playwright, with the flags that make WebGL render
+in software on a machine without a GPU).
 """
 
 from __future__ import annotations

@@ -35,9 +35,16 @@ def _error(message: str) -> int:
     return EXIT_INVALID
 
 
+def _importable(module: str) -> bool:
+    try:
+        return importlib.util.find_spec(module) is not None
+    except (ImportError, ValueError):  # a parent that fails to import, or a module blocked in sys.modules
+        return False
+
+
 def missing_extra(extra: str) -> str | None:
     """The one-line error when an optional dependency group is not installed, else None."""
-    missing = [m for m in EXTRAS[extra] if importlib.util.find_spec(m) is None]
+    missing = [m for m in EXTRAS[extra] if not _importable(m)]
     if not missing:
         return None
     return f"this needs the {extra} extra ({', '.join(missing)} missing): pip install 'dapf[{extra}]'"

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import html
 from collections.abc import Callable, Mapping, Sequence
+from functools import partial
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -45,6 +46,18 @@ class PanelEvents(Protocol):
     def play(self, key: str) -> bool: ...
 
 
+def _set(widget: Any, value: Any) -> None:
+    """Set a widget's value (viser's handle classes declare `value` read-only to type checkers)."""
+    widget.value = value
+
+
+def _click(handler: Callable[[], Any]) -> Callable[[Any], None]:
+    """A button callback that runs `handler` (its answer is shown by the session, not returned)."""
+    def callback(_: Any) -> None:
+        handler()
+    return callback
+
+
 def _by_user(handler: Callable[[], Any]) -> Callable[[Any], None]:
     """A widget callback that runs `handler` for the user's changes only (not the program's)."""
     def callback(event: Any) -> None:
@@ -68,37 +81,38 @@ class Panel:
             self.scenario_choice.on_update(_by_user(lambda: events.choose_scenario(self.scenario_choice.value)))
             self.n_obstacles = gui.add_slider("Random: obstacles", 0, 200, 1, 50)
             self.seed = gui.add_number("Random: seed", 0, min=0, max=2**31 - 1, step=1)
-            gui.add_button("Generate random scene").on_click(lambda _: self._generate())
-            gui.add_button("Download scenario").on_click(lambda _: events.download())
+            gui.add_button("Generate random scene").on_click(_click(self._generate))
+            gui.add_button("Download scenario").on_click(_click(events.download))
             self.upload = gui.add_upload_button("Load scenario", mime_type="application/json")
-            self.upload.on_upload(lambda _: self._uploaded())
+            self.upload.on_upload(_click(self._uploaded))
         with gui.add_folder("Edit"):
             gui.add_markdown("Drag start, goal or an obstacle. Click an obstacle to select it; "
                              "Shift+click the ground to add a square.")
-            self.endpoints = {which: gui.add_vector2(f"{which.capitalize()} (x, y)", (0.0, 0.0), step=1.0)
-                              for which in ("start", "goal")}
+            self.endpoints: dict[str, viser.GuiVector2Handle] = {
+                which: gui.add_vector2(f"{which.capitalize()} (x, y)", (0.0, 0.0), step=1.0) for which in ("start", "goal")
+            }
             for which, widget in self.endpoints.items():
-                widget.on_update(_by_user(lambda which=which: events.move_endpoint(
-                    which, tuple(float(v) for v in self.endpoints[which].value))))
-            gui.add_button("Add square").on_click(lambda _: events.add_obstacle(None))
+                widget.on_update(_by_user(partial(self._endpoint_typed, which)))
+            gui.add_button("Add square").on_click(_click(events.add_obstacle))
             self.delete_button = gui.add_button("Delete selected", disabled=True)
-            self.delete_button.on_click(lambda _: events.delete_selected())
-            gui.add_button("Clear all obstacles").on_click(lambda _: events.clear_obstacles())
+            self.delete_button.on_click(_click(events.delete_selected))
+            gui.add_button("Clear all obstacles").on_click(_click(events.clear_obstacles))
         with gui.add_folder("Planner"):
             self.field_choice = gui.add_dropdown("Field", list(FIELD_PRESETS), initial_value=_DEFAULTS.field)
             self.numbers = {
                 key: gui.add_number(label, 0.0, step=step, hint=hint) for key, (label, step, hint) in _NUMBERS.items()
             }
             self.pruning = gui.add_dropdown("Pruning", list(PRUNING_LABELS.values()), initial_value=PRUNING_LABELS["tight"])
-            for widget in (self.field_choice, self.pruning, *self.numbers.values()):
+            widgets: list[Any] = [self.field_choice, self.pruning, *self.numbers.values()]
+            for widget in widgets:
                 widget.on_update(_by_user(self.submit_settings))
         with gui.add_folder("Layers"):
             self.layers = {name: gui.add_checkbox(LABELS.get(name, name), True) for name in LAYERS}
             for box in self.layers.values():
-                box.on_update(lambda _: on_layers(self.visible_layers()))
+                box.on_update(_click(lambda: on_layers(self.visible_layers())))
         with gui.add_folder("Play"):
             self.play_path = gui.add_dropdown("Robot follows", [LABELS[k] for k in COLORS], initial_value=LABELS["tight"])
-            gui.add_button("Play").on_click(lambda _: events.play(self._play_key()))
+            gui.add_button("Play").on_click(_click(lambda: events.play(self._play_key())))
         self.stats = gui.add_markdown("")
         self.legend = gui.add_html(legend_html())
 
@@ -123,9 +137,12 @@ class Panel:
     def _play_key(self) -> str:
         return next(k for k, label in LABELS.items() if label == self.play_path.value)
 
+    def _endpoint_typed(self, which: str) -> None:
+        self._events.move_endpoint(which, tuple(float(v) for v in self.endpoints[which].value))
+
     def _generate(self) -> None:
         if self._events.generate(int(self.n_obstacles.value), int(self.seed.value)):
-            self.seed.value = int(self.seed.value) + 1  # the next press gives the next scene
+            _set(self.seed, int(self.seed.value) + 1)  # the next press gives the next scene
 
     def _uploaded(self) -> None:
         upload = self.upload.value
@@ -134,26 +151,26 @@ class Panel:
     # ---- to the widgets --------------------------------------------------------------------
     def show_scenario_name(self, name: str) -> None:
         if name in self.scenario_choice.options:
-            self.scenario_choice.value = name
+            _set(self.scenario_choice, name)
 
     def show_endpoint(self, which: str, xy: tuple[float, float]) -> None:
         widget = self.endpoints[which]
         if tuple(float(v) for v in widget.value) != tuple(xy):
-            widget.value = xy
+            _set(widget, xy)
 
     def show_settings(self, values: Mapping[str, Any], pruning: Pruning) -> None:
-        self.field_choice.value = values.get("field") or _DEFAULTS.field
+        _set(self.field_choice, values.get("field") or _DEFAULTS.field)
         for key, widget in self.numbers.items():
             default = getattr(_DEFAULTS, key) if key == "cutoff_cells" else 0.0
-            widget.value = float(values.get(key) or default)
-        self.pruning.value = PRUNING_LABELS[pruning]
+            _set(widget, float(values.get(key) or default))
+        _set(self.pruning, PRUNING_LABELS[pruning])
 
     def show_selection(self, selected: int | None) -> None:
         self.delete_button.disabled = selected is None
 
     def show_layers(self, names: Sequence[str]) -> None:
         for key, box in self.layers.items():
-            box.value = key in names
+            _set(box, key in names)
 
     def show_status(self, text: str) -> None:
         self.status.content = text

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Sequence
-from typing import Protocol
+from functools import partial
+from typing import Any, Protocol
 
 import numpy as np
 import trimesh
@@ -58,12 +59,12 @@ class Scene:
         self.client = client
         self._events = events
         self.scenario: Scenario | None = None  # the scenario whose static parts are drawn
-        self.obstacles: dict[int, viser.MeshHandle] = {}
+        self.obstacles: dict[int, viser.GlbHandle] = {}
         self.handles: dict[str, viser.TransformControlsHandle] = {}  # drag handles of start and goal
         self.markers: dict[str, viser.IcosphereHandle] = {}
         self.paths: dict[str, viser.LineSegmentsHandle] = {}
         self.minima: list[viser.IcosphereHandle] = []
-        self.surface: viser.MeshHandle | None = None
+        self.surface: viser.GlbHandle | None = None
         self.surface_grid: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # xs, ys, heights drawn
         self.potential_range: tuple[float, float] | None = None
         self.robot: viser.IcosphereHandle | None = None
@@ -89,7 +90,7 @@ class Scene:
                 f"/{which}", scale=0.8, active_axes=(True, True, False), disable_rotations=True, position=where,
                 visible=self.handles_visible,
             )
-            handle.on_update(lambda event, which=which: self._handle_moved(which, event.target.position))
+            handle.on_update(partial(self._handle_event, which))
             self.handles[which] = handle
             # The marker is its own node, so figures can hide the drag handles and keep it.
             self.markers[which] = scene.add_icosphere(f"/markers/{which}", radius=0.12, color=color, position=where)
@@ -133,10 +134,10 @@ class Scene:
         except Exception as exc:  # triangulation can fail on slivers: draw the outline instead, never crash
             log.warning("obstacle %d could not be extruded (%s); drawn as its outline", k, exc)
             solid = trimesh.creation.extrude_polygon(Polygon(ring).buffer(1e-3), SURFACE_HEIGHT * 1.05)
-        solid.visual.face_colors = (*(SELECTED_COLOR if selected else OBSTACLE_COLOR), 255)
+        solid.visual = trimesh.visual.ColorVisuals(solid, face_colors=(*(SELECTED_COLOR if selected else OBSTACLE_COLOR), 255))
         handle = self.client.scene.add_mesh_trimesh(f"/obstacles/{k}", solid)
-        handle.on_click(lambda _, k=k: self._events.select(k))
-        handle.on_drag(lambda event, k=k: self._obstacle_dragged(k, event))
+        handle.on_click(partial(self._obstacle_clicked, k))
+        handle.on_drag(partial(self._obstacle_dragged, k))
         self.obstacles[k] = handle
 
     def show_obstacle_offset(self, index: int, dx: float, dy: float) -> None:
@@ -147,11 +148,17 @@ class Scene:
             handle.position = (float(offset[0]), float(offset[1]), 0.0)
 
     # ---- the pointer -----------------------------------------------------------------------
+    def _handle_event(self, which: str, event: Any) -> None:
+        self._handle_moved(which, event.target.position)
+
     def _handle_moved(self, which: str, position: Sequence[float]) -> None:
         if self.scenario is not None:
             self._events.drag_endpoint(which, tuple(float(v) for v in to_scenario(self.scenario.bounds, position)))
 
-    def _obstacle_dragged(self, k: int, event) -> None:
+    def _obstacle_clicked(self, k: int, _: Any) -> None:
+        self._events.select(k)
+
+    def _obstacle_dragged(self, k: int, event: Any) -> None:
         """Drag an obstacle in the ground plane: the pointer's ray meets the grab point's height."""
         if self.scenario is None:
             return
@@ -202,8 +209,8 @@ class Scene:
             pts = self.path_points(key, r.path, scenario)
             self.paths[key] = scene.add_line_segments(
                 f"/paths/{key}", np.stack([pts[:-1], pts[1:]], axis=1), color, thickness=0.06)
-        for handle in self.minima:
-            handle.remove()
+        for minimum in self.minima:
+            minimum.remove()
         self.minima = []
         minima = plans.dapf.stats.get("minima", []) if plans.dapf.found else []
         for k, m in enumerate(minima[:MAX_MINIMA_SHOWN]):

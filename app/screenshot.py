@@ -162,12 +162,13 @@ def decorate(page, session, tab, panel: bool) -> None:
         ratio = f" ({r.length / vg:.3f}x)" if vg else ""
         rows.append(f"<span style='color:rgb{color};text-shadow:0 0 1px #000'>&#9644;</span> {LABELS[key]}: {r.length:.1f}{ratio}")
     minima = plans.dapf.stats.get("local_minima", 0) if plans is not None and plans.dapf.found else 0
+    low, high = tab.scene.potential_range or (None, None)
     n = len(session.scenario.obstacles)
     title = f"<b>{html.escape(session.scenario.name)}</b> &middot; {n} obstacle{'' if n == 1 else 's'}"
     legend = (
         f"<div>{title}</div><div style='margin:4px 0'>{'<br>'.join(rows)}</div>"
         f"<div style='font-size:0.9em'>local minima escaped: {minima}</div>"
-        + legend_html(*(tab.scene.potential_range or (None, None)), paths=False)
+        + legend_html(low, high, paths=False)
     )
     page.evaluate(_OVERLAY_SCRIPT, [legend, not panel])
 

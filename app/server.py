@@ -68,6 +68,7 @@ def serve(path: str | None, host: str = "127.0.0.1", port: int = 8080,
         print(f"error: {exc}", file=sys.stderr)
         return 2
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
+    logging.getLogger("websockets").setLevel(logging.WARNING)  # not every connection, only problems
     app = App(scenario, host=host, port=port, time_limit=time_limit)
     where = "this machine only" if host in LOOPBACK else f"every client that can reach {host}"
     port = app.server.get_port()  # viser moves to the next free port when the one asked for is taken

@@ -18,8 +18,8 @@ from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
-from .field import FieldParams
 from .generate import random_scenario
+from .params import FieldParams, FieldPreset
 from .plan import plan
 from .planners import PLANNER_NAMES
 
@@ -59,7 +59,7 @@ def scene_tasks(counts: Iterable[int], scenes: int, seed: int = 0) -> list[Scene
 _warm = False
 
 
-def run_scene(task: SceneTask, field: str = "short") -> list[dict]:
+def run_scene(task: SceneTask, field: FieldPreset = "short") -> list[dict]:
     """Plan one scene with every planner; one CSV row per planner."""
     global _warm
     if not _warm:  # a process's first plan pays one-off costs (imports, caches): keep them out of the times
@@ -96,7 +96,7 @@ def read_runs(path: Path) -> list[dict]:
     return rows
 
 
-def _results(todo: list[SceneTask], field: str, jobs: int, executor: str | None) -> Iterator[list[dict]]:
+def _results(todo: list[SceneTask], field: FieldPreset, jobs: int, executor: str | None) -> Iterator[list[dict]]:
     """Rows of each scene as it finishes: inline, in worker processes, or on a Dask cluster."""
     if executor is None and jobs <= 1:
         for task in todo:
@@ -129,7 +129,7 @@ def run_bench(
     out: Path,
     seed: int = 0,
     jobs: int = 1,
-    field: str = "short",
+    field: FieldPreset = "short",
     resume: bool = False,
     executor: str | None = None,
     progress: Callable[[int, int], Callable[[int], None]] | None = None,
@@ -199,7 +199,7 @@ def summarize(rows: list[dict]) -> dict[tuple[int, str], dict]:
     return out
 
 
-def _f(x: float, digits: int = 3) -> str:
+def _f(x: float | None, digits: int = 3) -> str:
     return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}f}"
 
 
@@ -227,9 +227,9 @@ def report_markdown(rows: list[dict]) -> str:
             if (n, planner) not in s:
                 continue
             t = s[(n, planner)]["time"]
-            paper = PAPER_TIME.get(n, {}).get(planner, (None,) * 3)
+            paper_time = PAPER_TIME.get(n, {}).get(planner, (None,) * 3)
             lines.append(f"| {n} | {planner} | {_f(t[0], 4)} | {_f(t[1], 4)} | {_f(t[2], 4)} | "
-                         + " | ".join(_f(p, 2) for p in paper) + " |")
+                         + " | ".join(_f(p, 2) for p in paper_time) + " |")
     lines += [
         "",
         "DAPF's time is field + descent (including the free space it needs); `pruned` and `tight` are",

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import heapq
 import time
+from typing import Any
 
 import numpy as np
 from scipy import ndimage
@@ -176,7 +177,7 @@ def dapf_plan(
         budget.check()
         if attempt:
             why = f"{why}, halved {attempt}x: the grid did not join start and goal"
-        grid = memo.get(("grid", dh)) if memo is not None else None
+        grid: Any = memo.get(("grid", dh)) if memo is not None else None
         if grid is None:
             grid = make_grid(scenario, free_space, dh)
             labels, _ = ndimage.label(~grid[2], structure=np.ones((3, 3)))
@@ -187,12 +188,12 @@ def dapf_plan(
         probe = Field(grid[0], grid[1], grid[2], {})
         s_node = attach_node(probe, free_space, start)
         g_node = attach_node(probe, free_space, goal)
-        portals = ()
+        portals: Any = ()
         if s_node is not None and g_node is not None:
             if labels[s_node] != labels[g_node]:  # apart on the grid: through a neck?
                 found = memo.get(("portals", dh)) if memo is not None else None
                 if found is None:
-                    found = grid_portals(*grid, labels, free_space, budget.check)
+                    found = grid_portals(grid[0], grid[1], grid[2], labels, free_space, budget.check)
                     if memo is not None:
                         memo[("portals", dh)] = found
                 portals, labels = found

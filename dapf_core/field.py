@@ -14,7 +14,8 @@ goal and start terms are evaluated where the descent needs them (`Field.rows`,
   repulsion next to an edge is worth about one cell of attraction. The obstacles then shape
   the descent only near them, which is how the paper's results say DAPF behaves.
 
-dh follows eq. 5 read as dh = 0.085 * 3500 / O (DESIGN.md), capped at diag / 150, lowered for
+dh follows eq. 5 read as dh = 0.085 * 3500 / O (as printed, 0.085 O / 3500, it would be about a
+thousandth of a unit: no grid), capped at diag / 150, lowered for
 the narrowest gap between obstacles, and raised to respect the grid cell cap.
 """
 
@@ -115,7 +116,7 @@ class Field:
 
 
 def rule_dh(scenario: Scenario, free_space: FreeSpace, params: FieldParams) -> tuple[float, str]:
-    """Grid spacing from eq. 5 (as DESIGN.md reads it) and its clamps; returns (dh, why)."""
+    """Grid spacing from eq. 5 (read as 0.085 * 3500 / O) and its clamps; returns (dh, why)."""
     diag = math.hypot(scenario.width, scenario.height)
     floor = math.sqrt(scenario.width * scenario.height / params.max_cells)
     if params.dh is not None:

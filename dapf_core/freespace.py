@@ -187,7 +187,7 @@ class FreeSpace:
 
         # The edge's start vertex p lies strictly inside the segment: test both directions.
         on_seg = (o_abp == 0) & strictly_between(px, py, ax, ay, bx, by)
-        pinch_hits = []  # (pair, direction end, blocked by this copy) at pinch points, resolved below
+        pinch_hits: list = []  # (pair, direction end, blocked by this copy) at pinch points, resolved below
         if on_seg.any():
             k = np.flatnonzero(on_seg)
             vi = edge_idx[k]

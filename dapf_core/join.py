@@ -56,9 +56,9 @@ def shortest_union(paths: list[np.ndarray]) -> np.ndarray:
     if not rows:  # every segment has zero length: start and goal coincide
         return np.asarray(paths[0], dtype=float)
     pairs = np.unique(np.sort(np.column_stack([rows, cols]), axis=1), axis=0)  # a shared piece once
-    rows, cols = pairs[:, 0], pairs[:, 1]
-    weight = np.hypot(*(xy[rows] - xy[cols]).T)
-    graph = coo_matrix((weight, (rows, cols)), shape=(len(xy), len(xy))).tocsr()
+    a, b = pairs[:, 0], pairs[:, 1]
+    weight = np.hypot(*(xy[a] - xy[b]).T)
+    graph = coo_matrix((weight, (a, b)), shape=(len(xy), len(xy))).tocsr()
     source, target = node(paths[0][0]), node(paths[0][-1])
     _, parent = dijkstra(graph, directed=False, indices=source, return_predecessors=True)
     walk = [target]

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
-from typing import Any, Literal, get_args
+from typing import Any, Literal, cast, get_args
 
 FieldPreset = Literal["short", "paper"]
 Pruning = Literal["tight", "pruned", "none"]  # prune then tighten, the paper's pruning only, neither
@@ -71,7 +71,7 @@ def check_parameter(key: str, value: Any) -> Any:
             raise ParameterError(key, f"must be 1 (from the start) or 2 (from both ends), got {value!r}")
         return value
     try:
-        number = float(value)
+        number = float(cast(float, value))
     except OverflowError:
         raise ParameterError(key, "number is too large") from None
     if not math.isfinite(number) or number <= 0:

@@ -28,7 +28,7 @@ def grid_portals(
     """Portals (node a, node b, neck point) across every neck joining different grid parts,
     and `labels` with the parts each portal joins merged into one label. `check` is called
     between batches (a time budget may stop the work there)."""
-    portals = []
+    portals: list = []
     if len(xs) < 2 or len(ys) < 2:
         return portals, labels
     points = free_space.neck_points(NECK_CELLS * max(xs[1] - xs[0], ys[1] - ys[0]))

@@ -91,7 +91,7 @@ class Scenario:
         if not (b[0] <= point[0] <= b[2] and b[1] <= point[1] <= b[3]):
             raise _fail(source, which, f"({point[0]:g}, {point[1]:g}) lies outside the bounds {list(b)}")
         _check_endpoints_not_inside(self.obstacles, point, point, source, labels=(which,))
-        return replace(self, **{which: point})
+        return replace(self, start=point) if which == "start" else replace(self, goal=point)
 
     def with_changes(self, **changes: Any) -> Scenario:
         """A copy with some fields replaced, re-validated (raises ScenarioError)."""

@@ -1,5 +1,6 @@
 """Shared helpers: independent checks written with shapely only (not dapf's own predicates)."""
 
+import os
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -9,6 +10,15 @@ from shapely.geometry import LineString, Point, Polygon, box
 
 ROOT = Path(__file__).resolve().parent.parent
 STATIC = ROOT / "static_scenarios"
+
+# Hypothesis profiles: `thorough` (make test) runs every property test at its full count,
+# `quick` (make test-fast, and the default) a tenth of it, at least 10 examples.
+PROFILE = os.environ.get("HYPOTHESIS_PROFILE", "quick")
+
+
+def examples(full: int) -> int:
+    """The example count of a property test under the active profile."""
+    return full if PROFILE == "thorough" else max(10, full // 10)
 
 
 def obstacle_union(scenario):
@@ -43,8 +53,6 @@ def served_in_browser(name: str, width: int = 1000, height: int = 700):
 
     Skips loudly when no browser can be had (see dapf.browser); under CI=true that fails instead.
     """
-    import os
-
     import pytest
 
     from dapf.browser import Browser, browser_problem, free_port

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 
 import msgspec
 import viser
+import zstandard
 from websockets.sync.client import connect
 
 from dapf.browser import free_port
@@ -40,6 +41,27 @@ def _camera_message() -> bytes:
         "near": 0.01, "far": 1000.0, "image_height": 700, "image_width": 1000, "look_at": [5.0, 5.0, 0.0],
         "up_direction": [0.0, 0.0, 1.0],
     })
+
+
+def _payload(frame: bytes) -> bytes:
+    """The msgpack part of one viser frame: [8 B size][8 B compressed size][zstd msgpack][binary buffers]."""
+    size, compressed = int.from_bytes(frame[:8], "little"), int.from_bytes(frame[8:16], "little")
+    return zstandard.ZstdDecompressor().decompress(frame[16:16 + compressed], max_output_size=size)
+
+
+def gui_messages(url: str, seconds: float = 5.0) -> bytes:
+    """The (decompressed msgpack) messages a fresh client receives from `url` in its first `seconds`."""
+    received = []
+    with connect(url, subprotocols=[f"viser-v{viser.__version__}"], max_size=None, open_timeout=30) as ws:
+        ws.send(_camera_message())
+        deadline = time.time() + seconds
+        while time.time() < deadline:
+            try:
+                message = ws.recv(timeout=max(0.05, deadline - time.time()))
+            except TimeoutError:
+                break
+            received.append(_payload(message) if isinstance(message, bytes) else message.encode())
+    return b"".join(received)
 
 
 @dataclass

@@ -2,6 +2,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from .conftest import STATIC
 
 DAPF = [sys.executable, "-m", "dapf"]
@@ -39,9 +41,22 @@ def test_plan_json_schema_and_exit_code(tmp_path):
 
 
 def test_plan_human_table_and_field_option():
+    from dapf_core.plan import plan
+    from dapf_core.params import FieldParams
+    from dapf_core.scenario import load_scenario
+
     out = run("plan", str(STATIC / "wall_gap.json"), "--field", "paper")
     assert out.returncode == 0, out.stderr
-    assert "vg" in out.stdout and "dapf" in out.stdout
+    lines = out.stdout.splitlines()
+    assert lines[0].startswith(str(STATIC / "wall_gap.json")) and "(wall_gap)" in lines[0]
+    rows = {line.split()[0]: line.split() for line in lines[2:]}
+    assert list(rows) == ["dapf", "pruned", "tight", "vg"]
+    # Each row's length is the planner's own, and the VG row's ratio is 1.
+    plans = plan(load_scenario(STATIC / "wall_gap.json"), FieldParams(field="paper"))
+    for key, cells in rows.items():
+        assert cells[1] == "true" and float(cells[2]) == pytest.approx(plans[key].length, abs=0.006)
+    assert rows["vg"][3] == "1.0000" and float(rows["dapf"][3]) >= 1.0
+    assert "grid" in " ".join(rows["dapf"]) and "local minima" in " ".join(rows["dapf"])
 
 
 def test_plan_missing_file_is_one_line():
@@ -66,3 +81,65 @@ def test_serve_refuses_bad_options_and_files_before_starting(tmp_path):
                            (["serve", "--time-limit", "-3"], "--time-limit")):
         out = run(*args)
         assert out.returncode == 2 and out.stderr.strip().count("\n") == 0 and fragment in out.stderr, out.stderr
+
+
+def test_version_help_and_no_heavy_imports_before_parsing():
+    out = run("--version")
+    assert out.returncode == 0 and out.stdout.strip().startswith("dapf 0.")
+    import dapf_core
+
+    assert out.stdout.split()[1] == dapf_core.__version__
+    for sub in ("plan", "serve", "shot", "bench"):
+        help_text = run(sub, "--help").stdout
+        assert "(default:" in help_text, sub  # every option says its default
+    # `dapf --help` answers without loading the numerical stack (that is what made it take seconds).
+    probe = subprocess.run([sys.executable, "-c", (
+        "import sys\nfrom dapf.cli import main\n"
+        "try:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
+        "print(sorted(m for m in ('numpy', 'scipy', 'shapely', 'viser', 'trimesh') if m in sys.modules))")],
+        capture_output=True, text=True, timeout=60)
+    assert probe.stdout.strip().splitlines()[-1] == "[]", probe.stdout
+
+
+def test_plan_reads_standard_input_and_a_closed_pipe_ends_quietly():
+    text = (STATIC / "u_trap.json").read_text()
+    out = subprocess.run([*DAPF, "plan", "-", "--json"], input=text, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    doc = json.loads(out.stdout)
+    assert doc["scenario"] == "-" and doc["name"] == "u_trap" and doc["vg"]["found"]
+    bad = subprocess.run([*DAPF, "plan", "-"], input="{", capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and bad.stderr.startswith("error: <stdin>: file: not valid JSON")
+    # `dapf plan a b --json | head -c 10`: the reader leaves early; no traceback, no error status.
+    files = [str(STATIC / f"{n}.json") for n in ("u_trap", "maze", "wall_gap")]
+    proc = subprocess.Popen([*DAPF, "plan", *files, "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert len(proc.stdout.read(10)) == 10
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 0 and "Traceback" not in err and "BrokenPipe" not in err, err
+
+
+def test_an_option_error_is_printed_once_before_any_work():
+    files = [str(STATIC / f"{n}.json") for n in ("u_trap", "maze", "wall_gap")]
+    out = run("plan", *files, "--dh", "-1")
+    assert out.returncode == 2 and out.stdout == ""
+    assert out.stderr.strip().splitlines() == ["error: --dh: must be a positive finite number, got -1.0"]
+
+
+def test_commands_name_the_extra_they_need_before_doing_any_work(tmp_path):
+    # matplotlib blocked as if not installed: `dapf bench` stops at once, naming the extra.
+    code = ("import sys\nsys.modules['matplotlib'] = None\nfrom dapf.cli import main\n"
+            f"sys.exit(main(['bench', '--counts', '10', '--scenes', '2', '--out', {str(tmp_path / 'b')!r}]))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and "pip install 'dapf[bench]'" in out.stderr and out.stderr.count("\n") == 1
+    assert not (tmp_path / "b").exists()  # no scene was computed
+    code = ("import sys\nsys.modules['playwright'] = None\nfrom dapf.cli import main\n"
+            f"sys.exit(main(['shot', {str(STATIC / 'u_trap.json')!r}, '-o', {str(tmp_path / 'x.png')!r}]))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and "pip install 'dapf[shot]'" in out.stderr
+
+
+def test_cli_field_choices_are_the_library_presets():
+    from dapf.cli import FIELD_PRESETS as CLI_PRESETS
+    from dapf_core.params import FIELD_PRESETS
+
+    assert CLI_PRESETS == FIELD_PRESETS

@@ -7,7 +7,7 @@ from shapely.geometry import LineString, Point
 from dapf_core.freespace import build_free_space
 from dapf_core.scenario import ScenarioError, scenario_from_dict
 
-from .conftest import obstacle_union
+from .conftest import examples, obstacle_union
 
 
 def sq(x, y, s):
@@ -77,7 +77,7 @@ def integer_scenes(draw):
     return obstacles
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 @given(integer_scenes(), st.integers(0, 2**31 - 1))
 def test_segments_match_shapely_on_degenerate_integer_scenes(obstacles, seed):
     try:

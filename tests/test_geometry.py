@@ -7,6 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dapf_core.geometry import orient, orient_points
+from .conftest import examples
 
 
 def exact_sign(a, b, c) -> int:
@@ -43,7 +44,7 @@ def test_vectorised_broadcast_and_scalar_forms_agree_with_rationals():
     assert single.shape == (1,) and single[0] == want[3]
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=examples(300), deadline=None)
 @given(st.lists(st.floats(-1e6, 1e6, allow_nan=False, allow_subnormal=True), min_size=6, max_size=6))
 def test_any_float_triple(values):
     a, b, c = values[0:2], values[2:4], values[4:6]

@@ -18,7 +18,7 @@ from dapf_core.scenario import (MAX_FILE_BYTES, MAX_OBSTACLES, MAX_VERTICES, Sce
                                 load_scenario,
                                 parse_scenario, scenario_from_dict)
 
-from .conftest import STATIC, assert_path_valid
+from .conftest import examples, STATIC, assert_path_valid
 
 VALID = [json.loads((STATIC / f"{name}.json").read_text()) for name in ("u_trap", "touching_obstacles", "empty", "maze")]
 
@@ -89,7 +89,7 @@ def mutated_documents(draw):
     return doc
 
 
-@settings(max_examples=2500, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(2500), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(mutated_documents())
 def test_fuzz_mutated_documents_only_validate_or_fail_cleanly(doc):
     text = json.dumps(doc, allow_nan=True)
@@ -98,13 +98,13 @@ def test_fuzz_mutated_documents_only_validate_or_fail_cleanly(doc):
         assert parse_scenario(dump_scenario(s), "fuzz") == s
 
 
-@settings(max_examples=1500, deadline=None)
+@settings(max_examples=examples(1500), deadline=None)
 @given(junk)
 def test_fuzz_random_documents_only_validate_or_fail_cleanly(doc):
     check_loader(json.dumps(doc, allow_nan=True))
 
 
-@settings(max_examples=800, deadline=None)
+@settings(max_examples=examples(800), deadline=None)
 @given(st.binary(max_size=300) | st.text(max_size=300))
 def test_fuzz_random_bytes_only_validate_or_fail_cleanly(data):
     check_loader(data)
@@ -173,7 +173,7 @@ def test_scenario_files_on_disk_fail_cleanly(tmp_path):
         load_scenario(tmp_path)  # a directory
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(150), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(mutated_documents())
 def test_whatever_the_loader_accepts_plans_without_raising(doc):
     s = check_loader(json.dumps(doc, allow_nan=True))

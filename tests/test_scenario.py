@@ -14,7 +14,7 @@ from dapf_core.scenario import (
     scenario_from_dict,
 )
 
-from .conftest import STATIC
+from .conftest import examples, STATIC
 
 GOOD = {"name": "t", "bounds": [0, 0, 100, 100], "start": [10, 10], "goal": [90, 90],
         "obstacles": [[[40, 40], [60, 40], [60, 60], [40, 60]]]}
@@ -151,7 +151,7 @@ def scenario_docs(draw):
     return {"name": "h", "bounds": [x0, y0, x0 + w, y0 + h], "start": start, "goal": goal, "obstacles": obstacles}
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=examples(200), deadline=None)
 @given(scenario_docs())
 def test_generated_documents_validate_or_fail_cleanly_and_round_trip(d):
     try:
