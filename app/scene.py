@@ -131,9 +131,11 @@ class Scene:
         ring = to_scene(self.scenario.bounds, self.scenario.obstacles[k])
         try:
             solid = trimesh.creation.extrude_polygon(Polygon(ring), SURFACE_HEIGHT * 1.05)
-        except Exception as exc:  # triangulation can fail on slivers: draw the outline instead, never crash
-            log.warning("obstacle %d could not be extruded (%s); drawn as its outline", k, exc)
-            solid = trimesh.creation.extrude_polygon(Polygon(ring).buffer(1e-3), SURFACE_HEIGHT * 1.05)
+        except Exception as exc:  # triangulation can fail on slivers: draw its hull instead, never crash
+            log.warning("obstacle %d could not be extruded (%s); drawn as its convex hull", k, exc)
+            hull = Polygon(ring).convex_hull
+            hull = hull if hull.geom_type == "Polygon" and hull.area > 0 else Polygon(ring).buffer(1e-3)
+            solid = trimesh.creation.extrude_polygon(hull, SURFACE_HEIGHT * 1.05)
         solid.visual = trimesh.visual.ColorVisuals(solid, face_colors=(*(SELECTED_COLOR if selected else OBSTACLE_COLOR), 255))
         handle = self.client.scene.add_mesh_trimesh(f"/obstacles/{k}", solid)
         handle.on_click(partial(self._obstacle_clicked, k))

@@ -7,12 +7,9 @@ import trimesh
 
 from dapf_core.field import Field
 
+from .world import world_scale
+
 MAX_SIDE = 140  # display nodes per side: smooth to drag, light to send
-
-
-def world_scale(bounds) -> float:
-    """Scenario units -> scene units: the longer side of the bounds becomes 10 scene units."""
-    return 10.0 / max(bounds[2] - bounds[0], bounds[3] - bounds[1])
 
 
 def potential_range(pot: np.ndarray) -> tuple[float, float] | None:

@@ -24,6 +24,7 @@ from websockets.sync.client import connect
 from dapf.browser import free_port
 from dapf.server import App
 from dapf.style import SURFACE_HEIGHT
+from dapf.world import world_scale
 
 
 def rss_mb() -> float:
@@ -129,7 +130,7 @@ def run_load(scenario, sessions: int = 20, seconds: float = 10.0, rate: float = 
             session.replanner.idle(120)
         connected = rss_mb()
         b = scenario.bounds
-        scale = 10.0 / max(b[2] - b[0], b[3] - b[1])
+        scale = world_scale(b)
         threads = []
         for cid, c in by_client.items():
             owner = app.tabs[cid].client.scene._owner_id  # echoed by a real client from the node messages

@@ -55,13 +55,15 @@ def test_report_tables_are_the_csv_numbers(tiny):
         assert float(hi) == pytest.approx(max(secs), abs=1e-4)
     checked = 0
     for title in ("Table 2", "Table 3"):
-        for n, planner, lo, avg, hi, ratio, *_ in table_rows(report, title):
+        for n, planner, lo, avg, hi, ratio, worst, *_ in table_rows(report, title):
             lengths = [float(r["length"]) for r in rows if r["n"] == n and r["planner"] == planner]
             assert float(avg) == pytest.approx(statistics.fmean(lengths), abs=0.05)
             assert float(lo) == pytest.approx(min(lengths), abs=0.05)
+            assert float(hi) == pytest.approx(max(lengths), abs=0.05)
             vg = {r["scene"]: float(r["length"]) for r in rows if r["planner"] == "vg"}
             ratios = [float(r["length"]) / vg[r["scene"]] for r in rows if r["n"] == n and r["planner"] == planner]
             assert float(ratio) == pytest.approx(statistics.fmean(ratios), abs=1e-4)
+            assert float(worst) == pytest.approx(max(ratios), abs=1e-4)
             checked += 1
     assert checked == 2 * 2 + 2 * 3
     success = dict((row[0], row[1:]) for row in table_rows(report, "Success rate"))
