@@ -11,7 +11,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 from .budget import Budget, TimeLimitReached
 from .field import FieldParams
@@ -47,15 +47,19 @@ class RunOutput:
     extras: Mapping[str, Any]
 
 
+LineStyle = Literal["solid", "dashed", "dotted", "outlined"]
+
+
 @dataclass(frozen=True)
 class Planner:
-    """One path a plan answers: its key (`dapf plan --json`, `Plans`), label and display style,
-    and the run that produces it (several planners may share one run)."""
+    """One path a plan answers: its key (`dapf plan --json`, `Plans`), label and display style
+    (a colour of the Okabe-Ito palette, told apart by colour-blind viewers and on projectors, and
+    a line style), and the run that produces it (several planners may share one run)."""
 
     name: str
     label: str
     color: tuple[int, int, int]
-    dashed: bool
+    line: LineStyle
     run: str  # the key of the run in RUNS
 
 
@@ -87,10 +91,10 @@ def run_vg(ctx: PlanContext) -> RunOutput:
 RUNS: dict[str, Callable[[PlanContext], RunOutput]] = {"dapf": run_dapf, "vg": run_vg}
 
 PLANNERS: tuple[Planner, ...] = (
-    Planner("dapf", "DAPF raw", (230, 60, 50), False, "dapf"),
-    Planner("pruned", "DAPF pruned", (255, 150, 30), False, "dapf"),
-    Planner("tight", "DAPF tight", (250, 250, 250), False, "dapf"),
-    Planner("vg", "visibility graph", (40, 200, 255), True, "vg"),
+    Planner("dapf", "DAPF raw", (213, 94, 0), "solid", "dapf"),  # vermillion
+    Planner("pruned", "DAPF pruned", (204, 121, 167), "dashed", "dapf"),  # reddish purple
+    Planner("tight", "DAPF tight", (255, 255, 255), "outlined", "dapf"),  # white, black outline
+    Planner("vg", "visibility graph (optimal)", (86, 180, 233), "dashed", "vg"),  # sky blue
 )
 PLANNER_NAMES: tuple[str, ...] = tuple(p.name for p in PLANNERS)
 BY_NAME: dict[str, Planner] = {p.name: p for p in PLANNERS}
