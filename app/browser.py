@@ -86,7 +86,9 @@ class Browser:
 
         self._pw = sync_playwright().start()
         try:
-            self.browser = self._pw.chromium.launch(executable_path=chromium_path(), args=FLAGS)
+            tag = os.environ.get("DAPF_BROWSER_TAG")  # marks this run's browser process (tests find leftovers by it)
+            args = [*FLAGS, f"--dapf-tag={tag}"] if tag else FLAGS
+            self.browser = self._pw.chromium.launch(executable_path=chromium_path(), args=args)
         except Exception as exc:
             self._pw.stop()
             raise BrowserMissing(f"{chromium_path() or 'Chromium'} did not start: {str(exc).splitlines()[0]}") from None

@@ -242,7 +242,7 @@ def build_parser() -> argparse.ArgumentParser:
                           help="PNG path; with several shots a directory or a {name}/{camera} pattern")
     shot_cmd.add_argument("--width", type=int, default=1280, help="page width in pixels")
     shot_cmd.add_argument("--height", type=int, default=800, help="page height in pixels")
-    shot_cmd.add_argument("--camera", default="oblique", help="camera preset(s), comma-separated: oblique, top, side")
+    shot_cmd.add_argument("--camera", default="oblique", help="camera preset(s), comma-separated: oblique, plan (or top), side")
     shot_cmd.add_argument("--layers", default=None,
                           help="comma-separated layers to show: surface,dapf,pruned,tight,vg (default: all)")
     shot_cmd.add_argument("--panel", action="store_true", help="include the GUI panel and drag handles")

@@ -17,7 +17,7 @@ import viser
 
 from dapf_core.params import FIELD_PRESETS, FieldParams, Pruning
 
-from .style import COLORS, LABELS, LAYERS, PRUNING_LABELS, legend_html, stats_markdown
+from .style import COLORS, LABELS, LAYERS, PRUNING_LABELS, legend_html, stats_html
 
 _DEFAULTS = FieldParams()
 #: Number widgets of planner parameters: key -> (label, step, hint). 0 in a widget means "by the rule".
@@ -44,6 +44,7 @@ class PanelEvents(Protocol):
     def clear_obstacles(self) -> bool: ...
     def change_settings(self, values: Mapping[str, Any], pruning: str) -> bool: ...
     def play(self, key: str) -> bool: ...
+    def reload(self) -> None: ...
 
 
 def _set(widget: Any, value: Any) -> None:
@@ -67,25 +68,35 @@ def _by_user(handler: Callable[[], Any]) -> Callable[[Any], None]:
 
 
 class Panel:
-    """The widgets of one tab, built on `gui`; `events` hears what the user does; `on_layers`
-    gets the names of the layers to show whenever a layer box changes."""
+    """The widgets of one tab, built on `gui`; `events` hears what the user does. The view-only
+    controls call back directly: `on_layers(names)` when a layer box changes, `on_camera(preset)`
+    for the camera buttons ("fit" frames the current one again), `on_presentation(on)`."""
 
     def __init__(self, gui: viser.GuiApi, events: PanelEvents, scenario_names: Sequence[str],
-                 on_layers: Callable[[list[str]], None]):
+                 on_layers: Callable[[list[str]], None], on_camera: Callable[[str], None],
+                 on_presentation: Callable[[bool], None]):
         self._events = events
         self._on_layers = on_layers
-        names = list(scenario_names) or ["(none)"]
+        self.names = list(scenario_names) or ["(none)"]
+        self.scale = 1.0  # text size: 1 normally, larger in presentation mode
         self.status = gui.add_markdown("")
+        self.camera = gui.add_button_group("View", ["Oblique", "Plan", "Fit"])
+        self.camera.on_click(lambda event: on_camera(str(event.target.value).lower()))
+        self.presentation = gui.add_checkbox("Presentation (large text)", False)
+        self.presentation.on_update(_click(lambda: on_presentation(bool(self.presentation.value))))
+        self.stats = gui.add_html("")
+        self.legend = gui.add_html(legend_html())
         with gui.add_folder("Scenario"):
-            self.scenario_choice = gui.add_dropdown("Scenario", names, initial_value=names[0])
-            self.scenario_choice.on_update(_by_user(lambda: events.choose_scenario(self.scenario_choice.value)))
+            self.scenario_choice = gui.add_dropdown("Scenario", self.names, initial_value=self.names[0])
+            self.scenario_choice.on_update(_by_user(self._scenario_chosen))
+            gui.add_button("Reload scenario").on_click(_click(events.reload))
             self.n_obstacles = gui.add_slider("Random: obstacles", 0, 200, 1, 50)
             self.seed = gui.add_number("Random: seed", 0, min=0, max=2**31 - 1, step=1)
             gui.add_button("Generate random scene").on_click(_click(self._generate))
             gui.add_button("Download scenario").on_click(_click(events.download))
             self.upload = gui.add_upload_button("Load scenario", mime_type="application/json")
             self.upload.on_upload(_click(self._uploaded))
-        with gui.add_folder("Edit"):
+        with gui.add_folder("Edit", expand_by_default=False):
             gui.add_markdown("Drag start, goal or an obstacle. Click an obstacle to select it; "
                              "Shift+click the ground to add a square.")
             self.endpoints: dict[str, viser.GuiVector2Handle] = {
@@ -97,7 +108,7 @@ class Panel:
             self.delete_button = gui.add_button("Delete selected", disabled=True)
             self.delete_button.on_click(_click(events.delete_selected))
             gui.add_button("Clear all obstacles").on_click(_click(events.clear_obstacles))
-        with gui.add_folder("Planner"):
+        with gui.add_folder("Planner", expand_by_default=False):
             self.field_choice = gui.add_dropdown("Field", list(FIELD_PRESETS), initial_value=_DEFAULTS.field)
             self.numbers = {
                 key: gui.add_number(label, 0.0, step=step, hint=hint) for key, (label, step, hint) in _NUMBERS.items()
@@ -106,15 +117,13 @@ class Panel:
             widgets: list[Any] = [self.field_choice, self.pruning, *self.numbers.values()]
             for widget in widgets:
                 widget.on_update(_by_user(self.submit_settings))
-        with gui.add_folder("Layers"):
+        with gui.add_folder("Layers", expand_by_default=False):
             self.layers = {name: gui.add_checkbox(LABELS.get(name, name), True) for name in LAYERS}
             for box in self.layers.values():
                 box.on_update(_click(lambda: on_layers(self.visible_layers())))
-        with gui.add_folder("Play"):
+        with gui.add_folder("Play", expand_by_default=False):
             self.play_path = gui.add_dropdown("Robot follows", [LABELS[k] for k in COLORS], initial_value=LABELS["tight"])
             gui.add_button("Play").on_click(_click(lambda: events.play(self._play_key())))
-        self.stats = gui.add_markdown("")
-        self.legend = gui.add_html(legend_html())
 
     # ---- from the widgets ------------------------------------------------------------------
     def settings(self) -> tuple[dict[str, Any], str]:
@@ -137,6 +146,10 @@ class Panel:
     def _play_key(self) -> str:
         return next(k for k, label in LABELS.items() if label == self.play_path.value)
 
+    def _scenario_chosen(self) -> None:
+        if self.scenario_choice.value in self.names:  # not the "(edited)" / "(random)" entry itself
+            self._events.choose_scenario(self.scenario_choice.value)
+
     def _endpoint_typed(self, which: str) -> None:
         self._events.move_endpoint(which, tuple(float(v) for v in self.endpoints[which].value))
 
@@ -149,14 +162,20 @@ class Panel:
         self._events.upload(Path(upload.name).name, upload.content)
 
     # ---- to the widgets --------------------------------------------------------------------
-    def show_scenario_name(self, name: str) -> None:
-        if name in self.scenario_choice.options:
-            _set(self.scenario_choice, name)
+    def show_origin(self, label: str) -> None:
+        """Name the current scenario in the choice: a bundled name, or an extra entry for an edited,
+        random or uploaded one (choosing a bundled name then loads it again)."""
+        options = self.names if label in self.names else [label, *self.names]
+        if tuple(self.scenario_choice.options) != tuple(options):
+            self.scenario_choice.options = options
+        _set(self.scenario_choice, label)
 
     def show_endpoint(self, which: str, xy: tuple[float, float]) -> None:
+        """Show a place to two decimals (a dragged handle lands anywhere: 29.1458416... is noise)."""
+        shown = (round(float(xy[0]), 2), round(float(xy[1]), 2))
         widget = self.endpoints[which]
-        if tuple(float(v) for v in widget.value) != tuple(xy):
-            _set(widget, xy)
+        if tuple(float(v) for v in widget.value) != shown:
+            _set(widget, shown)
 
     def show_settings(self, values: Mapping[str, Any], pruning: Pruning) -> None:
         _set(self.field_choice, values.get("field") or _DEFAULTS.field)
@@ -179,6 +198,6 @@ class Panel:
         self.status.content = f"**error:** {html.escape(text)}"
 
     def show_stats(self, plans: Any, potential_range: tuple[float, float] | None) -> None:
-        self.stats.content = stats_markdown(plans)
-        if potential_range is not None:
-            self.legend.content = legend_html(*potential_range)  # the range the surface was drawn with
+        self.stats.content = stats_html(plans, self.scale)
+        low, high = potential_range or (None, None)
+        self.legend.content = legend_html(low, high, scale=self.scale)

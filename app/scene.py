@@ -1,12 +1,16 @@
 """The tab's 3D scene: bounds, obstacles, start and goal, the potential surface, paths, minima.
 
-It draws what it is given and reports what the pointer does through `SceneEvents`, in
-scenario units (drags of start, goal and obstacles, clicks on obstacles and on the ground).
+Everything drawn at a scenario point stands at the height of the surface there (`height_at`),
+so a path ends at its marker and a minimum's dot sits where the descent stopped; with the
+surface hidden, or in the plan view, everything lies on the ground. Obstacles stand on the
+ground and rise through the sheet to one fixed height. The scene reports what the pointer
+does through `SceneEvents`, in scenario units.
 """
 
 from __future__ import annotations
 
 import logging
+import threading
 from collections.abc import Sequence
 from functools import partial
 from typing import Any, Protocol
@@ -24,9 +28,15 @@ from .style import (
     COLORS,
     GOAL_COLOR,
     GREY,
+    LABEL_HEIGHT,
     LAYERS,
+    LINES,
     MINIMUM_COLOR,
     OBSTACLE_COLOR,
+    OBSTACLE_TOP,
+    OUTLINE,
+    PATH_LIFT,
+    PATH_THICKNESS,
     ROBOT_COLOR,
     SELECTED_COLOR,
     START_COLOR,
@@ -34,13 +44,15 @@ from .style import (
     check_camera,
     check_layers,
 )
-from .surface import height_at, surface_mesh
-from .world import ray_plane, scene_size, to_scenario, to_scene
+from .surface import SurfaceGrid, drape, surface_grid, surface_mesh
+from .world import fit_camera, ray_heightfield, ray_plane, scene_size, to_scenario, to_scene, world_scale
 
 log = logging.getLogger("dapf.app")
-MARKER_HEIGHT = SURFACE_HEIGHT + 0.3
-PATH_HEIGHT = SURFACE_HEIGHT * 1.1
 MAX_MINIMA_SHOWN = 50
+MARKER_RADIUS = 0.13
+DASH = {"dashed": (0.22, 0.13), "dotted": (0.05, 0.09)}  # scene units on, off
+PANEL_PIXELS = 340  # the control panel's width on the right of the canvas, with its margin
+FLAT_OBSTACLE_TOP = 0.12  # obstacles in the plan view (and with the surface hidden): low slabs
 
 
 class SceneEvents(Protocol):
@@ -52,6 +64,17 @@ class SceneEvents(Protocol):
     def add_obstacle(self, center: Sequence[float] | None = None) -> bool: ...
 
 
+def dashes(points: np.ndarray, on: float, off: float) -> np.ndarray:
+    """(m, 3) polyline -> (n, 2, 3) segments of its dashes (`on` long, `off` apart, along the line)."""
+    segs = np.stack([points[:-1], points[1:]], axis=1)
+    if len(segs) == 0:
+        return segs
+    mid = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))][:-1] + \
+        np.linalg.norm(segs[:, 1] - segs[:, 0], axis=1) / 2
+    keep = (mid % (on + off)) < on
+    return segs[keep] if keep.any() else segs[:1]
+
+
 class Scene:
     """One tab's scene on `client`; `events` hears the pointer."""
 
@@ -59,99 +82,181 @@ class Scene:
         self.client = client
         self._events = events
         self.scenario: Scenario | None = None  # the scenario whose static parts are drawn
-        self.obstacles: dict[int, viser.GlbHandle] = {}
+        self.selected: int | None = None
+        self.obstacles: dict[int, viser.MeshHandle] = {}
         self.handles: dict[str, viser.TransformControlsHandle] = {}  # drag handles of start and goal
-        self.markers: dict[str, viser.IcosphereHandle] = {}
-        self.paths: dict[str, viser.LineSegmentsHandle] = {}
+        self.markers: dict[str, viser.IcosphereHandle] = {}  # start's and goal's spheres
+        self.marker_parts: dict[str, tuple[Any, Any]] = {}  # their stems and labels
+        self.bounds_frame: viser.LineSegmentsHandle | None = None
+        self._serial = 0  # makes node names unique: a node replaced under one name twice in quick succession can vanish
+        self.endpoints: dict[str, tuple[float, float]] = {}
+        self.paths: dict[str, list[viser.LineSegmentsHandle]] = {}
+        self.path_xyz: dict[str, np.ndarray] = {}  # each drawn path's 3D points (scene units)
         self.minima: list[viser.IcosphereHandle] = []
         self.surface: viser.GlbHandle | None = None
-        self.surface_grid: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # xs, ys, heights drawn
+        self.grid: SurfaceGrid | None = None  # the surface of the last plan
         self.potential_range: tuple[float, float] | None = None
+        self.drawn: tuple[Scenario, Plans] | None = None  # the last plan shown (redrawn when heights change)
+        self.greyed = False
         self.robot: viser.IcosphereHandle | None = None
         self.layers: set[str] = set(LAYERS)
         self.camera_preset = "oblique"
+        self.panel_pixels = PANEL_PIXELS  # how much of the canvas the panel covers (0: hidden)
         self.handles_visible = True
         self._drag_grab: tuple[int, np.ndarray] | None = None  # obstacle and the scene point grabbed
+        self._pointer_lock = threading.Lock()
         client.scene.on_click(modifier="shift")(self._shift_click)
+
+    def _unique(self, name: str) -> str:
+        """A fresh node name: drawings are replaced by new nodes under new names, the old removed."""
+        self._serial += 1
+        return f"{name}-{self._serial}"
+
+    # ---- heights ---------------------------------------------------------------------------
+    @property
+    def flat(self) -> bool:
+        """Everything on the ground: the plan view, or the surface hidden."""
+        return CAMERA_PRESETS[self.camera_preset].flat or "surface" not in self.layers
+
+    def height_at(self, points) -> np.ndarray:
+        """Scene height of the surface under scenario points (0 where it is flat or absent)."""
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        if self.flat or self.grid is None:
+            return np.zeros(len(points))
+        return self.grid.height_at(points)
+
+    def _scene_xyz(self, xy_z: np.ndarray) -> np.ndarray:
+        assert self.scenario is not None
+        return np.column_stack([to_scene(self.scenario.bounds, xy_z[:, :2]), xy_z[:, 2]])
 
     # ---- static parts ----------------------------------------------------------------------
     def show_scenario(self, scenario: Scenario, selected: int | None) -> None:
-        """Bounds, obstacles, start and goal of a (new) scenario."""
+        """Bounds, obstacles, start and goal of a (new) scenario; the old plan's drawing goes."""
         self.scenario = scenario
+        self.drawn = None
+        self.grid = None
+        self._hide_plan()
         scene = self.client.scene
         w, h = scene_size(scenario.bounds)
         frame = np.array([[0, 0, 0], [w, 0, 0], [w, h, 0], [0, h, 0]], dtype=float)
-        scene.add_line_segments("/bounds", np.stack([frame, np.roll(frame, -1, axis=0)], axis=1), (60, 60, 60),
-                                thickness=0.03)
+        old_frame = self.bounds_frame
+        self.bounds_frame = scene.add_line_segments(self._unique("/bounds"), np.stack([frame, np.roll(frame, -1, axis=0)], axis=1),
+                                                    (60, 60, 60), thickness=0.03)
+        if old_frame is not None:
+            old_frame.remove()
         self.show_obstacles(scenario, selected)
-        for which, color in (("start", START_COLOR), ("goal", GOAL_COLOR)):
-            where = self._marker_position(getattr(scenario, which))
+        for which in ("start", "goal"):
+            self.endpoints[which] = tuple(getattr(scenario, which))  # type: ignore[assignment]
             handle = scene.add_transform_controls(
-                f"/{which}", scale=0.8, active_axes=(True, True, False), disable_rotations=True, position=where,
-                visible=self.handles_visible,
+                f"/{which}", scale=0.8, active_axes=(True, True, False), disable_rotations=True,
+                position=self._handle_position(which), visible=self.handles_visible,
             )
             handle.on_update(partial(self._handle_event, which))
             self.handles[which] = handle
-            # The marker is its own node, so figures can hide the drag handles and keep it.
-            self.markers[which] = scene.add_icosphere(f"/markers/{which}", radius=0.12, color=color, position=where)
+        self._make_markers()
 
-    def _marker_position(self, xy: Sequence[float]) -> tuple[float, float, float]:
+    def _handle_position(self, which: str) -> tuple[float, float, float]:
         assert self.scenario is not None
+        xy = self.endpoints[which]
         pos = to_scene(self.scenario.bounds, xy)[0]
-        return float(pos[0]), float(pos[1]), MARKER_HEIGHT
+        return float(pos[0]), float(pos[1]), float(self.height_at(xy)[0] + LABEL_HEIGHT)
+
+    def _marker_base(self, which: str) -> np.ndarray:
+        xy = self.endpoints[which]
+        return self._scene_xyz(np.array([[*xy, self.height_at(xy)[0]]]))[0]
+
+    def _make_markers(self) -> None:
+        """Start and goal: a sphere on the surface, a stem up to its label and drag handle."""
+        scene = self.client.scene
+        for which, color in (("start", START_COLOR), ("goal", GOAL_COLOR)):
+            base = self._marker_base(which)
+            old = [self.markers.get(which), *self.marker_parts.get(which, ())]
+            self.markers[which] = scene.add_icosphere(self._unique(f"/markers/{which}"), radius=MARKER_RADIUS, color=color,
+                                                      position=tuple(base))
+            stem = scene.add_line_segments(self._unique(f"/markers/{which}-stem"),
+                                           np.array([[[0.0, 0.0, 0.0], [0.0, 0.0, LABEL_HEIGHT]]]), color, thickness=0.025,
+                                           position=tuple(base))
+            label = scene.add_label(self._unique(f"/markers/{which}-label"), which,
+                                    position=tuple(base + [0.0, 0.0, LABEL_HEIGHT + 0.12]), anchor="bottom-center",
+                                    font_screen_scale=1.3)
+            self.marker_parts[which] = (stem, label)
+            for handle in old:
+                if handle is not None:
+                    handle.remove()
+
+    def _place_markers(self, only: str | None = None) -> None:
+        """Move start's and goal's marker, stem and label onto the surface under them."""
+        for which in ("start", "goal"):
+            if which not in self.markers or only not in (None, which):
+                continue
+            base = self._marker_base(which)
+            stem, label = self.marker_parts[which]
+            self.markers[which].position = tuple(base)
+            stem.position = tuple(base)
+            label.position = tuple(base + [0.0, 0.0, LABEL_HEIGHT + 0.12])
 
     def show_endpoint(self, which: str, xy: tuple[float, float], move_handle: bool) -> None:
-        if self.scenario is None or which not in self.markers:
+        if self.scenario is None:
             return
-        where = self._marker_position(xy)
-        self.markers[which].position = where
-        if move_handle:
-            self.handles[which].position = where
+        self.endpoints[which] = (float(xy[0]), float(xy[1]))
+        self._place_markers(which)
+        if move_handle and which in self.handles:
+            self.handles[which].position = self._handle_position(which)
 
     def show_obstacles(self, scenario: Scenario, selected: int | None) -> None:
         self.scenario = scenario
-        for handle in self.obstacles.values():
-            handle.remove()
-        self.obstacles = {}
+        self.selected = selected
         with self.client.atomic():
             for k in range(len(scenario.obstacles)):
                 self._draw_obstacle(k, k == selected)
+            for k in [k for k in self.obstacles if k >= len(scenario.obstacles)]:
+                self.obstacles.pop(k).remove()
 
     def show_selection(self, scenario: Scenario, old: int | None, new: int | None) -> None:
         self.scenario = scenario
+        self.selected = new
         for k in {old, new} - {None}:
             if k is not None and k < len(scenario.obstacles):
                 self._draw_obstacle(k, k == new)
 
     def _draw_obstacle(self, k: int, selected: bool) -> None:
+        """A prism from the ground to OBSTACLE_TOP, flat-shaded so its sides read as sides."""
         assert self.scenario is not None
-        old = self.obstacles.pop(k, None)
-        if old is not None:
-            old.remove()
-        ring = to_scene(self.scenario.bounds, self.scenario.obstacles[k])
+        ring = Polygon(to_scene(self.scenario.bounds, self.scenario.obstacles[k]))
+        top = FLAT_OBSTACLE_TOP if self.flat else OBSTACLE_TOP
         try:
-            solid = trimesh.creation.extrude_polygon(Polygon(ring), SURFACE_HEIGHT * 1.05)
+            solid = trimesh.creation.extrude_polygon(ring, top)
         except Exception as exc:  # triangulation can fail on slivers: draw its hull instead, never crash
             log.warning("obstacle %d could not be extruded (%s); drawn as its convex hull", k, exc)
-            hull = Polygon(ring).convex_hull
-            hull = hull if hull.geom_type == "Polygon" and hull.area > 0 else Polygon(ring).buffer(1e-3)
-            solid = trimesh.creation.extrude_polygon(hull, SURFACE_HEIGHT * 1.05)
-        solid.visual = trimesh.visual.ColorVisuals(solid, face_colors=(*(SELECTED_COLOR if selected else OBSTACLE_COLOR), 255))
-        handle = self.client.scene.add_mesh_trimesh(f"/obstacles/{k}", solid)
+            hull = ring.convex_hull
+            solid = trimesh.creation.extrude_polygon(hull if hull.geom_type == "Polygon" and hull.area > 0
+                                                     else ring.buffer(1e-3), top)
+        handle = self.client.scene.add_mesh_simple(
+            self._unique(f"/obstacles/{k}"), np.asarray(solid.vertices, dtype=np.float32),
+            np.asarray(solid.faces, dtype=np.uint32), color=SELECTED_COLOR if selected else OBSTACLE_COLOR,
+            flat_shading=True, side="double",
+        )
         handle.on_click(partial(self._obstacle_clicked, k))
         handle.on_drag(partial(self._obstacle_dragged, k))
+        old = self.obstacles.get(k)
         self.obstacles[k] = handle
+        if old is not None:
+            old.remove()
 
     def show_obstacle_offset(self, index: int, dx: float, dy: float) -> None:
         """Show obstacle `index` moved by (dx, dy) scenario units while it is dragged."""
         handle = self.obstacles.get(index)
         if handle is not None and self.scenario is not None:
-            offset = to_scene(self.scenario.bounds, [self.scenario.bounds[0] + dx, self.scenario.bounds[1] + dy])[0]
-            handle.position = (float(offset[0]), float(offset[1]), 0.0)
+            s = world_scale(self.scenario.bounds)
+            handle.position = (float(dx * s), float(dy * s), 0.0)
 
     # ---- the pointer -----------------------------------------------------------------------
     def _handle_event(self, which: str, event: Any) -> None:
-        self._handle_moved(which, event.target.position)
+        # viser runs callbacks on a thread pool: two drag events may be handled at once. Reading the
+        # handle's position and reporting it under one lock makes the last report the newest place
+        # (an older event's callback can no longer report its older position after a newer one).
+        with self._pointer_lock:
+            self._handle_moved(which, event.target.position)
 
     def _handle_moved(self, which: str, position: Sequence[float]) -> None:
         if self.scenario is not None:
@@ -175,67 +280,122 @@ class Scene:
         end = np.asarray(event.end_position, dtype=float)
         point = ray_plane(eye, end - eye, float(grab[2]))
         point = end if point is None else point
-        delta = (point[:2] - grab[:2]) * (self.scenario.width / scene_size(self.scenario.bounds)[0])
+        delta = (point[:2] - grab[:2]) / world_scale(self.scenario.bounds)
         phase = "end" if event.phase == "end" else "update"
         if phase == "end":
             self._drag_grab = None
         self._events.drag_obstacle(k, phase, float(delta[0]), float(delta[1]))
 
-    def _shift_click(self, event) -> None:
+    def ground_point(self, origin, direction) -> tuple[float, float] | None:
+        """The scenario point a pointer ray shows: where it meets the visible surface (or the ground)."""
         if self.scenario is None:
-            return
-        hit = ray_plane(event.ray_origin, event.ray_direction, 0.0)
-        if hit is not None:
-            self._events.add_obstacle(tuple(float(v) for v in to_scenario(self.scenario.bounds, hit)))
+            return None
+        hit = None
+        if not self.flat and self.grid is not None:
+            b = self.scenario.bounds
+            s = world_scale(b)
+            hit = ray_heightfield(origin, direction, (self.grid.xs - b[0]) * s, (self.grid.ys - b[1]) * s, self.grid.z)
+        if hit is None:
+            hit = ray_plane(origin, direction, 0.0)
+        if hit is None:
+            return None
+        xy = to_scenario(self.scenario.bounds, hit)
+        return float(xy[0]), float(xy[1])
+
+    def _shift_click(self, event: Any) -> None:
+        where = self.ground_point(event.ray_origin, event.ray_direction)
+        if where is not None:
+            self._events.add_obstacle(where)
 
     # ---- results ---------------------------------------------------------------------------
     def show_plans(self, scenario: Scenario, plans: Plans) -> None:
         """The potential surface, every path and the escaped minima of one plan."""
-        scene = self.client.scene
+        self.drawn = (scenario, plans)
+        self.greyed = False
         if plans.field is not None:
-            mesh, xs, ys, z, vrange = surface_mesh(plans.field, scenario.bounds, SURFACE_HEIGHT)
-            self.surface = scene.add_mesh_trimesh("/surface", mesh)
-            self.surface_grid = (xs, ys, z)
-            if vrange is not None:
-                self.potential_range = vrange
-        elif self.surface is not None:
-            self.surface.remove()
-            self.surface, self.surface_grid = None, None
-        for handle in self.paths.values():
-            handle.remove()
-        self.paths = {}
+            self.grid = surface_grid(plans.field, SURFACE_HEIGHT)
+            if self.grid.vrange is not None:
+                self.potential_range = self.grid.vrange
+        else:
+            self.grid = None
+        self._redraw()
+
+    def _hide_plan(self) -> None:
+        """Hide the old plan's nodes until a new plan replaces them."""
+        for handle in [h for hs in self.paths.values() for h in hs] + self.minima:
+            handle.visible = False
+        if self.surface is not None:
+            self.surface.visible = False
+
+    def _redraw(self) -> None:
+        """Draw the last plan at the current heights (after a plan, a layer or a camera change),
+        as new nodes; the old ones are removed after, so the picture never flickers empty."""
+        old = [h for hs in self.paths.values() for h in hs] + self.minima + ([self.surface] if self.surface else [])
+        self.paths, self.path_xyz, self.minima, self.surface = {}, {}, [], None
+        with self.client.atomic():
+            self._draw_plan()
+            for handle in old:
+                handle.remove()
+
+    def _draw_plan(self) -> None:
+        if self.scenario is not None:
+            self._place_markers()
+            for which, handle in self.handles.items():
+                handle.position = self._handle_position(which)
+        if self.drawn is None:
+            return
+        scenario, plans = self.drawn
+        scene = self.client.scene
+        if self.grid is not None:
+            self.surface = scene.add_mesh_trimesh(self._unique("/surface"), surface_mesh(self.grid, scenario.bounds, flat=self.flat))
         for key, color in COLORS.items():
-            r = plans[key]
-            if not r.found or len(r.path) < 2:
+            r = plans.results.get(key)
+            if r is None or not r.found or len(r.path) < 2:
                 continue
-            pts = self.path_points(key, r.path, scenario)
-            self.paths[key] = scene.add_line_segments(
-                f"/paths/{key}", np.stack([pts[:-1], pts[1:]], axis=1), color, thickness=0.06)
-        for minimum in self.minima:
-            minimum.remove()
-        self.minima = []
+            pts = self.path_points(key, r.path)
+            self.path_xyz[key] = pts
+            self.paths[key] = self._draw_line(key, pts, GREY if self.greyed else color)
         minima = plans.dapf.stats.get("minima", []) if plans.dapf.found else []
         for k, m in enumerate(minima[:MAX_MINIMA_SHOWN]):
-            p = to_scene(scenario.bounds, m)[0]
-            self.minima.append(scene.add_icosphere(
-                f"/minima/{k}", radius=0.08, color=MINIMUM_COLOR, position=(float(p[0]), float(p[1]), PATH_HEIGHT)))
+            p = self._scene_xyz(np.array([[*m, self.height_at(m)[0]]]))[0]
+            self.minima.append(scene.add_icosphere(self._unique(f"/minima/{k}"), radius=0.09, color=MINIMUM_COLOR,
+                                                   position=tuple(p)))
         self._apply_layers()
 
+    def _draw_line(self, key: str, pts: np.ndarray, color: tuple[int, int, int]) -> list[viser.LineSegmentsHandle]:
+        scene = self.client.scene
+        style = LINES.get(key, "solid")
+        thickness = PATH_THICKNESS.get(key, 0.05)
+        segs = dashes(pts, *DASH[style]) if style in DASH else np.stack([pts[:-1], pts[1:]], axis=1)
+        drawn = []
+        if style == "outlined":
+            drawn.append(scene.add_line_segments(self._unique(f"/paths/{key}-outline"), segs - [0.0, 0.0, 0.03], OUTLINE,
+                                                 thickness=thickness * 1.9))
+        drawn.append(scene.add_line_segments(self._unique(f"/paths/{key}"), segs, color, thickness=thickness))
+        return drawn
+
     def path_points(self, key: str, path: np.ndarray, scenario: Scenario | None = None) -> np.ndarray:
-        """3D points of a path: the raw DAPF path lies on the surface, the others float above it."""
+        """The 3D scene points a path is drawn through: on the surface (a little above it, each
+        planner at its own lift so coinciding paths stay visible), or on the ground when flat."""
         scenario = scenario or self.scenario
         assert scenario is not None
-        xy = to_scene(scenario.bounds, path)
-        if key == "dapf" and self.surface_grid is not None:
-            xs, ys, z = self.surface_grid
-            lift = height_at(xs, ys, z, path) + 0.04  # on the surface: see it roll downhill
-        else:
-            lift = np.full(len(xy), PATH_HEIGHT + 0.02 * list(COLORS).index(key))
-        return np.column_stack([xy, lift])
+        lift = PATH_LIFT.get(key, 0.05)
+        draped = drape(path, self.grid, lift)  # cut as finely as the sheet (the dashes need it too)
+        if self.flat:
+            draped[:, 2] = lift
+        return np.column_stack([to_scene(scenario.bounds, draped[:, :2]), draped[:, 2]])
 
     def grey_paths(self) -> None:
-        for handle in self.paths.values():
-            handle.colors = np.broadcast_to(np.array(GREY, dtype=np.uint8), handle.colors.shape).copy()
+        self.greyed = True
+        for handles in self.paths.values():
+            for handle in handles[-1:]:  # the outline stays dark
+                handle.colors = np.broadcast_to(np.array(GREY, dtype=np.uint8), handle.colors.shape).copy()
+
+    def restore_paths(self) -> None:
+        """Undo grey_paths: the paths in their own colours again."""
+        if self.greyed:
+            self.greyed = False
+            self._redraw()
 
     def show_robot(self, position: tuple[float, float, float] | None) -> None:
         if position is None:
@@ -245,21 +405,32 @@ class Scene:
             return
         where = (position[0], position[1], position[2] + 0.15)
         if self.robot is None:
-            self.robot = self.client.scene.add_icosphere("/robot", radius=0.15, color=ROBOT_COLOR, position=where)
+            self.robot = self.client.scene.add_icosphere(self._unique("/robot"), radius=0.15, color=ROBOT_COLOR, position=where)
         else:
             self.robot.position = where
 
     # ---- what is shown and from where ------------------------------------------------------
     def show_layers(self, names: Sequence[str]) -> None:
-        """Show only the named layers (surface and the planners' names)."""
+        """Show only the named layers (surface and the planners' names); heights follow the surface."""
+        was_flat = self.flat
         self.layers = set(check_layers(list(names)))
-        self._apply_layers()
+        if self.flat != was_flat:
+            self._restack()
+        else:
+            self._apply_layers()
+
+    def _restack(self) -> None:
+        """Heights changed (flat or not): obstacles, markers and the plan drawn again."""
+        if self.scenario is not None:
+            self.show_obstacles(self.scenario, self.selected)
+        self._redraw()
 
     def _apply_layers(self) -> None:
         if self.surface is not None:
             self.surface.visible = "surface" in self.layers
-        for key, handle in self.paths.items():
-            handle.visible = key in self.layers
+        for key, handles in self.paths.items():
+            for handle in handles:
+                handle.visible = key in self.layers
 
     def show_handles(self, visible: bool) -> None:
         """Show or hide the drag handles of start and goal (figures hide them; markers stay)."""
@@ -268,13 +439,22 @@ class Scene:
             handle.visible = visible
 
     def frame_camera(self, preset: str | None = None) -> None:
-        """Point the camera at the whole scene from a preset (see style.CAMERA_PRESETS)."""
+        """Frame the whole scene from a preset (style.CAMERA_PRESETS) in the canvas beside the panel."""
+        was_flat = self.flat
         self.camera_preset = check_camera(preset or self.camera_preset)
+        if self.flat != was_flat:
+            self._restack()
         if self.scenario is None:
             return
-        look, eye = CAMERA_PRESETS[self.camera_preset](*scene_size(self.scenario.bounds))
+        spec = CAMERA_PRESETS[self.camera_preset]
+        w, h = scene_size(self.scenario.bounds)
+        top = FLAT_OBSTACLE_TOP if self.flat else OBSTACLE_TOP
+        corners = np.array([[x, y, z] for x in (0.0, w) for y in (0.0, h) for z in (0.0, top)])
         cam = self.client.camera
+        width, height = int(cam.image_width or 1280), int(cam.image_height or 800)
+        look, eye = fit_camera(corners, spec.view_from, spec.fov, width, height, covered_right=self.panel_pixels)
         with self.client.atomic():
+            cam.fov = spec.fov
             cam.up_direction = (0.0, 0.0, 1.0)
-            cam.position = eye  # moves look_at along with it ...
-            cam.look_at = look  # ... so the target is set after (viser's documented order)
+            cam.position = tuple(eye)  # moves look_at along with it ...
+            cam.look_at = tuple(look)  # ... so the target is set after (viser's documented order)

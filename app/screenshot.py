@@ -18,8 +18,9 @@ from pathlib import Path
 from dapf_core.scenario import Scenario
 
 from .browser import Browser, free_port
+from .scene import PANEL_PIXELS
 from .server import App
-from .style import COLORS, LABELS, check_camera, legend_html
+from .style import COLORS, LABELS, check_camera, legend_html, swatch_svg
 
 SETTLE_TIMEOUT = 90.0
 
@@ -82,6 +83,7 @@ def render(
                 if layers is not None:
                     tab.show_layers(layers)
                 tab.scene.show_handles(panel)  # drag handles only with the panel, i.e. for UI pictures
+                tab.scene.panel_pixels = PANEL_PIXELS if panel else 0  # frame the scene beside the panel, if shown
                 tab.scene.frame_camera(shot.camera)
                 wait_planned(session)
                 decorate(page, session, tab, panel)
@@ -151,16 +153,18 @@ _OVERLAY_SCRIPT = """
 
 
 def decorate(page, session, tab, panel: bool) -> None:
-    """Overlay the legend and the scenario's path lengths; hide the GUI panel unless wanted."""
+    """Overlay the legend and the scenario's path lengths (in place of the live overlay, which
+    floats over the canvas); hide the GUI panel unless wanted."""
+    tab.overlay.visible = False
     plans = session.last_plans
     rows = []
     vg = plans.vg.length if plans is not None and plans.vg.found else None
-    for key, color in COLORS.items():
+    for key in COLORS:
         r = plans.results.get(key) if plans is not None else None
         if r is None or not r.found or key not in tab.scene.layers:
             continue
         ratio = f" ({r.length / vg:.3f}x)" if vg else ""
-        rows.append(f"<span style='color:rgb{color};text-shadow:0 0 1px #000'>&#9644;</span> {LABELS[key]}: {r.length:.1f}{ratio}")
+        rows.append(f"{swatch_svg(key)} {html.escape(LABELS[key])}: {r.length:.1f}{ratio}")
     minima = plans.dapf.stats.get("local_minima", 0) if plans is not None and plans.dapf.found else 0
     low, high = tab.scene.potential_range or (None, None)
     n = len(session.scenario.obstacles)

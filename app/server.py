@@ -28,7 +28,10 @@ class App:
         self.scenario_names = list(bundled_scenarios())
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.server.scene.set_up_direction("+z")
-        self.server.scene.configure_environment_map(hdri=None)
+        self.server.scene.configure_environment_map(hdri=None)  # costly in software rendering
+        # Without the environment map the default lights leave vertical faces black: an ambient
+        # light gives obstacles readable sides.
+        self.server.scene.add_light_ambient("/lights/ambient", intensity=0.8)
         self.sessions: dict[int, Session] = {}
         self.tabs: dict[int, VisualTab] = {}
         self.server.on_client_connect(self._connect)

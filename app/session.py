@@ -51,6 +51,7 @@ class TabView(Protocol):
     """What a session asks of its tab's views (the panel and the scene together)."""
 
     def show_scenario(self, scenario: Scenario, selected: int | None, frame_camera: bool) -> None: ...
+    def show_origin(self, label: str) -> None: ...
     def show_obstacles(self, scenario: Scenario, selected: int | None) -> None: ...
     def show_selection(self, scenario: Scenario, old: int | None, new: int | None) -> None: ...
     def show_endpoint(self, which: str, xy: tuple[float, float], move_handle: bool) -> None: ...
@@ -59,6 +60,7 @@ class TabView(Protocol):
     def show_planning(self) -> None: ...
     def show_plans(self, scenario: Scenario, plans: Plans, current: bool) -> None: ...
     def show_error(self, text: str | None) -> None: ...
+    def show_notice(self, text: str) -> None: ...
     def grey_paths(self) -> None: ...
     def path_points(self, key: str, path: np.ndarray) -> np.ndarray: ...
     def show_robot(self, position: tuple[float, float, float] | None) -> None: ...
@@ -74,6 +76,9 @@ class Session:
     def __init__(self, scenario: Scenario, time_limit: float | None = DEFAULT_TIME_LIMIT, label: str = "session",
                  planner: Callable[..., Plans] = plan):
         self.scenario = scenario
+        self.original = scenario  # what Reload restores: the scenario as loaded, before any edit
+        self.origin = scenario.name  # how the scenario choice names it ("u_trap", "random: 50 obstacles, seed 3")
+        self.edited = False
         self.time_limit = time_limit
         self.label = label  # names the tab in logs
         self.values: dict[str, Any] = dict(scenario.params)  # the parameters as the user set them
@@ -111,10 +116,11 @@ class Session:
         self.replanner.stop()
 
     # ---- whole scenarios -------------------------------------------------------------------
-    def set_scenario(self, scenario: Scenario, frame_camera: bool = True) -> None:
+    def set_scenario(self, scenario: Scenario, frame_camera: bool = True, origin: str | None = None) -> None:
         """Show and plan another scenario; its file's parameters apply, the user's preset stays
-        unless the file names one."""
+        unless the file names one. `origin` names it in the scenario choice (default: its name)."""
         with self._lock:
+            self.original, self.origin, self.edited = scenario, origin or scenario.name, False
             values = dict(scenario.params)
             values.setdefault("field", self.values.get("field", "short"))
             self.values = values
@@ -130,9 +136,21 @@ class Session:
         self.playback.stop()
         if self.view is not None:
             self.view.show_scenario(scenario, None, frame_camera)
+            self.view.show_origin(self.origin_label)
         self._changed()
 
-    def load_with(self, load: Callable[[], Scenario]) -> bool:
+    @property
+    def origin_label(self) -> str:
+        """The scenario choice's entry: where the scenario came from, and whether it was edited since."""
+        return f"{self.origin} (edited)" if self.edited else self.origin
+
+    def reload(self) -> None:
+        """Back to the scenario as it was loaded (a bundled file, a random scene, an upload)."""
+        with self._lock:
+            self.edited = False
+            self._set_scenario(self.original, frame_camera=False)
+
+    def load_with(self, load: Callable[[], Scenario], origin: str | None = None) -> bool:
         """Show the scenario `load` returns (a file, a generated scene); its error keeps the current one."""
         try:
             scenario = load()
@@ -140,45 +158,54 @@ class Session:
             return self._refuse(str(exc.args[0]))
         except (ScenarioError, ValueError, OverflowError, OSError) as exc:
             return self._refuse(str(exc))
-        self.set_scenario(scenario)
+        self.set_scenario(scenario, origin=origin)
         return True
 
     def choose_scenario(self, name: str) -> bool:
-        """One of the bundled scenarios, by name."""
+        """One of the bundled scenarios, by name (the current one again: reloaded)."""
         return self.load_with(lambda: bundled_scenario(name))
 
     def generate(self, obstacles: int, seed: int) -> bool:
         """A random scene in the paper's setting."""
-        return self.load_with(lambda: random_scenario(int(obstacles), int(seed)))
+        return self.load_with(lambda: random_scenario(int(obstacles), int(seed)),
+                              origin=f"random: {int(obstacles)} obstacles, seed {int(seed)}")
 
     def upload(self, name: str, content: bytes) -> bool:
         """A scenario file sent by the browser, parsed in memory; a bad one keeps the current one."""
         source = os.path.basename(name.replace("\\", "/")) or "upload"
-        return self.load_with(lambda: parse_scenario(content, source=source))
+        return self.load_with(lambda: parse_scenario(content, source=source), origin=f"{source} (uploaded)")
 
     def download(self) -> None:
         if self.view is not None:
             self.view.send_file(f"{self.scenario.name}.json", dump_scenario(self.scenario).encode())
 
     # ---- edits -----------------------------------------------------------------------------
-    def _refuse(self, text: str) -> bool:
-        """A refused change: the last valid state stays; the message stays until the next valid state."""
-        self.error = text
-        if self.view is not None:
+    def _refuse(self, text: str, persistent: bool = False) -> bool:
+        """A refused change; the last valid state stays. While the screen shows something invalid
+        (`persistent`: a handle dragged into an obstacle, paths of a failed plan) the message and
+        greyed paths stay until the next valid state; otherwise (a typed value, put back; a bad
+        file) the message is a notice and nothing is greyed."""
+        if self.view is None:
+            return False
+        if persistent:
+            self.error = text
             self.view.show_error(text)
             self.view.grey_paths()
+        else:
+            self.view.show_notice(text)
         return False
 
-    def _edit(self, change: Callable[[], Scenario]) -> Scenario | None:
+    def _edit(self, change: Callable[[], Scenario], persistent: bool = False) -> Scenario | None:
         try:
             return change()
         except ScenarioError as exc:
-            self._refuse(f"{exc.field}: {exc.problem}" if exc.source == "edit" else str(exc))
+            self._refuse(f"{exc.field}: {exc.problem}" if exc.source == "edit" else str(exc), persistent)
             return None
 
     def move_endpoint(self, which: str, xy: Sequence[float], move_handle: bool = True) -> bool:
-        """Move start or goal (typed or by the API); an invalid place is refused and the widget
-        goes back to the last valid place."""
+        """Move start or goal (typed or by the API; `move_handle` False: by its drag handle, which
+        stays where the pointer left it); an invalid place is refused and the widget and the
+        marker go back to the last valid place."""
         with self._lock:
             target = (float(xy[0]), float(xy[1]))
             if target == tuple(getattr(self.scenario, which)):  # unchanged: nothing to plan, no error to keep
@@ -186,7 +213,7 @@ class Session:
                 if self.view is not None:
                     self.view.show_endpoint(which, target, move_handle)
                 return True
-            scenario = self._edit(lambda: self.scenario.with_endpoint(which, target))
+            scenario = self._edit(lambda: self.scenario.with_endpoint(which, target), persistent=not move_handle)
             if scenario is None:
                 if self.view is not None:
                     self.view.show_endpoint(which, getattr(self.scenario, which), move_handle)
@@ -194,7 +221,7 @@ class Session:
             self.scenario = scenario
             if self.view is not None:
                 self.view.show_endpoint(which, target, move_handle)
-            self._changed()
+            self._edited()
             return True
 
     def drag_endpoint(self, which: str, xy: Sequence[float]) -> bool:
@@ -202,14 +229,14 @@ class Session:
         self.drag_events += 1
         return self.move_endpoint(which, xy, move_handle=False)
 
-    def move_obstacle(self, index: int, dx: float, dy: float, original: Any = None) -> bool:
+    def move_obstacle(self, index: int, dx: float, dy: float, original: Any = None, dragging: bool = False) -> bool:
         """Translate one obstacle by (dx, dy) from `original` (its ring when a drag began; default now)."""
         with self._lock:
-            scenario = self._edit(lambda: edit.translate_obstacle(self.scenario, index, dx, dy, original))
+            scenario = self._edit(lambda: edit.translate_obstacle(self.scenario, index, dx, dy, original), dragging)
             if scenario is None:
                 return False
             self.scenario = scenario
-            self._changed()
+            self._edited()
             return True
 
     def drag_obstacle(self, index: int, phase: str, dx: float = 0.0, dy: float = 0.0) -> bool:
@@ -223,7 +250,7 @@ class Session:
                 return True
             if self._drag_ring is None or self._drag_ring[0] != index:
                 return False
-            moved = self.move_obstacle(index, dx, dy, self._drag_ring[1])
+            moved = self.move_obstacle(index, dx, dy, self._drag_ring[1], dragging=True)
             if self.view is not None:
                 if phase == "end":
                     self._drag_ring = None
@@ -257,7 +284,7 @@ class Session:
         self.selected = select
         if self.view is not None:
             self.view.show_obstacles(scenario, select)
-        self._changed()
+        self._edited()
         return True
 
     def select(self, index: int | None) -> None:
@@ -292,6 +319,14 @@ class Session:
             self.error = None
             if self.view is not None:
                 self.view.show_error(None)
+
+    def _edited(self) -> None:
+        """The scenario was edited: its choice says so (once)."""
+        if not self.edited:
+            self.edited = True
+            if self.view is not None:
+                self.view.show_origin(self.origin_label)
+        self._changed()
 
     def _changed(self) -> None:
         """The state changed validly: the error goes, a re-plan of the newest state is due."""
@@ -341,7 +376,7 @@ class Session:
         with self._lock:
             if request is not None:
                 self.shown_serial = request.serial  # that state is answered (by a failure), not pending
-            self._refuse(f"planning failed ({type(exc).__name__}: {exc}); the last paths are kept")
+            self._refuse(f"planning failed ({type(exc).__name__}: {exc}); the last paths are kept", persistent=True)
 
     # ---- playback --------------------------------------------------------------------------
     def play(self, key: str) -> bool:

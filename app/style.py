@@ -6,7 +6,7 @@ Pure functions of plain data (no viser), so the panel, the scene and `dapf shot`
 from __future__ import annotations
 
 import html
-from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -16,13 +16,22 @@ from dapf_core.planners import PLANNERS
 from .surface import colormap, legend_stops
 
 SURFACE_HEIGHT = 2.0  # scene units the potential surface spans, bottom to top
+OBSTACLE_TOP = SURFACE_HEIGHT + 0.45  # obstacles stand on the ground and rise through the sheet to here
+LABEL_HEIGHT = 0.7  # start's and goal's labels (and drag handles) stand this far above their marker
 COLORS: dict[str, tuple[int, int, int]] = {p.name: p.color for p in PLANNERS}
 LABELS: dict[str, str] = {p.name: p.label for p in PLANNERS}
+LINES: dict[str, str] = {p.name: p.line for p in PLANNERS}
+#: World thickness and height above the sheet of each path; later ones are drawn over earlier ones.
+PATH_THICKNESS = {"dapf": 0.045, "pruned": 0.06, "tight": 0.07, "vg": 0.06}
+PATH_LIFT = {"dapf": 0.03, "pruned": 0.07, "tight": 0.12, "vg": 0.16}
+OUTLINE = (20, 20, 20)
 GREY = (120, 120, 120)
-START_COLOR, GOAL_COLOR = (40, 220, 90), (250, 60, 200)
-OBSTACLE_COLOR, SELECTED_COLOR = (90, 90, 100), (235, 200, 60)
-MINIMUM_COLOR = (255, 230, 0)
-ROBOT_COLOR = (255, 255, 255)
+# Okabe-Ito colours that stand out on viridis where each sits: start (blue) on the high, yellow
+# side; goal (green) and escaped minima (white) in the low, purple basins.
+START_COLOR, GOAL_COLOR = (0, 114, 178), (0, 158, 115)
+OBSTACLE_COLOR, SELECTED_COLOR = (150, 150, 160), (230, 159, 0)
+MINIMUM_COLOR = (255, 255, 255)
+ROBOT_COLOR = (25, 25, 25)
 PRUNING_LABELS: dict[Pruning, str] = {
     "tight": "prune + tighten", "pruned": "prune (paper, Fig. 4)", "none": "none (raw only)",
 }
@@ -31,16 +40,30 @@ DESCENT_LABELS = {"start": "the start's descent", "goal": "the goal's descent", 
 LAYERS: tuple[str, ...] = ("surface", *COLORS)
 
 Vec3 = tuple[float, float, float]
-#: name -> (scene width, scene height) -> (look_at, camera position)
-CAMERA_PRESETS: dict[str, Callable[[float, float], tuple[Vec3, Vec3]]] = {
-    "oblique": lambda w, h: ((w / 2, h * 0.47, 0.8), (w / 2, -h * 0.32, max(w, h) * 0.78)),
-    "top": lambda w, h: ((w / 2, h / 2, 0.8), (w / 2, h * 0.42, max(w, h) * 0.95)),  # a slight tilt: up stays +z
-    "side": lambda w, h: ((w / 2, h / 2, 0.8), (-w * 0.2, -h * 0.25, max(w, h) * 0.42)),
+
+
+@dataclass(frozen=True)
+class CameraPreset:
+    """Where a camera looks from (a direction towards the camera) and its vertical field of view."""
+
+    view_from: Vec3
+    fov: float  # radians
+    flat: bool  # the surface laid flat (a heat map) and everything on the ground
+
+
+CAMERA_PRESETS: dict[str, CameraPreset] = {
+    "oblique": CameraPreset((0.0, -0.62, 0.78), 0.75, False),
+    # Straight down through a narrow lens from far away: a plan view with (almost) no perspective.
+    # The tiny tilt keeps +z the camera's up direction.
+    "plan": CameraPreset((0.0, -0.002, 1.0), 0.06, True),
+    "side": CameraPreset((-0.55, -0.7, 0.45), 0.75, False),
 }
+CAMERA_ALIASES = {"top": "plan"}
 
 
 def check_camera(preset: str) -> str:
-    """`preset` if it names a camera preset, else ValueError naming the known ones."""
+    """The preset `preset` names ("top" is the plan view), else ValueError naming the known ones."""
+    preset = CAMERA_ALIASES.get(preset, preset)
     if preset not in CAMERA_PRESETS:
         raise ValueError(f"camera: unknown preset {preset!r} (known: {', '.join(CAMERA_PRESETS)})")
     return preset
@@ -54,48 +77,69 @@ def check_layers(names: list[str] | tuple[str, ...]) -> list[str]:
     return list(names)
 
 
-def legend_html(low: float | None = None, high: float | None = None, paths: bool = True) -> str:
-    """The colour ramp of the surface (with its potential range) and the path colours, as HTML."""
+def swatch_svg(key: str, width: int = 34, height: int = 12) -> str:
+    """A small SVG of planner `key`'s line (colour, dash and outline), visible on white and on dark."""
+    color = "rgb({},{},{})".format(*COLORS[key])
+    dash = {"dashed": "7,4", "dotted": "2,3"}.get(LINES[key], "none")
+    y = height / 2
+    under = f"<line x1='1' y1='{y}' x2='{width - 1}' y2='{y}' stroke='rgb(20,20,20)' stroke-width='6'/>"
+    line = f"<line x1='1' y1='{y}' x2='{width - 1}' y2='{y}' stroke='{color}' stroke-width='3.5' stroke-dasharray='{dash}'/>"
+    return f"<svg width='{width}' height='{height}' style='vertical-align:middle'>{under if LINES[key] == 'outlined' else ''}{line}</svg>"
+
+
+def dot_html(color: tuple[int, int, int]) -> str:
+    return f"<span style='color:rgb{color};-webkit-text-stroke:1px #222;font-size:1.1em'>&#9679;</span>"
+
+
+def legend_html(low: float | None = None, high: float | None = None, paths: bool = True, scale: float = 1.0) -> str:
+    """The colour ramp of the surface (with its potential range), every path's swatch and the
+    markers' colours, as HTML (`scale` enlarges it, for a projector)."""
     stops = ", ".join(f"rgb{tuple(int(c) for c in colormap(np.array([t]))[0])} {t * 100:.0f}%" for t in legend_stops())
     span = f"{low:.3g} … {high:.3g}" if low is not None and high is not None else "low … high"
-    swatches = " ".join(
-        f"<span style='white-space:nowrap'><span style='color:rgb{c};text-shadow:0 0 1px #000'>&#9632;</span> "
-        f"{html.escape(LABELS[k])}</span>"
-        for k, c in COLORS.items()
+    swatches = "<br>".join(
+        f"<span style='white-space:nowrap'>{swatch_svg(k)} {html.escape(LABELS[k])}</span>" for k in COLORS
     ) if paths else ""
     return (
-        "<div style='font-size:0.8em;line-height:1.5'>"
+        f"<div style='font-size:{0.85 * scale:.2f}em;line-height:1.5'>"
         f"<div>potential V<sub>total</sub> ({span}; the top 10% clipped)</div>"
-        f"<div style='height:10px;border-radius:3px;background:linear-gradient(to right, {stops})'></div>"
+        f"<div style='height:{10 * scale:.0f}px;border-radius:3px;background:linear-gradient(to right, {stops})'></div>"
+        "<div style='display:flex;justify-content:space-between;font-size:0.85em'><span>low</span><span>high</span></div>"
         f"<div style='margin-top:4px'>{swatches}</div>"
-        f"<div><span style='color:rgb{MINIMUM_COLOR}'>&#9679;</span> local minimum escaped "
-        f"<span style='color:rgb{START_COLOR}'>&#9679;</span> start "
-        f"<span style='color:rgb{GOAL_COLOR}'>&#9679;</span> goal</div></div>"
+        f"<div>{dot_html(MINIMUM_COLOR)} local minimum escaped {dot_html(START_COLOR)} start "
+        f"{dot_html(GOAL_COLOR)} goal</div></div>"
     )
 
 
-def stats_markdown(plans) -> str:
-    """The stats box: per planner found, length, ratio to VG, time, local minima; the values used."""
+def stats_html(plans, scale: float = 1.0) -> str:
+    """The stats box: per planner found, length, ratio to VG and time; the local minima escaped,
+    which descent supplied pruned and tight, the parameter values used, and why a planner found nothing."""
     vg = plans.vg.length if plans.vg.found else None
-    lines = ["| planner | found | length | / VG | ms |", "|---|---|---|---|---|"]
+    cell = "padding:1px 6px;text-align:right"
+    rows = []
     for key in COLORS:
-        r = plans[key]
+        r = plans.results.get(key)
+        if r is None:
+            continue
         ratio = f"{r.length / vg:.4f}" if r.found and vg else "-"
         length = f"{r.length:.1f}" if r.found else "-"
-        lines.append(f"| {LABELS[key]} | {'yes' if r.found else 'no'} | {length} | {ratio} | {r.seconds * 1000:.1f} |")
-    minima = plans.dapf.stats.get("local_minima", 0)
-    lines.append(f"\nlocal minima escaped: **{minima}**")
+        rows.append(f"<tr><td style='padding:1px 4px'>{swatch_svg(key, 26, 10)} {html.escape(LABELS[key])}</td>"
+                    f"<td style='{cell}'>{'yes' if r.found else '<b>no</b>'}</td><td style='{cell}'>{length}</td>"
+                    f"<td style='{cell}'>{ratio}</td><td style='{cell}'>{r.seconds * 1000:.1f}</td></tr>")
+    head = "".join(f"<th style='{cell}'>{h}</th>" for h in ("found", "length", "/ VG", "ms"))
+    lines = [f"<table style='border-collapse:collapse;font-size:{0.85 * scale:.2f}em'>"
+             f"<tr><th style='text-align:left;padding:1px 4px'>planner</th>{head}</tr>{''.join(rows)}</table>"]
+    notes = [f"local minima escaped: <b>{plans.dapf.stats.get('local_minima', 0)}</b>"]
     source = plans.tight.stats.get("descent_from") or plans.pruned.stats.get("descent_from")
     if source:
-        lines.append(f"\npruned and tight come from **{DESCENT_LABELS.get(source, source)}**")
+        notes.append(f"pruned and tight come from <b>{DESCENT_LABELS.get(source, html.escape(str(source)))}</b>")
     used = plans.dapf.stats.get("params") or (plans.field.used if plans.field is not None else {})
     if used.get("grid"):
-        lines.append(
-            f"\ngrid {used['grid'][0]} x {used['grid'][1]}, dh {used['dh']:.3g} ({used.get('dh_rule', '')}), "
+        notes.append(
+            f"grid {used['grid'][0]} x {used['grid'][1]}, dh {used['dh']:.3g} ({html.escape(str(used.get('dh_rule', '')))}), "
             f"p {used.get('p')}, K_g {used.get('k_g', 0):.3g}, K_o {used.get('k_o', 0):.3g}, K_r {used.get('k_r', 0):.3g}"
         )
     for key in COLORS:
-        r = plans[key]
-        if not r.found and r.reason:
-            lines.append(f"\n{LABELS[key]}: {r.reason}")
-    return "\n".join(lines)
+        r = plans.results.get(key)
+        if r is not None and not r.found and r.reason:
+            notes.append(f"{html.escape(LABELS[key])}: {html.escape(r.reason)}")
+    return lines[0] + f"<div style='font-size:{0.8 * scale:.2f}em;line-height:1.45'>" + "<br>".join(notes) + "</div>"

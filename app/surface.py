@@ -1,15 +1,25 @@
-"""Potential grid -> display mesh: decimated, heights clipped to the interesting range, coloured."""
+"""Potential grid -> the displayed surface: a decimated height field, its colours and its mesh.
+
+Everything the scene draws at a scenario point stands at `SurfaceGrid.height_at` there, so a
+path, a marker and the sheet under them always meet. Blocked nodes (under obstacles) take the
+height of the nearest free node: the sheet runs on under an obstacle instead of ramping up to
+its top at the display grid's resolution (the sawtooth edges), and the obstacle covers it.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import trimesh
+from scipy import ndimage
 
 from dapf_core.field import Field
 
+from .viridis import VIRIDIS
 from .world import world_scale
 
-MAX_SIDE = 140  # display nodes per side: smooth to drag, light to send
+MAX_SIDE = 160  # display nodes per side: smooth to drag, light to send
 
 
 def potential_range(pot: np.ndarray) -> tuple[float, float] | None:
@@ -29,55 +39,93 @@ def surface_heights(pot: np.ndarray, vrange: tuple[float, float] | None, height:
     return scaled * height
 
 
-_STOPS = np.array([[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]], dtype=float)
-
-
-def legend_stops() -> np.ndarray:
-    """The ramp's stop positions in [0, 1] (for drawing the legend's gradient)."""
-    return np.linspace(0.0, 1.0, len(_STOPS))
-
-
 def colormap(t: np.ndarray) -> np.ndarray:
-    """A blue-green-yellow ramp (viridis-like) for t in [0, 1], as uint8 RGB."""
-    stops = _STOPS
-    x = np.clip(t, 0, 1) * (len(stops) - 1)
-    i = np.minimum(x.astype(int), len(stops) - 2)
-    f = (x - i)[..., None]
-    return (stops[i] * (1 - f) + stops[i + 1] * f).astype(np.uint8)
+    """Viridis for t in [0, 1] (values outside are clipped), as uint8 RGB."""
+    index = np.rint(np.clip(np.asarray(t, dtype=float), 0.0, 1.0) * 255).astype(int)
+    return VIRIDIS[index]
 
 
-def surface_mesh(field: Field, bounds, height: float = 2.0):
-    """The decimated surface as a vertex-coloured trimesh, plus (xs, ys, heights) it used and
-    the potential range its colours span. Only the displayed nodes' potentials are computed."""
-    step_y = max(1, int(np.ceil(len(field.ys) / MAX_SIDE)))
-    step_x = max(1, int(np.ceil(len(field.xs) / MAX_SIDE)))
+def legend_stops(count: int = 11) -> np.ndarray:
+    """Stop positions in [0, 1] for drawing the ramp as a CSS gradient."""
+    return np.linspace(0.0, 1.0, count)
+
+
+@dataclass(frozen=True, eq=False)
+class SurfaceGrid:
+    """The displayed surface: node (i, j) at scenario (xs[j], ys[i]) with height z[i, j] in scene
+    units (0 .. top); `level` in [0, 1] is its potential on the colour ramp; `vrange` the potential
+    range the ramp spans (None when every node is blocked)."""
+
+    xs: np.ndarray
+    ys: np.ndarray
+    z: np.ndarray
+    level: np.ndarray
+    vrange: tuple[float, float] | None
+
+    def height_at(self, points) -> np.ndarray:
+        """Bilinear surface height under scenario points (clamped to the grid)."""
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        xs, ys, z = self.xs, self.ys, self.z
+        if len(xs) < 2 or len(ys) < 2:
+            return np.full(len(points), float(z.flat[0]) if z.size else 0.0)
+        j = np.clip(np.searchsorted(xs, points[:, 0]) - 1, 0, len(xs) - 2)
+        i = np.clip(np.searchsorted(ys, points[:, 1]) - 1, 0, len(ys) - 2)
+        fx = np.clip((points[:, 0] - xs[j]) / (xs[j + 1] - xs[j]), 0, 1)
+        fy = np.clip((points[:, 1] - ys[i]) / (ys[i + 1] - ys[i]), 0, 1)
+        top = z[i, j] * (1 - fx) + z[i, j + 1] * fx
+        bottom = z[i + 1, j] * (1 - fx) + z[i + 1, j + 1] * fx
+        return top * (1 - fy) + bottom * fy
+
+    @property
+    def spacing(self) -> float:
+        """The display grid's finer spacing, in scenario units."""
+        steps = [float(np.diff(a).min()) for a in (self.xs, self.ys) if len(a) > 1]
+        return min(steps) if steps else 1.0
+
+
+def surface_grid(field: Field, height: float, max_side: int = MAX_SIDE) -> SurfaceGrid:
+    """The decimated surface of `field`: only the displayed nodes' potentials are computed."""
+    step_y = max(1, int(np.ceil(len(field.ys) / max_side)))
+    step_x = max(1, int(np.ceil(len(field.xs) / max_side)))
     rows = np.unique(np.r_[np.arange(0, len(field.ys), step_y), len(field.ys) - 1])
     cols = np.unique(np.r_[np.arange(0, len(field.xs), step_x), len(field.xs) - 1])
     pot = field.sample(rows, cols)
     vrange = potential_range(pot)
     z = surface_heights(pot, vrange, height)
-    xs, ys = field.xs[cols], field.ys[rows]
+    blocked = ~np.isfinite(pot)
+    if blocked.any() and not blocked.all():  # under obstacles: the nearest free node's height
+        _, (ii, jj) = ndimage.distance_transform_edt(blocked, return_indices=True)
+        z = z[ii, jj]
+    return SurfaceGrid(field.xs[cols], field.ys[rows], z, z / height, vrange)
+
+
+def surface_mesh(grid: SurfaceGrid, bounds, flat: bool = False) -> trimesh.Trimesh:
+    """The surface as a vertex-coloured mesh in scene units; `flat` lays it on the ground (a heat map)."""
     s = world_scale(bounds)
-    gx, gy = np.meshgrid((xs - bounds[0]) * s, (ys - bounds[1]) * s)
+    gx, gy = np.meshgrid((grid.xs - bounds[0]) * s, (grid.ys - bounds[1]) * s)
+    z = np.zeros_like(grid.z) if flat else grid.z
     vertices = np.column_stack([gx.ravel(), gy.ravel(), z.ravel()])
-    ny, nx = z.shape
+    ny, nx = grid.z.shape
     idx = np.arange(ny * nx).reshape(ny, nx)
     a, b, c, d = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, 1:].ravel(), idx[1:, :-1].ravel()
     faces = np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
-    colors = colormap(z.ravel() / height)
-    mesh = trimesh.Trimesh(vertices, faces, vertex_colors=np.column_stack([colors, np.full(len(colors), 255)]), process=False)
-    return mesh, xs, ys, z, vrange
+    colors = colormap(grid.level.ravel())
+    return trimesh.Trimesh(vertices, faces, vertex_colors=np.column_stack([colors, np.full(len(colors), 255)]),
+                           process=False)
 
 
-def height_at(xs: np.ndarray, ys: np.ndarray, z: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """Bilinear surface height under scenario points (for drawing the raw path on the surface)."""
-    points = np.asarray(points, dtype=float)
-    j = np.clip(np.searchsorted(xs, points[:, 0]) - 1, 0, len(xs) - 2) if len(xs) > 1 else np.zeros(len(points), int)
-    i = np.clip(np.searchsorted(ys, points[:, 1]) - 1, 0, len(ys) - 2) if len(ys) > 1 else np.zeros(len(points), int)
-    if len(xs) < 2 or len(ys) < 2:
-        return np.zeros(len(points))
-    fx = np.clip((points[:, 0] - xs[j]) / (xs[j + 1] - xs[j]), 0, 1)
-    fy = np.clip((points[:, 1] - ys[i]) / (ys[i + 1] - ys[i]), 0, 1)
-    top = z[i, j] * (1 - fx) + z[i, j + 1] * fx
-    bottom = z[i + 1, j] * (1 - fx) + z[i + 1, j + 1] * fx
-    return top * (1 - fy) + bottom * fy
+def drape(path, grid: SurfaceGrid | None, lift: float, spacing: float | None = None) -> np.ndarray:
+    """(k, 2) scenario points -> (m, 3) points (scenario x, y; scene height) lying `lift` above the
+    surface, each segment cut at about half the display spacing so it follows the sheet (no grid:
+    `lift` above the ground)."""
+    path = np.asarray(path, dtype=float).reshape(-1, 2)
+    if grid is None or len(path) < 2:
+        heights = np.full(len(path), lift) if grid is None else grid.height_at(path) + lift
+        return np.column_stack([path, heights])
+    step = (spacing or grid.spacing) / 2
+    pieces = []
+    for p, q in zip(path[:-1], path[1:]):
+        n = max(1, int(np.ceil(np.hypot(*(q - p)) / step)))
+        pieces.append(p + np.linspace(0.0, 1.0, n, endpoint=False)[:, None] * (q - p))
+    dense = np.vstack([*pieces, path[-1:]])
+    return np.column_stack([dense, grid.height_at(dense) + lift])

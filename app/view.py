@@ -1,7 +1,8 @@
-"""One tab's views on a viser client: the panel and the scene together, as a session's TabView."""
+"""One tab's views on a viser client: the panel, the scene and the overlay, as a session's TabView."""
 
 from __future__ import annotations
 
+import html
 from collections.abc import Mapping, Sequence
 from typing import Any, Protocol
 
@@ -13,34 +14,98 @@ from dapf_core.plan import Plans
 from dapf_core.scenario import Scenario
 
 from .panel import Panel, PanelEvents
-from .scene import Scene, SceneEvents
+from .scene import PANEL_PIXELS, Scene, SceneEvents
+from .style import COLORS, LABELS, legend_html, swatch_svg
+
+PRESENTATION_SCALE = 1.6
 
 
 class TabEvents(PanelEvents, SceneEvents, Protocol):
     """Everything a tab's views report (a session has all these methods)."""
 
 
+def overlay_html(scenario: Scenario, plans: Plans | None, visible: set[str], potential_range, scale: float) -> str:
+    """The live overlay: the scenario's name, each shown path's length and ratio to the optimum,
+    the minima escaped and the colour ramp, large enough to read from the back of a room."""
+    n = len(scenario.obstacles)
+    rows = [f"<div style='font-size:1.15em'><b>{html.escape(scenario.name)}</b> &middot; {n} obstacle{'' if n == 1 else 's'}</div>"]
+    if plans is not None:
+        vg = plans.vg.length if plans.vg.found else None
+        for key in COLORS:
+            r = plans.results.get(key)
+            if r is None or key not in visible:
+                continue
+            text = "not found" if r.length is None else f"{r.length:.1f}" + (f" ({r.length / vg:.3f}x)" if vg else "")
+            rows.append(f"<div style='white-space:nowrap'>{swatch_svg(key)} {html.escape(LABELS[key])}: {text}</div>")
+        rows.append(f"<div>local minima escaped: <b>{plans.dapf.stats.get('local_minima', 0)}</b></div>")
+    low, high = potential_range or (None, None)
+    return (f"<div style='font-size:{scale:.2f}em;line-height:1.4'>" + "".join(rows)
+            + legend_html(low, high, paths=False) + "</div>")
+
+
 class VisualTab:
-    """The panel and the scene of one client; `events` (the session) hears both."""
+    """The panel, the scene and the overlay of one client; `events` (the session) hears them."""
 
     def __init__(self, client: viser.ClientHandle, events: TabEvents, scenario_names: Sequence[str]):
         self.client = client
         self.scene = Scene(client, events)
-        self.panel = Panel(client.gui, events, scenario_names, on_layers=self.scene.show_layers)
-        self._frame_when_planned = False  # a new tab's camera state arrives late: frame again once planned
+        self.panel = Panel(client.gui, events, scenario_names, on_layers=self.show_layers,
+                           on_camera=self.frame, on_presentation=self.present)
+        self.overlay = client.gui.add_panel()
+        with self.overlay.add_tab("Overview"):
+            self.overlay_text = client.gui.add_html("")
+        self.overlay.float(x=12, y=12, width=330)
+        self.scenario: Scenario | None = None
+        self.plans: Plans | None = None
+        self.notification: Any = None  # the error notification on screen, if any
+        self._frame_when_planned = False  # a new tab's canvas size arrives late: frame again once planned
 
+    # ---- view-only controls ----------------------------------------------------------------
+    def frame(self, preset: str) -> None:
+        """A camera button: a preset, or "fit" (the current preset, framed again)."""
+        self.scene.frame_camera(None if preset == "fit" else preset)
+
+    def present(self, on: bool) -> None:
+        """Presentation mode: large text in the panel and the overlay."""
+        scale = PRESENTATION_SCALE if on else 1.0
+        self.panel.scale = scale
+        self.client.gui.configure_theme(control_width="large" if on else "medium")
+        self.scene.panel_pixels = int(PANEL_PIXELS * (1.35 if on else 1.0))
+        self.overlay.float(x=12, y=12, width=int(330 * scale))
+        self._refresh_text()
+        self.scene.frame_camera()
+
+    def show_layers(self, names: Sequence[str]) -> None:
+        """Show only the named layers, and tick the panel's boxes to match."""
+        self.scene.show_layers(names)
+        self.panel.show_layers(names)
+        self._refresh_text()
+
+    def _refresh_text(self) -> None:
+        if self.scenario is not None:
+            self.overlay_text.content = overlay_html(self.scenario, self.plans, self.scene.layers,
+                                                     self.scene.potential_range, self.panel.scale)
+        if self.plans is not None:
+            self.panel.show_stats(self.plans, self.scene.potential_range)
+
+    # ---- TabView ---------------------------------------------------------------------------
     def show_scenario(self, scenario: Scenario, selected: int | None, frame_camera: bool) -> None:
+        self.scenario, self.plans = scenario, None
         with self.client.atomic():
             self.scene.show_scenario(scenario, selected)
-        self.panel.show_scenario_name(scenario.name)
         self.panel.show_selection(selected)
         for which in ("start", "goal"):
             self.panel.show_endpoint(which, getattr(scenario, which))
+        self._refresh_text()
         if frame_camera:
             self.scene.frame_camera()
             self._frame_when_planned = True
 
+    def show_origin(self, label: str) -> None:
+        self.panel.show_origin(label)
+
     def show_obstacles(self, scenario: Scenario, selected: int | None) -> None:
+        self.scenario = scenario
         self.scene.show_obstacles(scenario, selected)
         self.panel.show_selection(selected)
 
@@ -59,24 +124,37 @@ class VisualTab:
         self.panel.show_settings(values, pruning)
 
     def show_planning(self) -> None:
-        if not self.panel.status.content.startswith("**error"):
+        if self.notification is None and self.panel.status.content != "planning...":  # once per burst of drags
             self.panel.show_status("planning...")
 
     def show_plans(self, scenario: Scenario, plans: Plans, current: bool) -> None:
-        with self.client.atomic():
-            self.scene.show_plans(scenario, plans)
+        self.scenario, self.plans = scenario, plans
+        self.scene.show_plans(scenario, plans)
         if self._frame_when_planned:
             self._frame_when_planned = False
             self.scene.frame_camera()
-        self.panel.show_stats(plans, self.scene.potential_range if plans.field is not None else None)
-        if current and not self.panel.status.content.startswith("**error"):
-            self.panel.show_status(f"**{scenario.name}**: planned")
+        self._refresh_text()
+        if current and self.notification is None:
+            self.panel.show_status(f"**{html.escape(scenario.name)}**: planned")
 
     def show_error(self, text: str | None) -> None:
+        """An error stays on screen (in the panel and as a notification) until the next valid state."""
+        if self.notification is not None:
+            self.notification.remove()
+            self.notification = None
         if text is None:
             self.panel.show_status("")
-        else:
-            self.panel.show_error(text)
+            self.scene.restore_paths()
+            return
+        self.panel.show_error(text)
+        self.notification = self.client.add_notification("Not applied", text, color="red", with_close_button=True,
+                                                         auto_close_seconds=None)
+
+    def show_notice(self, text: str) -> None:
+        """A refused change that left nothing invalid on screen: said in the panel and briefly in a notification."""
+        if self.notification is None:
+            self.panel.show_status(f"**not applied:** {html.escape(text)}")
+        self.client.add_notification("Not applied", text, color="yellow", with_close_button=True, auto_close_seconds=8.0)
 
     def grey_paths(self) -> None:
         self.scene.grey_paths()
@@ -89,8 +167,3 @@ class VisualTab:
 
     def send_file(self, name: str, content: bytes) -> None:
         self.client.send_file_download(name, content)
-
-    def show_layers(self, names: Sequence[str]) -> None:
-        """Show only the named layers, and tick the panel's boxes to match."""
-        self.scene.show_layers(names)
-        self.panel.show_layers(names)

@@ -39,3 +39,116 @@ def ray_plane(origin, direction, z: float) -> np.ndarray | None:
         return None
     t = (z - origin[2]) / direction[2]
     return origin + t * direction if t > 0 else None
+
+
+def ray_heightfield(origin, direction, xs: np.ndarray, ys: np.ndarray, z: np.ndarray) -> np.ndarray | None:
+    """The first point where a ray meets the height field z[i, j] over scene (xs[j], ys[i]) (bilinear
+    between nodes), or None when it misses. The ray is marched at a quarter of the grid spacing and
+    the crossing refined by bisection, so the hit lies on the surface the user sees."""
+    origin, direction = np.asarray(origin, dtype=float), np.asarray(direction, dtype=float)
+    if not np.any(direction):
+        return None
+    direction = direction / np.linalg.norm(direction)
+    # The part of the ray above the grid's footprint (slab test on x and y).
+    t0, t1 = 0.0, np.inf
+    for axis, (lo, hi) in enumerate(((xs[0], xs[-1]), (ys[0], ys[-1]))):
+        if abs(direction[axis]) < 1e-15:
+            if not lo <= origin[axis] <= hi:
+                return None
+            continue
+        ta, tb = sorted(((lo - origin[axis]) / direction[axis], (hi - origin[axis]) / direction[axis]))
+        t0, t1 = max(t0, ta), min(t1, tb)
+    # ... and above the sheet's lowest point: beyond it the ray cannot meet the sheet.
+    if direction[2] < 0:
+        t1 = min(t1, (origin[2] - float(z.min())) / -direction[2] + 1e-9)
+    elif origin[2] > float(z.max()):
+        return None
+    if not t0 <= t1 or not np.isfinite(t1):
+        return None
+
+    def height(t: np.ndarray) -> np.ndarray:
+        p = origin[None, :] + np.asarray(t, dtype=float).reshape(-1)[:, None] * direction[None, :]
+        j = np.clip(np.searchsorted(xs, p[:, 0]) - 1, 0, len(xs) - 2)
+        i = np.clip(np.searchsorted(ys, p[:, 1]) - 1, 0, len(ys) - 2)
+        fx = np.clip((p[:, 0] - xs[j]) / (xs[j + 1] - xs[j]), 0, 1)
+        fy = np.clip((p[:, 1] - ys[i]) / (ys[i + 1] - ys[i]), 0, 1)
+        under = (z[i, j] * (1 - fx) + z[i, j + 1] * fx) * (1 - fy) + (z[i + 1, j] * (1 - fx) + z[i + 1, j + 1] * fx) * fy
+        return p[:, 2] - under  # > 0: the ray is above the surface
+
+    step = min(float(np.diff(xs).min()), float(np.diff(ys).min())) / 4
+    ts = np.arange(t0, t1 + step, step)
+    ts[-1] = min(ts[-1], t1)
+    gap = height(ts)
+    below = np.flatnonzero(gap <= 0)
+    if not len(below):
+        return None
+    k = int(below[0])
+    if k == 0:
+        return origin + ts[0] * direction if gap[0] == 0 or t0 > 0 else None  # starts under the sheet
+    lo_t, hi_t = float(ts[k - 1]), float(ts[k])
+    for _ in range(40):
+        mid = (lo_t + hi_t) / 2
+        if height(np.array([mid]))[0] > 0:
+            lo_t = mid
+        else:
+            hi_t = mid
+    return origin + hi_t * direction
+
+
+def project(points, position, look_at, up, fov: float, width: int, height: int) -> np.ndarray:
+    """Pixel coordinates of scene points seen by a perspective camera (vertical field of view
+    `fov` in radians, the canvas `width` x `height`); points behind the camera are NaN."""
+    pos = np.asarray(position, dtype=float)
+    forward = np.asarray(look_at, dtype=float) - pos
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, np.asarray(up, dtype=float))
+    right /= np.linalg.norm(right)
+    true_up = np.cross(right, forward)
+    d = np.asarray(points, dtype=float).reshape(-1, 3) - pos
+    depth = d @ forward
+    t = np.tan(fov / 2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        nx = (d @ right) / (depth * t * width / height)
+        ny = (d @ true_up) / (depth * t)
+    px = np.column_stack([(nx + 1) / 2 * width, (1 - ny) / 2 * height])
+    px[depth <= 0] = np.nan
+    return px
+
+
+def fit_camera(corners, view_from, fov: float, width: int, height: int, covered_right: float = 0.0,
+               margin: float = 0.06, up=(0.0, 0.0, 1.0)) -> tuple[np.ndarray, np.ndarray]:
+    """(look_at, position) of a camera looking from direction `view_from` (towards the camera) that
+    shows every corner inside the canvas part not covered by the panel (`covered_right` pixels on
+    the right), with `margin` (a fraction of the visible size) around it."""
+    corners = np.asarray(corners, dtype=float).reshape(-1, 3)
+    back = np.asarray(view_from, dtype=float)
+    back /= np.linalg.norm(back)
+    visible_w = max(64.0, width - covered_right)
+    target = corners.mean(axis=0)
+    size = float(np.linalg.norm(corners.max(axis=0) - corners.min(axis=0))) or 1.0
+
+    def bbox(look: np.ndarray, distance: float) -> tuple[np.ndarray, np.ndarray]:
+        px = project(corners, look + back * distance, look, up, fov, width, height)
+        if not np.isfinite(px).all():  # a corner behind the camera: nothing fits
+            return np.full(2, -np.inf), np.full(2, np.inf)
+        return px.min(axis=0), px.max(axis=0)
+
+    forward = -back
+    right = np.cross(forward, np.asarray(up, dtype=float))
+    right /= np.linalg.norm(right)
+    true_up = np.cross(right, forward)
+    look, distance = target.copy(), size
+    for _ in range(4):  # fit the distance, then centre; the shift changes the perspective a little: again
+        lo_d, hi_d = size * 0.05, size * 200.0
+        for _ in range(50):  # the nearest distance whose view of the corners fits the visible area
+            d = (lo_d * hi_d) ** 0.5
+            low, high = bbox(look, d)
+            fits = high[0] - low[0] <= visible_w * (1 - 2 * margin) and high[1] - low[1] <= height * (1 - 2 * margin)
+            lo_d, hi_d = (lo_d, d) if fits else (d, hi_d)
+        distance = hi_d
+        for _ in range(3):  # shift sideways and up or down so the corners are centred in the visible area
+            low, high = bbox(look, distance)
+            centre = (low + high) / 2
+            per_pixel = 2 * np.tan(fov / 2) * distance / height  # scene units per pixel at the target's depth
+            look = look + right * (centre[0] - visible_w / 2) * per_pixel - true_up * (centre[1] - height / 2) * per_pixel
+    return look, look + back * distance

@@ -92,7 +92,7 @@ RUNS: dict[str, Callable[[PlanContext], RunOutput]] = {"dapf": run_dapf, "vg": r
 
 PLANNERS: tuple[Planner, ...] = (
     Planner("dapf", "DAPF raw", (213, 94, 0), "solid", "dapf"),  # vermillion
-    Planner("pruned", "DAPF pruned", (204, 121, 167), "dashed", "dapf"),  # reddish purple
+    Planner("pruned", "DAPF pruned", (200, 60, 160), "dashed", "dapf"),  # reddish purple, saturated for projectors
     Planner("tight", "DAPF tight", (255, 255, 255), "outlined", "dapf"),  # white, black outline
     Planner("vg", "visibility graph (optimal)", (86, 180, 233), "dashed", "vg"),  # sky blue
 )

@@ -147,6 +147,11 @@ def run_load(scenario, sessions: int = 20, seconds: float = 10.0, rate: float = 
             time.sleep(0.5)
         for t in threads:
             t.join()
+        # Every drag a client sent reaches its session (under load the last ones may still be on
+        # their way), then every session finishes planning: wait for that state, not the clock.
+        deadline = time.time() + 120
+        while time.time() < deadline and any(app.sessions[cid].drag_events < c.sent for cid, c in by_client.items()):
+            time.sleep(0.05)
         for session in app.sessions.values():
             session.replanner.idle(120)
         time.sleep(0.5)

@@ -38,7 +38,8 @@ def test_page_connects_plans_and_replans_on_moves(served):
     app, session, page = served
     plans = session.last_plans
     assert plans is not None and plans.vg.found and plans.dapf.found
-    assert "| visibility graph | yes |" in app.tab_of(session).panel.stats.content
+    stats = app.tab_of(session).panel.stats.content
+    assert "visibility graph (optimal)</td><td style='padding:1px 6px;text-align:right'>yes" in stats
     first = plans.vg.length
 
     assert session.move_endpoint("start", (120.0, 300.0))

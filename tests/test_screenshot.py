@@ -1,6 +1,5 @@
 """Screenshots of the real web client, checked by their pixels (headless Chromium, marked browser)."""
 
-import io
 import os
 import subprocess
 import sys
@@ -13,68 +12,16 @@ from dapf.cli import main
 from dapf.world import to_scene
 
 from .conftest import ROOT, STATIC, served_in_browser
+from .pixels import colour_mask, distance_to_polyline, pixels, shot
 
 pytestmark = pytest.mark.browser
 W, H = 900, 640
-HUE_TOLERANCE = 12.0  # degrees
 
 
 @pytest.fixture(scope="module")
 def tab():
     with served_in_browser("wall_gap", W, H) as (app, page, session):
         yield page, session, app.tab_of(session)
-
-
-def pixels(png: bytes) -> np.ndarray:
-    from PIL import Image
-
-    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
-
-
-def shot(page, session, view, layers, camera="top"):
-    from dapf.screenshot import decorate, settled_screenshot, wait_planned
-
-    view.show_layers(layers)
-    view.scene.show_handles(False)
-    view.scene.frame_camera(camera)
-    wait_planned(session)
-    decorate(page, session, view, panel=False)
-    img = pixels(settled_screenshot(page))
-    # Blank the legend overlay: its colour swatches are not the scene.
-    x, y, w, h = page.evaluate("() => { const r = document.getElementById('dapf-overlay').getBoundingClientRect();"
-                               " return [r.x, r.y, r.width, r.height]; }")
-    img[int(y): int(y + h) + 2, int(x): int(x + w) + 2] = 255
-    img[-80:, :80] = 255  # and viser's orientation axes in the corner
-    return img
-
-
-def hue_sat_val(img):
-    """HSV of an RGB image (hue in degrees)."""
-    rgb = img.astype(float) / 255.0
-    mx, mn = rgb.max(axis=2), rgb.min(axis=2)
-    delta = np.where(mx > mn, mx - mn, 1.0)
-    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
-    hue = np.where(mx == r, (g - b) / delta % 6, np.where(mx == g, (b - r) / delta + 2, (r - g) / delta + 4)) * 60
-    sat = np.where(mx > 0, (mx - mn) / np.maximum(mx, 1e-9), 0)
-    return hue, sat, mx
-
-
-def colour_mask(img, rgb, hue_tolerance=HUE_TOLERANCE):
-    """Pixels of a layer's colour: tone mapping lightens it but keeps its hue, so match by hue."""
-    hue, sat, val = hue_sat_val(img)
-    want, _, _ = hue_sat_val(np.array([[rgb]]))
-    diff = np.abs((hue - want[0, 0] + 180) % 360 - 180)
-    return (diff < hue_tolerance) & (sat > 0.35) & (val > 0.35)
-
-
-def distance_to_polyline(points, poly):
-    """Distance (pixels) of each point to a polyline."""
-    a, b = poly[:-1], poly[1:]
-    ab = b - a
-    ap = points[:, None, :] - a[None]
-    t = np.clip((ap * ab).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-12), 0, 1)
-    closest = a[None] + t[..., None] * ab[None]
-    return np.linalg.norm(points[:, None, :] - closest, axis=2).min(axis=1)
 
 
 def projected_path(session, view, key):
@@ -154,7 +101,12 @@ def test_moving_the_goal_in_the_gui_changes_the_next_screenshot(tab):
     before = shot(page, session, view, ["vg"])
     old_goal = session.scenario.goal
     new_goal = (old_goal[0], old_goal[1] - 150.0)
-    # Type the new y into the panel's "Goal (x, y)" field, as a person would.
+    # Open the panel's Edit folder and type the new y into its "Goal (x, y)" field, as a person would.
+    from dapf.screenshot import decorate
+
+    decorate(page, session, view, panel=True)  # the figure shots hid the panel
+    page.get_by_text("Edit", exact=True).click()
+    page.locator("text=Goal (x, y)").wait_for(state="visible")
     page.evaluate("""(y) => {
         for (const el of document.querySelectorAll('input')) {
             let p = el.parentElement;
@@ -166,9 +118,6 @@ def test_moving_the_goal_in_the_gui_changes_the_next_screenshot(tab):
         }
         return 0;
     }""", int(old_goal[1]))
-    from dapf.screenshot import decorate
-
-    decorate(page, session, view, panel=True)  # the figure shots hid the panel
     field = page.locator("[data-dapf=goal-y]")
     field.fill(str(int(new_goal[1])))
     field.press("Enter")
@@ -183,13 +132,14 @@ def test_moving_the_goal_in_the_gui_changes_the_next_screenshot(tab):
     assert changed.sum() > 200
 
 
-def chromium_processes() -> int:
+def processes_with(tag: bytes) -> int:
+    """Live processes whose command line holds `tag` (a browser of one run, by DAPF_BROWSER_TAG)."""
     count = 0
     for pid in os.listdir("/proc"):
         if pid.isdigit():
             try:
                 with open(f"/proc/{pid}/cmdline", "rb") as f:
-                    count += b"swiftshader" in f.read()
+                    count += tag in f.read()
             except OSError:
                 pass
     return count
@@ -200,20 +150,30 @@ def test_dapf_shot_writes_two_different_pngs_and_leaves_nothing_running(tmp_path
 
     if browser_problem():
         pytest.skip(f"BROWSER TESTS SKIPPED: {browser_problem()}")
-    before = chromium_processes()
+    # The tag marks a run's browser process: seen while it runs, gone once it is closed (in its own
+    # process: this one already drives a browser for the module's tab).
+    probe = f"probe-{os.getpid()}-{time.time_ns()}"
+    code = ("import sys\nfrom dapf.browser import Browser\nfrom tests.test_screenshot import processes_with\n"
+            f"with Browser():\n    print(processes_with({f'--dapf-tag={probe}'.encode()!r}))\n")
+    seen = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT,
+                          env={**os.environ, "DAPF_BROWSER_TAG": probe})
+    assert seen.returncode == 0 and int(seen.stdout.split()[-1]) >= 1, seen.stderr
+    assert processes_with(f"--dapf-tag={probe}".encode()) == 0
+    tag = f"shot-test-{os.getpid()}-{time.time_ns()}"
     out = tmp_path / "{name}.png"
     # As a user runs it: its own process (and its own Playwright, apart from this module's tab).
     done = subprocess.run([sys.executable, "-m", "dapf", "shot", str(STATIC / "u_trap.json"),
                            str(STATIC / "maze.json"), "-o", str(out), "--width", "640", "--height", "420"],
-                          capture_output=True, text=True, timeout=300, cwd=ROOT)
+                          capture_output=True, text=True, timeout=300, cwd=ROOT,
+                          env={**os.environ, "DAPF_BROWSER_TAG": tag})
     assert done.returncode == 0, done.stderr
     a, b = pixels((tmp_path / "u_trap.png").read_bytes()), pixels((tmp_path / "maze.png").read_bytes())
     assert a.shape == b.shape == (420, 640, 3)
     assert (np.abs(a - b).sum(axis=2) > 30).mean() > 0.05
     for img in (a, b):
         assert ((img.max(axis=2) - img.min(axis=2)) > 60).mean() > 0.05  # colour, not a blank page
-    assert chromium_processes() == before
-    assert str(tmp_path / "u_trap.png") in done.stdout
+    assert processes_with(f"--dapf-tag={tag}".encode()) == 0  # its browser is gone
+    assert done.stdout.splitlines() == [str(tmp_path / "u_trap.png"), str(tmp_path / "maze.png")]  # nothing else
     assert "[2/2] maze" in done.stderr  # progress, one line per shot
 
 

@@ -18,6 +18,7 @@ class FakeView:
     def __init__(self):
         self.calls = []
         self.error = None
+        self.notice = None
         self.greyed = 0
         self.plans = []
         self.endpoints = {}
@@ -40,6 +41,9 @@ class FakeView:
 
     def show_error(self, text):
         self.error = text
+
+    def show_notice(self, text):
+        self.notice = text
 
     def grey_paths(self):
         self.greyed += 1
@@ -73,22 +77,35 @@ def test_attach_draws_and_plans_the_scenario(session):
     assert_path_valid(scenario, plans.tight.path)
 
 
-def test_an_invalid_edit_keeps_the_last_valid_state_until_a_valid_or_unchanged_edit(session):
+def test_a_refused_typed_edit_puts_the_widget_back_and_greys_nothing(session):
     s, view = session
     before, serial = s.scenario, s.serial
     assert not s.move_endpoint("start", (415.0, 375.0))  # inside the U's right-hand bar
     assert s.scenario is before and s.serial == serial
-    assert "inside obstacle" in view.error and view.greyed == 1
+    assert "inside obstacle" in view.notice and view.greyed == 0 and view.error is None
     assert view.endpoints["start"] == before.start  # the typed widget goes back to the valid place
-    # Typing the old value back changes nothing but clears the error (the stuck-error bug).
-    assert s.move_endpoint("start", before.start)
-    assert view.error is None and s.error is None and s.serial == serial
-    # A refused edit, then a valid one: the error goes and the new state is planned.
     assert not s.move_obstacle(0, *(np.subtract(before.start, (260.0, 240.0))))
-    assert "start" in view.error
-    assert s.move_endpoint("goal", (640.0, 380.0))
+    assert "start" in view.notice and s.scenario is before
+
+
+def test_a_drag_into_an_obstacle_greys_until_a_valid_or_unchanged_place(session):
+    s, view = session
+    before, serial = s.scenario, s.serial
+    assert not s.drag_endpoint("start", (415.0, 375.0))
+    assert "inside obstacle" in view.error and view.greyed == 1 and s.scenario is before and s.serial == serial
+    assert view.endpoints["start"] == before.start  # the marker stays at the last valid place
+    # Dragged back onto the old place: nothing to plan, but the error goes (the stuck-error bug).
+    assert s.drag_endpoint("start", before.start)
+    assert view.error is None and s.error is None and s.serial == serial
+    # Into it again, then to a new valid place: the error goes and the new state is planned.
+    assert not s.drag_endpoint("goal", (415.0, 375.0)) and view.error is not None
+    assert s.drag_endpoint("goal", (640.0, 380.0))
     assert view.error is None and s.replanner.idle(60)
     assert view.plans[-1][0].goal == (640.0, 380.0) and view.plans[-1][1].vg.path[-1].tolist() == [640.0, 380.0]
+    # An obstacle dragged onto the start: the same.
+    assert s.drag_obstacle(0, "start")
+    assert not s.drag_obstacle(0, "update", *(np.subtract(before.start, (260.0, 240.0))))
+    assert "start" in view.error
 
 
 def test_a_burst_of_changes_is_planned_latest_wins():
@@ -120,7 +137,7 @@ def test_a_burst_of_changes_is_planned_latest_wins():
 def test_selection_delete_add_and_clear(session):
     s, view = session
     n = len(s.scenario.obstacles)
-    assert not s.delete_selected() and "select an obstacle" in view.error
+    assert not s.delete_selected() and "select an obstacle" in view.notice
     s.select(0)
     assert s.selected == 0 and ("show_selection", (s.scenario, None, 0)) in view.calls
     s.select(99)  # out of range selects nothing
@@ -148,12 +165,12 @@ def test_settings_are_validated_in_one_place_and_a_refusal_keeps_the_old(session
     s, view = session
     serial = s.serial
     assert not s.change_settings({"field": "short", "dh": -5.0}, "tight")
-    assert "dh" in view.error and s.serial == serial and s.params.dh is None
+    assert "dh" in view.notice and s.serial == serial and s.params.dh is None
     assert view.settings[0].get("dh") is None  # the panel is put back to the accepted values
     assert not s.change_settings({"field": "short"}, "sideways")
-    assert "pruning" in view.error
+    assert "pruning" in view.notice
     assert s.change_settings({"field": "paper", "dh": 5.0}, "pruned")
-    assert view.error is None and s.replanner.idle(60)
+    assert s.replanner.idle(60)
     plans = view.plans[-1][1]
     assert plans.dapf.stats["params"]["dh"] == pytest.approx(5.0) and plans.pruned.found and not plans.tight.found
 
@@ -163,8 +180,8 @@ def test_loading_keeps_the_users_preset_unless_the_file_names_one(session):
     assert s.change_settings({"field": "paper"}, "tight")
     assert s.choose_scenario("maze") and s.scenario.name == "maze"
     assert s.params.field == "paper" and view.settings[0]["field"] == "paper"
-    assert not s.choose_scenario("no_such_scene") and "no_such_scene" in view.error and s.scenario.name == "maze"
-    assert not s.upload("bad.json", b"{") and "bad.json: file: not valid JSON" in view.error
+    assert not s.choose_scenario("no_such_scene") and "no_such_scene" in view.notice and s.scenario.name == "maze"
+    assert not s.upload("bad.json", b"{") and "bad.json: file: not valid JSON" in view.notice
     assert s.generate(5, 3) and len(s.scenario.obstacles) == 5 and view.error is None
 
 
@@ -201,4 +218,24 @@ def test_play_runs_one_robot_at_a_time_and_a_new_scene_stops_it(session):
     assert len(nones) == 2  # two animations, each removed its robot once
     first_vg = view.robot[nones[0] + 1]
     assert np.allclose(first_vg[:2], s.last_plans.vg.path[0])
-    assert not s.play("nonsense") and "nonsense" in view.error
+    assert not s.play("nonsense") and "nonsense" in view.notice
+
+
+def test_the_scenario_choice_names_where_the_scene_came_from_and_reload_restores_it(session):
+    s, view = session
+
+    def origin():
+        return [args[0] for name, args in view.calls if name == "show_origin"][-1]
+
+    assert origin() == "u_trap"
+    assert s.move_endpoint("start", (110.0, 300.0)) and origin() == "u_trap (edited)"
+    assert s.add_obstacle((600.0, 600.0)) and origin() == "u_trap (edited)"
+    s.reload()
+    assert s.scenario == load_scenario(STATIC / "u_trap.json") and origin() == "u_trap"
+    assert s.generate(7, 4) and origin() == "random: 7 obstacles, seed 4"
+    generated = s.scenario
+    assert s.clear_obstacles() and origin() == "random: 7 obstacles, seed 4 (edited)"
+    s.reload()
+    assert s.scenario == generated
+    assert s.upload("../x/mine.json", (STATIC / "maze.json").read_bytes()) and origin() == "mine.json (uploaded)"
+    assert s.choose_scenario("u_trap") and origin() == "u_trap"  # the same name again loads it again
