@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import heapq
 import time
-from typing import Any
 
 import numpy as np
 from scipy import ndimage
@@ -21,19 +20,18 @@ from scipy import ndimage
 from .budget import UNLIMITED, Budget
 from .field import Field, FieldParams, compute_field, make_grid, rule_dh
 from .freespace import FreeSpace
-from .portals import grid_portals
+from .portals import grid_portals, route_passages
 from .result import PlanResult, found_path, not_found
 from .scenario import Scenario
+from .visibility import VisibilityGraph
 
-_MAX_REFINES = 4
 _NODES_BEFORE_ROW = 24  # nodes of a row evaluated one by one before the row is computed whole
 
 
 def attach_node(field: Field, free_space: FreeSpace, point) -> tuple[int, int] | None:
     """The nearest free node joined to `point` by a free segment (None if none is near)."""
     xs, ys = field.xs, field.ys
-    dx = xs[1] - xs[0] if len(xs) > 1 else 1.0
-    dy = ys[1] - ys[0] if len(ys) > 1 else 1.0
+    dx, dy = field.spacing
     px, py = float(point[0]), float(point[1])
     for reach in (2, 4, 8):
         j0, j1 = max(0, int((px - xs[0]) / dx) - reach), min(len(xs), int((px - xs[0]) / dx) + reach + 2)
@@ -57,7 +55,7 @@ def descend(
 ):
     """Best-first descent with memory; returns (node path or None, minima positions, visited).
 
-    `portals` ((node a, node b, neck point), see portals.py) are extra neighbour pairs.
+    `portals` ((node a, node b, via points), see portals.py) are extra neighbour pairs.
     """
     ny, nx = field.shape
     width = nx + 2  # a blocked border of one node removes all bounds checks
@@ -136,18 +134,18 @@ def descend(
     return nodes, minima_nodes, visited
 
 
-def _through_necks(points: np.ndarray, nodes: np.ndarray, portals) -> np.ndarray:
-    """Grid path points with the neck point inserted wherever the walk crossed a portal."""
-    if not portals or len(nodes) < 2:
+def _through_passages(points: np.ndarray, nodes: np.ndarray, passages) -> np.ndarray:
+    """Grid path points with a passage's via points inserted wherever the walk crossed one."""
+    if not passages or len(nodes) < 2:
         return points
-    via = {}
-    for a, b, p in portals:
-        via[(a, b)] = via[(b, a)] = p
+    via: dict = {}
+    for a, b, p in passages:
+        via.setdefault((a, b), p)
+        via.setdefault((b, a), p[::-1])
     out = [points[0]]
     for k in range(1, len(nodes)):
         step = (tuple(nodes[k - 1].tolist()), tuple(nodes[k].tolist()))
-        if step in via:
-            out.append(via[step])
+        out.extend(via.get(step, ()))
         out.append(points[k])
     return np.array(out, dtype=float)
 
@@ -156,9 +154,13 @@ def dapf_plan(
     scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: dict | None = None,
     budget: Budget = UNLIMITED,
 ) -> tuple[PlanResult, Field | None]:
-    """Field + descent; refines dh (up to the cell cap) when the grid cannot join start and goal.
+    """Field + descent on one grid, with passages (portals.py) where it does not resolve a neck.
 
-    `memo` (a dict kept while the obstacles stay the same) reuses grids and obstacle terms.
+    Neck portals are looked for when the grid alone leaves start and goal apart; if they are
+    still apart (or one has no node in sight), passages along the free space's own shortest
+    route join the grid parts it visits, so DAPF finds a path whenever the free space connects
+    start and goal. `memo` (a dict kept while the obstacles stay the same) reuses grids,
+    portals, obstacle terms and the route's visibility graph.
     """
     t0 = time.perf_counter()
     start, goal = scenario.start, scenario.goal
@@ -166,59 +168,65 @@ def dapf_plan(
         return not_found("goal is not reachable from start", time.perf_counter() - t0, local_minima=0), None
     if tuple(start) == tuple(goal):  # already there: no grid, no walk
         return found_path(np.array([start, goal], dtype=float), time.perf_counter() - t0, local_minima=0, minima=[]), None
+    memo = memo if memo is not None else {}
     dh_key = ("dh", params.dh, params.max_cells)
-    dh, why = memo[dh_key] if memo is not None and dh_key in memo else rule_dh(scenario, free_space, params)
-    if memo is not None:
-        memo[dh_key] = (dh, why)
-    floor = (scenario.width * scenario.height / params.max_cells) ** 0.5
-    field = None
-    reason = ""
-    for attempt in range(_MAX_REFINES + 1):
-        budget.check()
-        if attempt:
-            why = f"{why}, halved {attempt}x: the grid did not join start and goal"
-        grid: Any = memo.get(("grid", dh)) if memo is not None else None
-        if grid is None:
-            grid = make_grid(scenario, free_space, dh)
-            labels, _ = ndimage.label(~grid[2], structure=np.ones((3, 3)))
-            grid = (*grid, labels)
-            if memo is not None:
-                memo[("grid", dh)] = grid
-        grid, labels = grid[:3], grid[3]
-        probe = Field(grid[0], grid[1], grid[2], {})
-        s_node = attach_node(probe, free_space, start)
-        g_node = attach_node(probe, free_space, goal)
-        portals: Any = ()
-        if s_node is not None and g_node is not None:
-            if labels[s_node] != labels[g_node]:  # apart on the grid: through a neck?
-                found = memo.get(("portals", dh)) if memo is not None else None
-                if found is None:
-                    found = grid_portals(grid[0], grid[1], grid[2], labels, free_space, budget.check)
-                    if memo is not None:
-                        memo[("portals", dh)] = found
-                portals, labels = found
-            if labels[s_node] == labels[g_node]:
-                attractor = (float(grid[0][g_node[1]]), float(grid[1][g_node[0]]))
-                repeller = (float(grid[0][s_node[1]]), float(grid[1][s_node[0]]))
-                field = compute_field(
-                    scenario, free_space, params, dh, dh_rule=why, grid=grid, attractor=attractor, repeller=repeller,
-                    memo=memo,
-                )
-                budget.check()
-                nodes, minima, visited = descend(field, s_node, g_node, budget, portals)
-                if nodes is not None:
-                    path = np.vstack([start, _through_necks(field.node_xy(nodes), nodes, portals), goal])
-                    stats = {
-                        "local_minima": int(len(minima)),
-                        "minima": field.node_xy(minima).tolist() if len(minima) else [],
-                        "visited": int(visited),
-                        "params": field.used,
-                    }
-                    return found_path(path, time.perf_counter() - t0, **stats), field
-            reason = "the grid does not connect start and goal at the finest allowed spacing"
-        else:
-            reason = "no free grid node is visible from the start or goal at the finest allowed spacing"
-        if dh <= floor * (1 + 1e-9):
-            break
-        dh = max(dh / 2.0, floor)
-    return not_found(reason, time.perf_counter() - t0, local_minima=0, params=field.used if field else {"dh": dh}), field
+    dh, why = memo[dh_key] if dh_key in memo else rule_dh(scenario, free_space, params)
+    memo[dh_key] = (dh, why)
+    budget.check()
+    grid = memo.get(("grid", dh))
+    if grid is None:
+        grid = make_grid(scenario, free_space, dh)
+        labels, _ = ndimage.label(~grid[2], structure=np.ones((3, 3)))
+        grid = memo[("grid", dh)] = (*grid, labels)
+    xs, ys, blocked, labels = grid
+    probe = Field(xs, ys, blocked, {})
+    s_node = attach_node(probe, free_space, start)
+    g_node = attach_node(probe, free_space, goal)
+    passages: list = []
+    if s_node is not None and g_node is not None and labels[s_node] != labels[g_node]:  # through a neck?
+        if ("portals", dh) not in memo:
+            memo[("portals", dh)] = grid_portals(xs, ys, blocked, labels, free_space, budget.check)
+        passages, labels = memo[("portals", dh)]
+    lead_in = lead_out = np.zeros((0, 2))
+    routed = s_node is None or g_node is None or labels[s_node] != labels[g_node]
+    if routed:  # still apart: follow the free space's own route through whatever necks it takes
+        route = _route(free_space, memo, start, goal, budget)
+        more, labels, (s_node, g_node), (lead_in, lead_out) = route_passages(
+            xs, ys, blocked, labels, free_space, route, (s_node, g_node), budget.check,
+        )
+        passages = [*passages, *more]
+        if s_node is None or g_node is None:  # no grid node sees any of it: the route is the path
+            return found_path(route, time.perf_counter() - t0, local_minima=0, minima=[], visited=0,
+                              params={"dh": dh, "dh_rule": why, "grid": [len(xs), len(ys)]}, routed=True), None
+    attractor = (float(xs[g_node[1]]), float(ys[g_node[0]]))
+    repeller = (float(xs[s_node[1]]), float(ys[s_node[0]]))
+    field = compute_field(
+        scenario, free_space, params, dh, dh_rule=why, grid=(xs, ys, blocked), attractor=attractor, repeller=repeller,
+        memo=memo,
+    )
+    budget.check()
+    nodes, minima, visited = descend(field, s_node, g_node, budget, passages)
+    if nodes is None:  # cannot happen: the labels say the passages join them
+        return not_found("the grid and its passages do not join start and goal", time.perf_counter() - t0,
+                         local_minima=0, params=field.used), field
+    walk = _through_passages(field.node_xy(nodes), nodes, passages)
+    path = np.vstack([start, lead_in, walk, lead_out, goal])
+    stats = {
+        "local_minima": int(len(minima)),
+        "minima": field.node_xy(minima).tolist() if len(minima) else [],
+        "visited": int(visited),
+        "params": field.used,
+        "routed": routed,
+    }
+    return found_path(path, time.perf_counter() - t0, **stats), field
+
+
+def _route(free_space: FreeSpace, memo: dict, start, goal, budget: Budget) -> np.ndarray:
+    """The exact shortest free path start -> goal (the visibility graph kept in `memo`)."""
+    graph = memo.get("route_graph")
+    if graph is None:
+        graph = memo["route_graph"] = VisibilityGraph(free_space)
+    result = graph.shortest_path(start, goal, budget)
+    if not result.found:  # the free space connects them (checked): the VG is exact
+        raise RuntimeError(f"no visibility route between connected points: {result.reason}")
+    return result.path

@@ -51,6 +51,11 @@ class Field:
     obstacle_term: np.ndarray | None = None  # (ny, nx) V_o, summed over the perimeter points
 
     @property
+    def spacing(self) -> tuple[float, float]:
+        """(dx, dy) between neighbouring nodes."""
+        return grid_spacing(self.xs, self.ys)
+
+    @property
     def shape(self) -> tuple[int, int]:
         return self.blocked.shape  # type: ignore[return-value]
 
@@ -115,6 +120,11 @@ class Field:
         return np.column_stack([self.xs[ij[:, 1]], self.ys[ij[:, 0]]])
 
 
+def grid_spacing(xs: np.ndarray, ys: np.ndarray, default: float = 1.0) -> tuple[float, float]:
+    """(dx, dy) of a grid's node coordinates (`default` along an axis with a single node)."""
+    return (float(xs[1] - xs[0]) if len(xs) > 1 else default, float(ys[1] - ys[0]) if len(ys) > 1 else default)
+
+
 def rule_dh(scenario: Scenario, free_space: FreeSpace, params: FieldParams) -> tuple[float, str]:
     """Grid spacing from eq. 5 (read as 0.085 * 3500 / O) and its clamps; returns (dh, why)."""
     diag = math.hypot(scenario.width, scenario.height)
@@ -170,8 +180,7 @@ def blocked_mask(free_space: FreeSpace, xs: np.ndarray, ys: np.ndarray) -> np.nd
     blocked = np.zeros((len(ys), len(xs)), dtype=bool)
     if union.is_empty:
         return blocked
-    hx = (xs[1] - xs[0]) / 2 * (1 + 1e-9) if len(xs) > 1 else 0.0
-    hy = (ys[1] - ys[0]) / 2 * (1 + 1e-9) if len(ys) > 1 else 0.0
+    hx, hy = (d / 2 * (1 + 1e-9) for d in grid_spacing(xs, ys, default=0.0))
     parts = [g for g in getattr(union, "geoms", [union]) if not g.is_empty]
     rings = [np.asarray(part.exterior.coords)[:-1] for part in parts]
     convex = [not part.interiors and _is_convex(ring) for part, ring in zip(parts, rings)]
@@ -361,8 +370,7 @@ def compute_field(
     if dh is None:
         dh, why = rule_dh(scenario, free_space, params)
     xs, ys, blocked = grid if grid is not None else make_grid(scenario, free_space, dh)
-    dx = xs[1] - xs[0] if len(xs) > 1 else dh
-    dy = ys[1] - ys[0] if len(ys) > 1 else dh
+    dx, dy = grid_spacing(xs, ys, default=dh)
     diag = math.hypot(scenario.width, scenario.height)
     n_obs = len(scenario.obstacles)
     points_key = ("points", float(dh), params.p)
