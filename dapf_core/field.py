@@ -33,6 +33,8 @@ from .freespace import FreeSpace
 from .params import FieldParams
 from .scenario import Scenario
 
+GAP_CELLS = 160_000  # the narrowest-gap rule refines the grid up to this many nodes, no further
+
 
 @dataclass(frozen=True, eq=False)
 class Field:
@@ -133,11 +135,18 @@ def rule_dh(scenario: Scenario, free_space: FreeSpace, params: FieldParams) -> t
         return max(float(params.dh), floor), "given" if params.dh >= floor else "given, raised to the cell cap"
     n = len(scenario.obstacles)
     dh, why = diag / 150.0, "cap diag/150"
-    if n and 0.085 * 3500.0 / n < dh:
-        dh, why = 0.085 * 3500.0 / n, "eq. 5: 0.085*3500/O"
+    # Eq. 5 is in the paper's units (a 750 x 750 space): scaled with the scene.
+    unit = math.sqrt(scenario.width * scenario.height) / 750.0
+    if n and 0.085 * 3500.0 / n * unit < dh:
+        dh, why = 0.085 * 3500.0 / n * unit, "eq. 5: 0.085*3500/O" + (f", x{unit:.3g} for the scene's size" if unit != 1 else "")
     gap = narrowest_gap(free_space, search=2.5 * dh)
     if gap is not None and gap / 2.5 < dh:
-        dh, why = gap / 2.5, f"narrowest gap {gap:.3g}"
+        # Refined for a gap, but not beyond GAP_CELLS nodes: narrower necks are portals.
+        gap_floor = math.sqrt(scenario.width * scenario.height / min(GAP_CELLS, params.max_cells))
+        if gap / 2.5 >= gap_floor:
+            dh, why = gap / 2.5, f"narrowest gap {gap:.3g}"
+        elif gap_floor < dh:
+            dh, why = gap_floor, f"narrowest gap {gap:.3g}, held at {GAP_CELLS} cells (narrower necks are portals)"
     if dh < floor:
         dh, why = floor, f"cell cap {params.max_cells}"
     return dh, why

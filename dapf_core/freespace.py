@@ -62,11 +62,15 @@ class FreeSpace:
         v, a, b = verts[vi], verts[ei], verts[nxt[ei]]
         d = b - a
         t = np.clip(np.einsum("ij,ij->i", v - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0.0, 1.0)
-        mid = (v + a + t[:, None] * d) / 2.0
-        # A neck's midpoint lies inside the free region; one on its boundary is a short edge's.
-        keep = shapely.contains_xy(self.region, mid[:, 0], mid[:, 1])
-        mid, v = mid[keep], v[keep]
-        keep = self.segments_free(v, mid)
+        q = a + t[:, None] * d
+        mid = (v + q) / 2.0
+        # A neck's midpoint lies inside the free region; one on its boundary is a short edge's,
+        # unless the gap is too narrow for any float between its sides (one ulp): then it
+        # rounds onto a side, and the whole crossing segment must be free.
+        rounded = (np.all(mid == v, axis=1) | np.all(mid == q, axis=1)) & np.any(v != q, axis=1)
+        keep = shapely.contains_xy(self.region, mid[:, 0], mid[:, 1]) | rounded
+        mid, v, q = mid[keep], v[keep], q[keep]
+        keep = self.segments_free(v, np.where(rounded[keep][:, None], q, mid))
         points = np.concatenate([self.pinch_points, mid[keep]])
         if not len(points):
             return points

@@ -12,9 +12,12 @@ from .freespace import FreeSpace
 from .geometry import polyline_length
 from .join import shortest_union
 from .params import Pruning
-from .prune import prune, tighten
+from .portals import NECK_CELLS
+from .prune import neck_waypoints, prune, pull_through, tighten
 from .result import PlanResult, found_path, not_found
 from .scenario import Scenario
+
+_LINK_NECKS = 10.0  # neck points up to this many neck widths apart may be joined (a slit's two mouths)
 
 
 def dapf_pipeline(
@@ -25,8 +28,8 @@ def dapf_pipeline(
     With two descents there are three candidates: each descent's pruned path, and the paper's
     pruning of the shortest walk over both (they cross; the walk may switch at a crossing).
     All are tightened (sharing their worked-out triples) and the candidate with the shortest
-    tight path supplies both `pruned` and `tight`, so tight always wraps what pruned wraps
-    (among those whose pruned path is no longer than the start's raw path).
+    tight path supplies both `pruned` and `tight` (among those whose pruned path is no longer
+    than the start's raw path); `tight` may then change sides at a neck (`pull_through`).
     """
     dapf, field = dapf_plan(scenario, free_space, params, memo, budget)
     if not dapf.found:
@@ -60,8 +63,17 @@ def dapf_pipeline(
     t2 = time.perf_counter()
     known: dict = {}
     tight_paths = [tighten(path, free_space, budget=budget, known=known) for _, path in candidates]
-    tight_seconds = time.perf_counter() - t2
     k = min(range(len(tight_paths)), key=lambda i: polyline_length(tight_paths[i]))
     source = candidates[k][0]
+    best = tight_paths[k]
+    if field is not None:  # change sides at a neck the descent went around, when shorter
+        width = NECK_CELLS * max(field.spacing)
+        if ("necks", width) not in memo:
+            memo[("necks", width)] = neck_waypoints(free_space, width, _LINK_NECKS * width)
+        pulled = pull_through(best, free_space, memo[("necks", width)], _LINK_NECKS * width, budget)
+        if pulled is not best:
+            pulled = tighten(pulled, free_space, budget=budget, known=known)
+            best = pulled if polyline_length(pulled) < polyline_length(best) else best
+    tight_seconds = time.perf_counter() - t2
     pruned = found_path(candidates[k][1], prune_seconds, descent_from=source)
-    return dapf, field, pruned, found_path(tight_paths[k], tight_seconds, descent_from=source)
+    return dapf, field, pruned, found_path(best, tight_seconds, descent_from=source)

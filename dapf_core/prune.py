@@ -6,15 +6,21 @@ next waypoint; at the first waypoint it cannot see, the one before becomes the a
 a and c is replaced by the shortest way from a to c inside the triangle a-b-c (the convex
 chain of the obstacle corners in it). It passes every obstacle on the same side as the
 pruned path, so it is not a hidden visibility graph, and it never lengthens the path.
+`pull_through` then lets the path change sides at the free space's necks only (pinch points
+and gaps narrower than the grid resolves, which the descent may have gone around): the
+shortest way over the path's own segments and free segments to and between neck points.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+from scipy.spatial import cKDTree
 
 from .budget import UNLIMITED, Budget
 from .freespace import FreeSpace
-from .geometry import orient, orient_points
+from .geometry import orient, orient_points, polyline_length
 
 
 def prune(path: np.ndarray, free_space: FreeSpace, budget: Budget = UNLIMITED) -> np.ndarray:
@@ -161,3 +167,54 @@ def _convex_hull(points: np.ndarray) -> list[int]:
     lower = half(order)
     upper = half(order[::-1])
     return lower[:-1] + upper[:-1]
+
+
+def neck_waypoints(free_space: FreeSpace, width: float, near: float) -> np.ndarray:
+    """(K, 2) candidate waypoints for `pull_through`: the neck points of gaps narrower than
+    `width` and the obstacle corners within `near` of one (the way into a neck and out)."""
+    necks = free_space.neck_points(width)
+    corners = free_space.vertices[free_space.reflex]
+    if not len(necks) or not len(corners):
+        return necks
+    close = np.isfinite(cKDTree(necks).query(corners, distance_upper_bound=near)[0])
+    return np.vstack([necks, np.unique(corners[close], axis=0)])
+
+
+def pull_through(
+    path: np.ndarray, free_space: FreeSpace, necks: np.ndarray, link: float, budget: Budget = UNLIMITED,
+) -> np.ndarray:
+    """The shortest path[0] -> path[-1] over the path's segments, free segments from its
+    vertices to neck waypoints and free segments (at most `link` long) between them.
+
+    Only necks that can shorten the path are tried (|path[0] w| + |w path[-1]| below its length);
+    a slit with length is crossed mouth to mouth by a link. Returns `path` when nothing is
+    shorter; the result is free (every edge used was tested) and never longer.
+    """
+    path = np.asarray(path, dtype=float)
+    necks = np.asarray(necks, dtype=float).reshape(-1, 2)
+    length = polyline_length(path)
+    if len(path) < 2 or not len(necks):
+        return path
+    s, g = path[0], path[-1]
+    w = necks[np.hypot(*(necks - s).T) + np.hypot(*(necks - g).T) < length * (1 - 1e-12)]
+    if not len(w):
+        return path
+    budget.check()
+    n, m = len(path), len(w)
+    pi, wk = (a.ravel() for a in np.meshgrid(np.arange(n), np.arange(m), indexing="ij"))
+    seen = free_space.segments_free(path[pi], w[wk])
+    pairs = np.array(sorted(cKDTree(w).query_pairs(link)), dtype=np.int64).reshape(-1, 2)
+    linked = free_space.segments_free(w[pairs[:, 0]], w[pairs[:, 1]]) if len(pairs) else np.zeros(0, bool)
+    rows = [np.arange(n - 1), pi[seen], n + pairs[linked, 0]]
+    cols = [np.arange(1, n), n + wk[seen], n + pairs[linked, 1]]
+    xy = np.vstack([path, w])
+    r, c = np.concatenate(rows), np.concatenate(cols)
+    weight = np.maximum(np.hypot(*(xy[r] - xy[c]).T), 1e-300)  # csgraph drops explicit zeros
+    graph = coo_matrix((weight, (r, c)), shape=(n + m, n + m)).tocsr()
+    dist, pred = dijkstra(graph, directed=False, indices=0, return_predecessors=True)
+    if not dist[n - 1] < length * (1 - 1e-12):
+        return path
+    walk = [n - 1]
+    while walk[-1] != 0:
+        walk.append(int(pred[walk[-1]]))
+    return xy[walk[::-1]]
