@@ -156,8 +156,8 @@ def dapf_plan(
 ) -> tuple[PlanResult, Field | None]:
     """Field + descent on one grid, with passages (portals.py) where it does not resolve a neck.
 
-    Neck portals are looked for when the grid alone leaves start and goal apart; if they are
-    still apart (or one has no node in sight), passages along the free space's own shortest
+    Neck portals join the two sides of every neck; if start and goal are still apart (or one
+    has no node in sight), passages along the free space's own shortest
     route join the grid parts it visits, so DAPF finds a path whenever the free space connects
     start and goal. `memo` (a dict kept while the obstacles stay the same) reuses grids,
     portals, obstacle terms and the route's visibility graph.
@@ -182,13 +182,11 @@ def dapf_plan(
     probe = Field(xs, ys, blocked, {})
     s_node = attach_node(probe, free_space, start)
     g_node = attach_node(probe, free_space, goal)
-    passages: list = []
-    if s_node is not None and g_node is not None and labels[s_node] != labels[g_node]:  # through a neck?
-        if ("portals", dh) not in memo:
-            memo[("portals", dh)] = grid_portals(xs, ys, blocked, labels, free_space, budget.check)
-        passages, labels = memo[("portals", dh)]
+    if ("portals", dh) not in memo:  # every neck: the descent may take one where it likes
+        memo[("portals", dh)] = grid_portals(xs, ys, blocked, labels, free_space, budget.check)
+    passages, labels = memo[("portals", dh)]
     lead_in = lead_out = np.zeros((0, 2))
-    routed = s_node is None or g_node is None or labels[s_node] != labels[g_node]
+    routed = bool(s_node is None or g_node is None or labels[s_node] != labels[g_node])
     if routed:  # still apart: follow the free space's own route through whatever necks it takes
         route = _route(free_space, memo, start, goal, budget)
         more, labels, (s_node, g_node), (lead_in, lead_out) = route_passages(

@@ -50,12 +50,18 @@ class FreeSpace:
         return np.unique(self.vertices[pinch], axis=0)
 
     def neck_points(self, width: float) -> np.ndarray:
-        """(K, 2) free points in every gap narrower than `width`: the pinch points, and the
-        midpoint between a ring vertex and the nearest point of a ring edge near it (the
-        narrowest place of a gap between polygons is always at a vertex of one of them)."""
+        """(K, 2) free points in every gap narrower than `width` (see `necks`)."""
+        return self.necks(width)[0]
+
+    def necks(self, width: float) -> tuple[np.ndarray, np.ndarray]:
+        """((K, 2) points, (K, 2) directions across) of every gap narrower than `width`: the
+        pinch points, and the midpoint between a ring vertex and the nearest point of a ring
+        edge near it (the narrowest place of a gap between polygons is always at a vertex of
+        one of them). The direction is the neck's crossing line (from one obstacle to the other;
+        at a pinch, a line between its free sectors): the two mouths lie on either side of it."""
         verts, nxt = self.vertices, self.next_index
         if len(verts) == 0:
-            return np.zeros((0, 2))
+            return np.zeros((0, 2)), np.zeros((0, 2))
         vi, ei = self._edge_tree.query(shapely.points(verts), predicate="dwithin", distance=width)
         keep = (ei != vi) & (nxt[ei] != vi)  # not the vertex's own edges
         vi, ei = vi[keep], ei[keep]
@@ -72,11 +78,42 @@ class FreeSpace:
         mid, v, q = mid[keep], v[keep], q[keep]
         keep = self.segments_free(v, np.where(rounded[keep][:, None], q, mid))
         points = np.concatenate([self.pinch_points, mid[keep]])
+        across = np.concatenate([self._pinch_across, (q - v)[keep]])
         if not len(points):
-            return points
+            return points, across
         # Near-duplicates (the same gap seen from both sides) are one neck.
         _, first = np.unique(np.round(points / max(width / 4, 1e-12)), axis=0, return_index=True)
-        return points[np.sort(first)]
+        first = np.sort(first)
+        return points[first], across[first]
+
+    @cached_property
+    def _pinch_across(self) -> np.ndarray:
+        """(P, 2) per pinch point: a crossing line, normal to the bisector of one ring vertex's
+        free sector there minus another's (which points from one free sector to the other)."""
+        location, pinch = self._location
+        if not pinch.any():
+            return np.zeros((0, 2))
+        idx = np.flatnonzero(pinch)
+        order = np.lexsort((idx, location[idx]))  # by location (the order of pinch_points), then vertex
+        idx = idx[order]
+        loc = location[idx]
+        first = np.r_[True, loc[1:] != loc[:-1]]
+        one, other = idx[first], idx[np.flatnonzero(first) + 1]
+        towards = self._bisector(one) - self._bisector(other)
+        return np.column_stack([-towards[:, 1], towards[:, 0]])
+
+    def _bisector(self, vi: np.ndarray) -> np.ndarray:
+        """(n, 2) unit-ish direction into the free sector at ring vertices vi."""
+        v = self.vertices[vi]
+        dn = self.vertices[self.next_index[vi]] - v
+        dp = self.vertices[self.prev_index[vi]] - v
+        dn /= np.hypot(*dn.T)[:, None]
+        dp /= np.hypot(*dp.T)[:, None]
+        b = dn + dp
+        flat = np.hypot(*b.T) < 1e-12
+        b[flat] = np.column_stack([-dn[flat, 1], dn[flat, 0]])  # straight: the left normal
+        b[self.reflex[vi] & ~flat] *= -1.0
+        return b
 
     @cached_property
     def _edge_tree(self) -> shapely.STRtree:

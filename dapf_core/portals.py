@@ -46,16 +46,21 @@ def grid_portals(
     xs: np.ndarray, ys: np.ndarray, blocked: np.ndarray, labels: np.ndarray, free_space: FreeSpace,
     check: Callable[[], None] = lambda: None,
 ) -> tuple[list[Passage], np.ndarray]:
-    """Passages across every neck point joining different grid parts, and `labels` with the
-    parts they join merged. `check` is called between batches (a time budget may stop there)."""
+    """Passages across every neck point, joining the nearest node on each side of it that sees
+    it (sides of its crossing line), and `labels` with the parts they join merged. Necks
+    between nodes of one grid part are passages too: the descent may take a short way through.
+    `check` is called between batches (a time budget may stop the work there)."""
     portals: list[Passage] = []
     if len(xs) < 2 or len(ys) < 2:
         return portals, labels
-    points = free_space.neck_points(NECK_CELLS * max(grid_spacing(xs, ys)))
-    for k, nodes in _sides(points, xs, ys, blocked, labels, free_space, check, min_labels=2).items():
-        via = (tuple(points[k].tolist()),)
-        for a, b in zip(nodes[:-1], nodes[1:]):  # a chain joins every side seen
-            portals.append((a, b, via))  # type: ignore[arg-type]
+    points, line = free_space.necks(NECK_CELLS * max(grid_spacing(xs, ys)))
+
+    def side(k: np.ndarray, ni: np.ndarray, nj: np.ndarray) -> np.ndarray:
+        rx, ry = xs[nj] - points[k, 0], ys[ni] - points[k, 1]
+        return (line[k, 0] * ry - line[k, 1] * rx > 0).astype(np.int64)
+
+    for k, nodes in _sides(points, xs, ys, blocked, side, free_space, check, min_keys=2).items():
+        portals.append((nodes[0], nodes[1], (tuple(points[k].tolist()),)))  # type: ignore[arg-type]
     return portals, merged_labels(labels, portals)
 
 
@@ -72,7 +77,10 @@ def route_passages(
     Without any node seen from the route, the end nodes stay None.
     """
     route = np.asarray(route, dtype=float).reshape(-1, 2)
-    seen = _sides(route, xs, ys, blocked, labels, free_space, check, min_labels=1) if len(xs) > 1 and len(ys) > 1 else {}
+    def label(k: np.ndarray, ni: np.ndarray, nj: np.ndarray) -> np.ndarray:
+        return labels[ni, nj]
+
+    seen = _sides(route, xs, ys, blocked, label, free_space, check, min_keys=1) if len(xs) > 1 and len(ys) > 1 else {}
     start, goal = ends
     joined: dict[int, list[Node]] = {k: list(v) for k, v in seen.items()}
     if start is not None:
@@ -100,9 +108,10 @@ def route_passages(
     return passages, merged_labels(labels, passages), (start, goal), (lead_in, lead_out)
 
 
-def _sides(points, xs, ys, blocked, labels, free_space, check, min_labels: int) -> dict[int, list[Node]]:
-    """Per point seen from at least `min_labels` grid labels: the nearest node of each label
-    around it that sees it by a free segment, from the first reach that shows that many."""
+def _sides(points, xs, ys, blocked, key, free_space, check, min_keys: int) -> dict[int, list[Node]]:
+    """Per point seen from at least `min_keys` kinds of node (`key(point, i, j)`: a grid label,
+    or a side of a neck): the nearest node of each kind around it that sees it by a free
+    segment, from the first reach that shows that many."""
     ny, nx = blocked.shape
     dx, dy = grid_spacing(xs, ys)
     ci = np.clip(np.floor((points[:, 1] - ys[0]) / dy), 0, ny - 1).astype(np.int64)
@@ -122,25 +131,25 @@ def _sides(points, xs, ys, blocked, labels, free_space, check, min_labels: int) 
             ii, jj = np.clip(ii, 0, ny - 1), np.clip(jj, 0, nx - 1)
             row, col = np.nonzero(inside & ~blocked[ii, jj])
             point, ni, nj = batch[row], ii[row, col], jj[row, col]
-            lab = labels[ni, nj]
+            lab = key(point, ni, nj)
             dist = np.hypot(xs[nj] - points[point, 0], ys[ni] - points[point, 1])
             order = np.lexsort((dist, lab, point))  # by point, then label, nearest first
             point, ni, nj, lab = point[order], ni[order], nj[order], lab[order]
-            # The nearest few of each label: a far side is not crowded out by many near nodes.
+            # The nearest few of each kind: a far side is not crowded out by many near nodes.
             first = _run_starts(point, lab)
             group = np.cumsum(first) - 1
             rank = np.arange(len(point)) - np.flatnonzero(first)[group]
             labels_seen = np.bincount(point[first], minlength=len(points))
-            keep = (rank < _PER_LABEL) & (labels_seen[point] >= min_labels)
+            keep = (rank < _PER_LABEL) & (labels_seen[point] >= min_keys)
             point, ni, nj, lab, group = point[keep], ni[keep], nj[keep], lab[keep], group[keep]
             ok = free_space.segments_free(points[point], np.column_stack([xs[nj], ys[ni]]))
             point, ni, nj, group = point[ok], ni[ok], nj[ok], group[ok]
-            first = _run_starts(group)  # the nearest seeing node per (point, label)
+            first = _run_starts(group)  # the nearest seeing node per (point, kind)
             found: dict[int, list[Node]] = {}
             for k, i, j in zip(point[first].tolist(), ni[first].tolist(), nj[first].tolist()):
                 found.setdefault(k, []).append((i, j))
             for k in batch.tolist():
-                if len(found.get(k, ())) >= min_labels:
+                if len(found.get(k, ())) >= min_keys:
                     sides[k] = found[k]
                 else:
                     unresolved.append(k)

@@ -141,7 +141,7 @@ def test_huge_bounds_coarsen_the_grid_with_a_notice_instead_of_allocating_it():
     doc = {"bounds": [0, 0, 1e6, 1e6], "start": [1e4, 1e4], "goal": [9.9e5, 9.9e5],
            "obstacles": [[[4e5, 4e5], [6e5, 4e5], [6e5, 6e5], [4e5, 6e5]]]}
     s = scenario_from_dict(doc)
-    plans = plan(s, FieldParams(max_cells=200_000))
+    plans = plan(s, FieldParams(max_cells=200_000, dh=1.0))  # 1e12 nodes asked for
     used = plans.dapf.stats["params"]
     assert used["grid"][0] * used["grid"][1] <= 200_000 * 1.01
     assert "cell cap" in used["dh_rule"]
