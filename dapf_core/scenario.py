@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import shapely
-from shapely.geometry import Point, Polygon
+from shapely.geometry import Point, Polygon, box
 
 from .params import ParameterError, check_parameter
 
@@ -90,7 +90,7 @@ class Scenario:
         b = self.bounds
         if not (b[0] <= point[0] <= b[2] and b[1] <= point[1] <= b[3]):
             raise _fail(source, which, f"({point[0]:g}, {point[1]:g}) lies outside the bounds {list(b)}")
-        _check_endpoints_not_inside(self.obstacles, point, point, source, labels=(which,))
+        _check_endpoints_not_inside(self.obstacles, point, point, source, labels=(which,), bounds=self.bounds)
         return replace(self, start=point) if which == "start" else replace(self, goal=point)
 
     def with_changes(self, **changes: Any) -> Scenario:
@@ -214,7 +214,7 @@ def scenario_from_dict(doc: Any, source: str = "scenario") -> Scenario:
     for label, pt in (("start", start), ("goal", goal)):
         if not (bounds[0] <= pt[0] <= bounds[2] and bounds[1] <= pt[1] <= bounds[3]):
             raise _fail(source, label, f"({pt[0]:g}, {pt[1]:g}) lies outside the bounds {list(bounds)}")
-    _check_endpoints_not_inside(obstacles, start, goal, source)
+    _check_endpoints_not_inside(obstacles, start, goal, source, bounds=bounds)
 
     params = _params(doc.get("params", {}), source)
     return Scenario(name, bounds, start, goal, obstacles, description, params)  # type: ignore[arg-type]
@@ -230,8 +230,9 @@ def _obstacle_geometry(obstacles: tuple[Ring, ...]):
 
 
 def _check_endpoints_not_inside(obstacles: tuple[Ring, ...], start: Vec, goal: Vec, source: str,
-                                labels=("start", "goal")) -> None:
-    """Start and goal may touch obstacle boundaries, never lie strictly inside one (or a seam)."""
+                                labels=("start", "goal"), bounds: tuple[float, ...] | None = None) -> None:
+    """Start and goal may touch obstacle boundaries, never lie strictly inside one (or a seam),
+    nor on the bounds where an obstacle lies flush along them (no free space around the point)."""
     if not obstacles:
         return
     polygons, union = _obstacle_geometry(obstacles)
@@ -243,6 +244,18 @@ def _check_endpoints_not_inside(obstacles: tuple[Ring, ...], start: Vec, goal: V
             inside = [k for k, poly in enumerate(polygons) if poly.contains(point)]
             which = f"obstacle {inside[0]}" if inside else "the seam between touching obstacles"
             raise _fail(source, label, f"({pt[0]:g}, {pt[1]:g}) lies inside {which}")
+        on_bounds = bounds is not None and (pt[0] in (bounds[0], bounds[2]) or pt[1] in (bounds[1], bounds[3]))
+        if on_bounds and union.intersects(point) and not _free_region(obstacles, tuple(bounds)).covers(point):
+            raise _fail(source, label, f"({pt[0]:g}, {pt[1]:g}) lies on the bounds under an obstacle flush with them"
+                                       " (no free space around it)")
+
+
+@lru_cache(maxsize=16)
+def _free_region(obstacles: tuple[Ring, ...], bounds: tuple[float, ...]):
+    """The bounds minus the obstacles (what the planners call free), for the last few scenes."""
+    region = box(*bounds).difference(_obstacle_geometry(obstacles)[1])
+    shapely.prepare(region)
+    return region
 
 
 def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:

@@ -99,6 +99,23 @@ def test_endpoint_on_a_seam_between_touching_obstacles_is_inside():
     reject(doc(obstacles=two, start=[10, 5]), "start", "seam")
 
 
+def test_endpoint_on_the_bounds_under_a_flush_obstacle_is_refused_and_the_rest_plans():
+    """The loader and the planners agree on what is free: a bounds corner (or edge) covered by
+    an obstacle lying flush along the bounds has no free space around it."""
+    from dapf_core.plan import plan_all
+    from dapf_core.scenario import Scenario
+
+    corner = [[[0, 0], [10, 0], [10, 10], [0, 10]]]
+    reject(doc(obstacles=corner, start=[0, 0]), "start", "flush")
+    reject(doc(obstacles=corner, goal=[5, 0]), "goal", "flush")
+    s = scenario_from_dict(doc(obstacles=corner, start=[0, 10], goal=[10, 0]))  # the obstacle's free corners
+    plans = plan_all(s)
+    assert plans.dapf.found and plans.vg.found
+    with pytest.raises(ScenarioError, match="start: .*flush"):
+        Scenario("t", (0.0, 0.0, 100.0, 100.0), (50.0, 50.0), (90.0, 90.0),
+                 tuple(tuple(map(tuple, r)) for r in corner)).with_endpoint("start", (0.0, 3.0))
+
+
 def test_file_errors_name_the_file(tmp_path):
     missing = tmp_path / "nope.json"
     with pytest.raises(ScenarioError, match="nope.json: file:"):
