@@ -72,3 +72,32 @@ def served_in_browser(name: str, width: int = 1000, height: int = 700):
     finally:
         browser.close()
         app.stop()
+
+
+def greenish_share(png: bytes) -> float:
+    """Share of a screenshot's pixels in the surface ramp's green-teal part."""
+    import io
+
+    from PIL import Image
+
+    pixels = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+    return float(((pixels[..., 1] > pixels[..., 0] + 40) & (pixels[..., 1] > 100)).mean())
+
+
+def surface_shown(session, page, timeout: float = 90.0, share: float = 0.01) -> float:
+    """Wait for the frame that shows the session's planned state: the plan sent to the tab
+    (shown serial = serial), then screenshots until the surface's colours cover `share` of
+    the page (or the timeout). Returns the last share seen; never a fixed sleep."""
+    import time
+
+    from app.screenshot import wait_planned
+
+    deadline = time.time() + timeout
+    wait_planned(session, timeout)
+    seen = 0.0
+    while time.time() < deadline:
+        seen = greenish_share(page.screenshot())
+        if seen > share:
+            break
+        time.sleep(0.25)
+    return seen

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from shapely.geometry import Polygon
 
-from .conftest import STATIC, assert_path_valid, served_in_browser
+from .conftest import STATIC, assert_path_valid, served_in_browser, surface_shown
 
 pytestmark = pytest.mark.browser
 
@@ -80,15 +80,9 @@ def test_each_tab_is_its_own_session(served):
 
 def test_surface_colours_reach_the_screen(served):
     app, session, page = served
-    png = page.screenshot()
-    import io
-
-    from PIL import Image
-
-    pixels = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
-    # Some of the colour ramp (viridis-like: green-teal, purple) is drawn somewhere in the canvas.
-    greenish = (pixels[..., 1] > pixels[..., 0] + 40) & (pixels[..., 1] > 100)
-    assert greenish.mean() > 0.01
+    # Some of the colour ramp (viridis-like: green-teal, purple) is drawn somewhere in the canvas,
+    # once the frame shows the planned state (a loaded machine takes longer to draw it).
+    assert surface_shown(session, page) > 0.01
 
 
 def test_obstacles_move_add_delete_and_clear(served):
