@@ -12,6 +12,8 @@ ulp wide survives the mapping. Families:
 - ``pinch``: a wall of pieces meeting at one point (corner to corner, a nested piece sharing
   edges, or a triangle's apex on an edge, touching or some ulps short), spanning the bounds or
   leaving a far opening so the pinch is a shortcut.
+- ``maze``: a perfect maze of thin walls on 4 x 4 to 10 x 10 cells, some walls ending a neck
+  (ulps to 1 unit) short of the next one.
 Used by the generated tests and `benchmarks/necks.py`.
 """
 
@@ -23,7 +25,7 @@ import numpy as np
 
 from .scenario import Scenario, scenario_from_dict, scenario_to_dict
 
-FAMILIES = ("slit", "rooms", "pinch")
+FAMILIES = ("slit", "rooms", "pinch", "maze")
 SIZE = 750.0
 
 
@@ -165,6 +167,48 @@ def pinch_scene(seed: int) -> Scenario:
     return _scene(f"pinch_s{seed}", f, obstacles, start, goal, rng, clutter=int(rng.integers(0, 30)))
 
 
+def maze_scene(seed: int) -> Scenario:
+    """A perfect maze (random depth-first tree) of thin walls, some ending a neck short of the
+    next wall (family ``maze``)."""
+    rng = np.random.default_rng(seed)
+    f = _Frame(rng)
+    k = int(rng.integers(4, 11))
+    cell = SIZE / k
+    t = float(rng.uniform(0.3, 2.0))
+    open_walls: set[tuple[int, int, int, int]] = set()
+    seen, stack = {(0, 0)}, [(0, 0)]
+    while stack:
+        r, c = stack[-1]
+        nxt = [(r + dr, c + dc) for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1))
+               if 0 <= r + dr < k and 0 <= c + dc < k and (r + dr, c + dc) not in seen]
+        if not nxt:
+            stack.pop()
+            continue
+        n = nxt[int(rng.integers(len(nxt)))]
+        open_walls.add((min(r, n[0]), min(c, n[1]), max(r, n[0]), max(c, n[1])))
+        seen.add(n)
+        stack.append(n)
+    obstacles = []
+    for r in range(k):
+        for c in range(k):
+            for r2, c2 in ((r + 1, c), (r, c + 1)):
+                if r2 >= k or c2 >= k or (r, c, r2, c2) in open_walls:
+                    continue
+                lo, hi = -t / 2, cell + t / 2  # overlapping its neighbours at the junctions
+                if rng.random() < 0.15:  # this wall stops a neck short of the junction
+                    gap = _gap(rng, wide=(0.01, 1.0))
+                    hi = cell - t / 2 - (gap if isinstance(gap, float) else 0.0)
+                if r2 > r:  # the wall between rows r and r + 1
+                    y = (r + 1) * cell
+                    obstacles.append(_rect(f(c * cell + lo), f(y - t / 2), f(c * cell + hi), f(y + t / 2)))
+                else:
+                    x = (c + 1) * cell
+                    obstacles.append(_rect(f(x - t / 2), f(r * cell + lo), f(x + t / 2), f(r * cell + hi)))
+    start = (f(cell * float(rng.uniform(0.2, 0.8))), f(cell * float(rng.uniform(0.2, 0.8))))
+    goal = (f(SIZE - cell * float(rng.uniform(0.2, 0.8))), f(SIZE - cell * float(rng.uniform(0.2, 0.8))))
+    return _scene(f"maze_s{seed}", f, obstacles, start, goal, rng)
+
+
 def _scene(name, f: _Frame, obstacles, start, goal, rng: np.random.Generator, clutter: int = 0) -> Scenario:
     """Validated scenario (bounds = the frame's 750 square) with `clutter` small squares that
     keep clear of start and goal."""
@@ -189,7 +233,7 @@ def _scene(name, f: _Frame, obstacles, start, goal, rng: np.random.Generator, cl
 
 def neck_scene(family: str, seed: int) -> Scenario:
     """One seeded scene of a family (see FAMILIES)."""
-    build = {"slit": slit_scene, "rooms": rooms_scene, "pinch": pinch_scene}.get(family)
+    build = {"slit": slit_scene, "rooms": rooms_scene, "pinch": pinch_scene, "maze": maze_scene}.get(family)
     if build is None:
         raise ValueError(f"family: unknown {family!r} (known: {', '.join(FAMILIES)})")
     return build(seed)

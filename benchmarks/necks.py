@@ -1,0 +1,73 @@
+"""DAPF on scenes with necks narrower than any grid: completeness, quality and time per family.
+
+    python benchmarks/necks.py [--scenes 100] [--seed 0] [--only slit,maze]
+
+Families (dapf_core/neck_scenes.py): walls with one slit (one ulp to a few units, straight or
+bent), thin-walled rooms with doors, pinches between nested obstacles, thin-walled mazes; all
+at random scales (1e-3 .. 1e6) and offsets (up to 1e7). Prints, per family: how often DAPF's
+`found` agrees with the exact free space's connectivity, tight / VG length (median, worst),
+DAPF's time (field + descents, median, worst) and the most obstacles seen, with the load
+average of the machine while it ran (timings on a shared machine are noisy: compare medians).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from dapf_core.neck_scenes import FAMILIES, neck_scene  # noqa: E402
+from dapf_core.plan import plan_all  # noqa: E402
+
+
+def measure(family: str, seeds: range) -> dict:
+    agree, free, ratios, seconds, obstacles, routed = 0, 0, [], [], 0, 0
+    for seed in seeds:
+        s = neck_scene(family, seed)
+        plans = plan_all(s)
+        connected = plans.free_space.connected(s.start, s.goal)
+        agree += plans.dapf.found == connected
+        if plans.dapf.found:
+            free += plans.free_space.path_is_free(plans.dapf.path) and plans.free_space.path_is_free(plans.tight.path)
+            routed += bool(plans.dapf.stats.get("routed"))
+        else:
+            free += 1
+        if plans.tight.found and plans.vg.found and plans.vg.length > 0:
+            ratios.append(plans.tight.length / plans.vg.length)
+        seconds.append(plans.dapf.seconds)
+        obstacles = max(obstacles, len(s.obstacles))
+    r = np.array(ratios) if ratios else np.array([np.nan])
+    return {
+        "scenes": len(seeds), "agree": agree, "free": free, "routed": routed,
+        "tight_med": float(np.median(r)), "tight_max": float(np.max(r)),
+        "dapf_med": float(np.median(seconds)), "dapf_max": float(np.max(seconds)), "obstacles_max": obstacles,
+    }
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenes", type=int, default=100)
+    parser.add_argument("--seed", type=int, default=0, help="first seed; scene k of a family uses seed + k")
+    parser.add_argument("--only", default=",".join(FAMILIES))
+    args = parser.parse_args(argv)
+    print(f"load average before: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
+    print("| family | scenes | found agrees | paths free | routed | tight/VG med | tight/VG worst "
+          "| DAPF s med | DAPF s worst | obstacles max |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    t0 = time.perf_counter()
+    for family in args.only.split(","):
+        m = measure(family, range(args.seed, args.seed + args.scenes))
+        print(f"| {family} | {m['scenes']} | {100 * m['agree'] / m['scenes']:.0f}% | {m['free']}/{m['scenes']} "
+              f"| {m['routed']} | {m['tight_med']:.4f} | {m['tight_max']:.4f} | {m['dapf_med']:.3f} "
+              f"| {m['dapf_max']:.3f} | {m['obstacles_max']} |", flush=True)
+    print(f"load average after: {' '.join(f'{v:.2f}' for v in os.getloadavg())}; {time.perf_counter() - t0:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
