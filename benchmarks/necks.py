@@ -23,14 +23,14 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from dapf_core.neck_scenes import FAMILIES, neck_scene  # noqa: E402
-from dapf_core.plan import plan_all  # noqa: E402
+from dapf_core.plan import plan  # noqa: E402
 
 
 def measure(family: str, seeds: range) -> dict:
     agree, free, ratios, seconds, obstacles, routed = 0, 0, [], [], 0, 0
     for seed in seeds:
         s = neck_scene(family, seed)
-        plans = plan_all(s)
+        plans = plan(s)
         connected = plans.free_space.connected(s.start, s.goal)
         agree += plans.dapf.found == connected
         if plans.dapf.found:

@@ -196,6 +196,7 @@ def dapf_plan(
         if s_node is None or g_node is None:  # no grid node sees any of it: the route is the path
             return found_path(route, time.perf_counter() - t0, local_minima=0, minima=[], visited=0,
                               params={"dh": dh, "dh_rule": why, "grid": [len(xs), len(ys)]}, routed=True), None
+    assert s_node is not None and g_node is not None  # attached, or joined through the route
     attractor = (float(xs[g_node[1]]), float(ys[g_node[0]]))
     repeller = (float(xs[s_node[1]]), float(ys[s_node[0]]))
     field = compute_field(

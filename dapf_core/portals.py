@@ -24,7 +24,7 @@ Two kinds, both chosen from the free space's geometry:
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 from scipy.sparse import coo_matrix

@@ -244,8 +244,9 @@ def _check_endpoints_not_inside(obstacles: tuple[Ring, ...], start: Vec, goal: V
             inside = [k for k, poly in enumerate(polygons) if poly.contains(point)]
             which = f"obstacle {inside[0]}" if inside else "the seam between touching obstacles"
             raise _fail(source, label, f"({pt[0]:g}, {pt[1]:g}) lies inside {which}")
-        on_bounds = bounds is not None and (pt[0] in (bounds[0], bounds[2]) or pt[1] in (bounds[1], bounds[3]))
-        if on_bounds and union.intersects(point) and not _free_region(obstacles, tuple(bounds)).covers(point):
+        if bounds is None or not (pt[0] in (bounds[0], bounds[2]) or pt[1] in (bounds[1], bounds[3])):
+            continue
+        if union.intersects(point) and not _free_region(obstacles, tuple(bounds)).covers(point):
             raise _fail(source, label, f"({pt[0]:g}, {pt[1]:g}) lies on the bounds under an obstacle flush with them"
                                        " (no free space around it)")
 

@@ -109,7 +109,8 @@ def free_point(rng, union):
         p = rng.uniform(0, SIZE, size=2)
         if rng.random() < 0.15:
             p = np.round(p / 5) * 5  # on lattice lines and corners: on obstacle boundaries
-        if not union.contains(Point(p)):
+        # Not inside, and not on the bounds under an obstacle flush with them (the loader refuses it).
+        if not union.contains(Point(p)) and box(0, 0, SIZE, SIZE).difference(union).covers(Point(p)):
             return p.tolist()
     pytest.skip("no free point")  # pragma: no cover - the generators never fill the square
 

@@ -5,20 +5,21 @@ collision-free by the exact test (and by an independent shapely check), and the 
 bounds DAPF's (raw, pruned, tight) from below.
 """
 
+import os
+
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
+from hypothesis import HealthCheck, given, settings, strategies as st
 
 from dapf_core.neck_scenes import FAMILIES, neck_scene
-from dapf_core.plan import plan_all
+from dapf_core.plan import plan
 from dapf_core.scenario import Scenario, scenario_from_dict
 
 from .conftest import assert_path_valid
 
 
 def check_complete(s: Scenario) -> None:
-    plans = plan_all(s)
+    plans = plan(s)
     fs = plans.free_space
     connected = fs.connected(s.start, s.goal)
     assert plans.vg.found == connected
@@ -42,6 +43,7 @@ def test_generated_neck_scenes_are_complete(family, seed):
 
 
 @pytest.mark.slow
+@pytest.mark.skipif(os.environ.get("DAPF_SLOW") != "1", reason="thorough variant: DAPF_SLOW=1 pytest -m slow")
 @pytest.mark.parametrize("family", FAMILIES)
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 2**32 - 1))
@@ -70,7 +72,7 @@ def test_gap_one_ulp_wide_is_found_near_and_far_from_the_origin(offset):
     left = offset + 400.3
     s = slit(400.3, float(np.nextafter(left, np.inf)), offset)
     check_complete(s)
-    assert plan_all(s).dapf.found
+    assert plan(s).dapf.found
 
 
 def test_triangle_apex_one_ulp_short_of_an_edge_is_a_gap():
@@ -83,4 +85,4 @@ def test_triangle_apex_one_ulp_short_of_an_edge_is_a_gap():
             "obstacles": [[[0, 375], [400, 375], [400, 385], [0, 385]], [[750, 300], [750, 450], [tip, 380]]],
         })
         check_complete(s)
-        assert plan_all(s).dapf.found == connected
+        assert plan(s).dapf.found == connected

@@ -102,14 +102,14 @@ def test_endpoint_on_a_seam_between_touching_obstacles_is_inside():
 def test_endpoint_on_the_bounds_under_a_flush_obstacle_is_refused_and_the_rest_plans():
     """The loader and the planners agree on what is free: a bounds corner (or edge) covered by
     an obstacle lying flush along the bounds has no free space around it."""
-    from dapf_core.plan import plan_all
+    from dapf_core.plan import plan
     from dapf_core.scenario import Scenario
 
     corner = [[[0, 0], [10, 0], [10, 10], [0, 10]]]
     reject(doc(obstacles=corner, start=[0, 0]), "start", "flush")
     reject(doc(obstacles=corner, goal=[5, 0]), "goal", "flush")
     s = scenario_from_dict(doc(obstacles=corner, start=[0, 10], goal=[10, 0]))  # the obstacle's free corners
-    plans = plan_all(s)
+    plans = plan(s)
     assert plans.dapf.found and plans.vg.found
     with pytest.raises(ScenarioError, match="start: .*flush"):
         Scenario("t", (0.0, 0.0, 100.0, 100.0), (50.0, 50.0), (90.0, 90.0),
