@@ -221,11 +221,18 @@ def dapf_plan(
 
 
 def _route(free_space: FreeSpace, memo: dict, start, goal, budget: Budget) -> np.ndarray:
-    """The exact shortest free path start -> goal (the visibility graph kept in `memo`)."""
+    """The exact shortest free path start -> goal (the visibility graph and the last route
+    kept in `memo`: the descent from the goal reuses the start's, reversed)."""
+    key = (tuple(map(float, start)), tuple(map(float, goal)))
+    if memo.get("route", (None,))[0] == key:
+        return memo["route"][1]
+    if memo.get("route", (None,))[0] == key[::-1]:
+        return memo["route"][1][::-1].copy()
     graph = memo.get("route_graph")
     if graph is None:
         graph = memo["route_graph"] = VisibilityGraph(free_space)
     result = graph.shortest_path(start, goal, budget)
     if not result.found:  # the free space connects them (checked): the VG is exact
         raise RuntimeError(f"no visibility route between connected points: {result.reason}")
+    memo["route"] = (key, result.path)
     return result.path

@@ -169,6 +169,9 @@ def _convex_hull(points: np.ndarray) -> list[int]:
     return lower[:-1] + upper[:-1]
 
 
+_PULL_TESTS = 2000  # vertex-neck (and neck-neck) segment tests at most per pull, the most promising first
+
+
 def neck_waypoints(free_space: FreeSpace, width: float, near: float) -> np.ndarray:
     """(K, 2) candidate waypoints for `pull_through`: the neck points of gaps narrower than
     `width` and the obstacle corners within `near` of one (the way into a neck and out)."""
@@ -196,14 +199,18 @@ def pull_through(
     if len(path) < 2 or not len(necks):
         return path
     s, g = path[0], path[-1]
-    w = necks[np.hypot(*(necks - s).T) + np.hypot(*(necks - g).T) < length * (1 - 1e-12)]
+    via = np.hypot(*(necks - s).T) + np.hypot(*(necks - g).T)
+    order = np.argsort(via, kind="stable")
+    order = order[via[order] < length * (1 - 1e-12)][: max(1, _PULL_TESTS // len(path))]  # the most promising
+    w = necks[order]
     if not len(w):
         return path
     budget.check()
     n, m = len(path), len(w)
     pi, wk = (a.ravel() for a in np.meshgrid(np.arange(n), np.arange(m), indexing="ij"))
     seen = free_space.segments_free(path[pi], w[wk])
-    pairs = np.array(sorted(cKDTree(w).query_pairs(link)), dtype=np.int64).reshape(-1, 2)
+    pairs = cKDTree(w).query_pairs(link, output_type="ndarray").reshape(-1, 2)
+    pairs = pairs[np.argsort(np.maximum(pairs[:, 0], pairs[:, 1]), kind="stable")][:_PULL_TESTS]  # promising first
     linked = free_space.segments_free(w[pairs[:, 0]], w[pairs[:, 1]]) if len(pairs) else np.zeros(0, bool)
     rows = [np.arange(n - 1), pi[seen], n + pairs[linked, 0]]
     cols = [np.arange(1, n), n + wk[seen], n + pairs[linked, 1]]
