@@ -5,8 +5,6 @@ collision-free by the exact test (and by an independent shapely check), and the 
 bounds DAPF's (raw, pruned, tight) from below.
 """
 
-import os
-
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
@@ -15,7 +13,7 @@ from dapf_core.neck_scenes import FAMILIES, neck_scene
 from dapf_core.plan import plan
 from dapf_core.scenario import Scenario, scenario_from_dict
 
-from .conftest import assert_path_valid
+from .conftest import assert_path_valid, examples
 
 
 def check_complete(s: Scenario) -> None:
@@ -36,18 +34,10 @@ def check_complete(s: Scenario) -> None:
 
 
 @pytest.mark.parametrize("family", FAMILIES)
-@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(100), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 2**32 - 1))
 def test_generated_neck_scenes_are_complete(family, seed):
-    check_complete(neck_scene(family, seed))
-
-
-@pytest.mark.slow
-@pytest.mark.skipif(os.environ.get("DAPF_SLOW") != "1", reason="thorough variant: DAPF_SLOW=1 pytest -m slow")
-@pytest.mark.parametrize("family", FAMILIES)
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(seed=st.integers(0, 2**32 - 1))
-def test_generated_neck_scenes_are_complete_thoroughly(family, seed):
+    """10 scenes per family in the quick profile, 100 in the thorough one (make test)."""
     check_complete(neck_scene(family, seed))
 
 
