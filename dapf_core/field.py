@@ -33,6 +33,8 @@ from .freespace import FreeSpace
 from .params import FieldParams
 from .scenario import Scenario
 
+GAP_CELLS = 160_000  # the narrowest-gap rule refines the grid up to this many nodes, no further
+
 
 @dataclass(frozen=True, eq=False)
 class Field:
@@ -49,6 +51,11 @@ class Field:
     attractor: tuple[float, float, float] = (0.0, 0.0, 0.0)  # k_g and the point r_g is measured from
     repeller: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)  # k_r, its point, the r clamp
     obstacle_term: np.ndarray | None = None  # (ny, nx) V_o, summed over the perimeter points
+
+    @property
+    def spacing(self) -> tuple[float, float]:
+        """(dx, dy) between neighbouring nodes."""
+        return grid_spacing(self.xs, self.ys)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -115,6 +122,11 @@ class Field:
         return np.column_stack([self.xs[ij[:, 1]], self.ys[ij[:, 0]]])
 
 
+def grid_spacing(xs: np.ndarray, ys: np.ndarray, default: float = 1.0) -> tuple[float, float]:
+    """(dx, dy) of a grid's node coordinates (`default` along an axis with a single node)."""
+    return (float(xs[1] - xs[0]) if len(xs) > 1 else default, float(ys[1] - ys[0]) if len(ys) > 1 else default)
+
+
 def rule_dh(scenario: Scenario, free_space: FreeSpace, params: FieldParams) -> tuple[float, str]:
     """Grid spacing from eq. 5 (read as 0.085 * 3500 / O) and its clamps; returns (dh, why)."""
     diag = math.hypot(scenario.width, scenario.height)
@@ -123,11 +135,18 @@ def rule_dh(scenario: Scenario, free_space: FreeSpace, params: FieldParams) -> t
         return max(float(params.dh), floor), "given" if params.dh >= floor else "given, raised to the cell cap"
     n = len(scenario.obstacles)
     dh, why = diag / 150.0, "cap diag/150"
-    if n and 0.085 * 3500.0 / n < dh:
-        dh, why = 0.085 * 3500.0 / n, "eq. 5: 0.085*3500/O"
+    # Eq. 5 is in the paper's units (a 750 x 750 space): scaled with the scene.
+    unit = math.sqrt(scenario.width * scenario.height) / 750.0
+    if n and 0.085 * 3500.0 / n * unit < dh:
+        dh, why = 0.085 * 3500.0 / n * unit, "eq. 5: 0.085*3500/O" + (f", x{unit:.3g} for the scene's size" if unit != 1 else "")
     gap = narrowest_gap(free_space, search=2.5 * dh)
     if gap is not None and gap / 2.5 < dh:
-        dh, why = gap / 2.5, f"narrowest gap {gap:.3g}"
+        # Refined for a gap, but not beyond GAP_CELLS nodes: narrower necks are portals.
+        gap_floor = math.sqrt(scenario.width * scenario.height / min(GAP_CELLS, params.max_cells))
+        if gap / 2.5 >= gap_floor:
+            dh, why = gap / 2.5, f"narrowest gap {gap:.3g}"
+        elif gap_floor < dh:
+            dh, why = gap_floor, f"narrowest gap {gap:.3g}, held at {GAP_CELLS} cells (narrower necks are portals)"
     if dh < floor:
         dh, why = floor, f"cell cap {params.max_cells}"
     return dh, why
@@ -170,8 +189,7 @@ def blocked_mask(free_space: FreeSpace, xs: np.ndarray, ys: np.ndarray) -> np.nd
     blocked = np.zeros((len(ys), len(xs)), dtype=bool)
     if union.is_empty:
         return blocked
-    hx = (xs[1] - xs[0]) / 2 * (1 + 1e-9) if len(xs) > 1 else 0.0
-    hy = (ys[1] - ys[0]) / 2 * (1 + 1e-9) if len(ys) > 1 else 0.0
+    hx, hy = (d / 2 * (1 + 1e-9) for d in grid_spacing(xs, ys, default=0.0))
     parts = [g for g in getattr(union, "geoms", [union]) if not g.is_empty]
     rings = [np.asarray(part.exterior.coords)[:-1] for part in parts]
     convex = [not part.interiors and _is_convex(ring) for part, ring in zip(parts, rings)]
@@ -361,8 +379,7 @@ def compute_field(
     if dh is None:
         dh, why = rule_dh(scenario, free_space, params)
     xs, ys, blocked = grid if grid is not None else make_grid(scenario, free_space, dh)
-    dx = xs[1] - xs[0] if len(xs) > 1 else dh
-    dy = ys[1] - ys[0] if len(ys) > 1 else dh
+    dx, dy = grid_spacing(xs, ys, default=dh)
     diag = math.hypot(scenario.width, scenario.height)
     n_obs = len(scenario.obstacles)
     points_key = ("points", float(dh), params.p)
