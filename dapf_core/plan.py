@@ -10,7 +10,7 @@ from typing import Any
 from .field import Field, FieldParams
 from .freespace import FreeSpace, build_free_space
 from .params import Pruning, check_pruning
-from .planners import PLANNERS, RUNS, PlanContext
+from .planners import PLANNERS, RUNS, PlanContext, RunOutput
 from .result import PlanResult
 from .scenario import Scenario
 from .visibility import VisibilityGraph
@@ -94,11 +94,12 @@ def plan(
         free_space, graph, memo = cache.prepare(scenario)
     else:
         free_space, graph, memo = build_free_space(scenario), None, {}
-    ctx = PlanContext(scenario, free_space, params, pruning, time_limit, memo, graph, time.perf_counter() - t0)
+    done: dict[str, RunOutput] = {}  # each run sees the runs before it (classic descends DAPF's field)
+    ctx = PlanContext(scenario, free_space, params, pruning, time_limit, memo, graph, time.perf_counter() - t0, done)
     results: dict[str, PlanResult] = {}
     extras: dict[str, Any] = {}
     for run_name in dict.fromkeys(p.run for p in PLANNERS):
-        out = RUNS[run_name](ctx)
+        out = done[run_name] = RUNS[run_name](ctx)
         results.update(out.results)
         extras.update(out.extras)
     ordered = {p.name: results[p.name] for p in PLANNERS}

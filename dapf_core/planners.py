@@ -2,7 +2,9 @@
 
 A planner run (`Planner.run`) takes one `PlanContext` and returns the `PlanResult`s it
 produces, by name: the DAPF run yields the raw descent and its pruned and tight paths, the
-visibility graph one path. `plan` (plan.py), `dapf plan`, the bench and the app iterate over
+visibility graph one path, the classic potential field (classic.py) its steepest descent on the
+DAPF run's field. Runs go in the order their planners first appear; a run sees the outputs of
+the runs before it (`PlanContext.earlier`). `plan` (plan.py), `dapf plan`, the bench and the app iterate over
 `PLANNERS`, so a new planner is its own module plus one entry here.
 """
 
@@ -10,10 +12,11 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field as dataclass_field
 from typing import Any, Literal
 
 from .budget import Budget, TimeLimitReached
+from .classic import classic_plan
 from .field import FieldParams
 from .freespace import FreeSpace
 from .params import Pruning
@@ -26,8 +29,9 @@ from .visibility import VisibilityGraph
 @dataclass(frozen=True)
 class PlanContext:
     """What one plan gives every planner run: the scenario and its free space, the parameters,
-    the pruning option, the time limit, what may be reused across plans (`memo`, `graph`), and
-    the time spent building the free space (each planner counts it in its own time)."""
+    the pruning option, the time limit, what may be reused across plans (`memo`, `graph`), the
+    time spent building the free space (each planner counts it in its own time), and the outputs
+    of the runs already done in this plan, by run key (`earlier`, filled in as they finish)."""
 
     scenario: Scenario
     free_space: FreeSpace
@@ -37,6 +41,7 @@ class PlanContext:
     memo: dict
     graph: VisibilityGraph | None
     build_seconds: float
+    earlier: Mapping[str, RunOutput] = dataclass_field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -88,13 +93,33 @@ def run_vg(ctx: PlanContext) -> RunOutput:
     return RunOutput({"vg": vg.with_seconds(ctx.build_seconds + time.perf_counter() - t0)}, {})
 
 
-RUNS: dict[str, Callable[[PlanContext], RunOutput]] = {"dapf": run_dapf, "vg": run_vg}
+def run_classic(ctx: PlanContext) -> RunOutput:
+    """The classic potential field: steepest descent, no memory, on the DAPF run's field.
+
+    The field comes from the DAPF run of this plan (run before it); run alone, it runs DAPF
+    first. Its time is the descent alone (the field is DAPF's, timed there). Without a field
+    (goal unreachable, time limit, no grid joins start and goal) it answers DAPF's reason.
+    """
+    dapf_out = ctx.earlier.get("dapf") or run_dapf(ctx)
+    t0 = time.perf_counter()
+    grid, dapf = dapf_out.extras.get("field"), dapf_out.results["dapf"]
+    if grid is None and not dapf.found:
+        return RunOutput({"classic": not_found(dapf.reason or "no potential field to descend", steps=0)}, {})
+    try:
+        classic = classic_plan(ctx.scenario, ctx.free_space, grid, Budget.start(ctx.time_limit))
+    except TimeLimitReached as stop:
+        classic = not_found(str(stop), time.perf_counter() - t0, steps=0)
+    return RunOutput({"classic": classic}, {})
+
+
+RUNS: dict[str, Callable[[PlanContext], RunOutput]] = {"dapf": run_dapf, "vg": run_vg, "classic": run_classic}
 
 PLANNERS: tuple[Planner, ...] = (
     Planner("dapf", "DAPF raw", (213, 94, 0), "solid", "dapf"),  # vermillion
     Planner("pruned", "DAPF pruned", (204, 121, 167), "dashed", "dapf"),  # reddish purple
     Planner("tight", "DAPF tight", (255, 255, 255), "outlined", "dapf"),  # white, black outline
     Planner("vg", "visibility graph (optimal)", (86, 180, 233), "dashed", "vg"),  # sky blue
+    Planner("classic", "classic potential field", (240, 228, 66), "dotted", "classic"),  # yellow
 )
 PLANNER_NAMES: tuple[str, ...] = tuple(p.name for p in PLANNERS)
 BY_NAME: dict[str, Planner] = {p.name: p for p in PLANNERS}

@@ -1,0 +1,104 @@
+"""The classic potential field: steepest descent with no memory, the contrast DAPF is built on.
+
+The textbook method: from the start, move to the lowest of the 8 neighbours while one is lower;
+stop where none is (a local minimum). It descends exactly DAPF's potential, on DAPF's grid:
+V_total = K_g r_g + K_r / r_r + sum K_o / r_o (eqs. 1-4, `Field.potential`, the same preset
+and gains, r_g measured from the goal's grid node), so the only difference from DAPF is the
+memory that lets DAPF climb out of a basin (dapf.py). Where the attraction and the repulsion
+balance in front of an obstacle (a U, an L, the gap between two squares) the walk stops:
+found false, with the stuck point. When it reaches the goal's node the path ends exactly at
+the goal, like every other planner's.
+
+Every move is collision-free by the grid's construction: a node is blocked when its closed cell
+footprint touches an obstacle, so a step between two free 8-neighbours stays in free space, and
+start and goal attach to their nodes by exactly free segments (`attach_node`).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .budget import UNLIMITED, Budget
+from .dapf import attach_node
+from .field import Field
+from .freespace import FreeSpace
+from .result import PlanResult, found_path, not_found
+from .scenario import Scenario
+
+_OFFSETS = ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1))
+
+
+def steepest_moves(potential: np.ndarray) -> np.ndarray:
+    """(ny, nx) potential (+inf where blocked) -> (ny, nx) int64: the flat index of each node's
+    lowest 8-neighbour when that one is strictly lower than the node, else -1 (a local minimum,
+    or a blocked node). Ties go to the first neighbour in a fixed order (E, W, N, S, diagonals)."""
+    ny, nx = potential.shape
+    padded = np.full((ny + 2, nx + 2), np.inf)
+    padded[1:-1, 1:-1] = potential
+    best = np.asarray(potential, dtype=float).copy()
+    target = np.full((ny, nx), -1, dtype=np.int64)
+    here = np.arange(ny * nx, dtype=np.int64).reshape(ny, nx)
+    for di, dj in _OFFSETS:
+        neighbour = padded[1 + di : ny + 1 + di, 1 + dj : nx + 1 + dj]
+        lower = neighbour < best
+        best = np.where(lower, neighbour, best)
+        target = np.where(lower, here + di * nx + dj, target)
+    target[~np.isfinite(potential)] = -1
+    return target
+
+
+def steepest_walk(
+    moves: np.ndarray, start: tuple[int, int], goal: tuple[int, int], budget: Budget = UNLIMITED,
+) -> tuple[np.ndarray, bool]:
+    """Follow `moves` (from `steepest_moves`) from node `start`; returns (the (k, 2) nodes walked,
+    start first, and whether the walk reached `goal`). It stops at the goal or where no neighbour
+    is lower. The potential falls strictly at every step, so no node repeats; the walk is also
+    capped at the number of nodes."""
+    ny, nx = moves.shape
+    flat = moves.reshape(-1)
+    u, g = start[0] * nx + start[1], goal[0] * nx + goal[1]
+    chain = [u]
+    for step in range(1, flat.size + 1):
+        if u == g:
+            break
+        if not step & 1023:
+            budget.check()
+        u = int(flat[u])
+        if u < 0:
+            break
+        chain.append(u)
+    nodes = np.array(chain, dtype=np.int64)
+    return np.column_stack([nodes // nx, nodes % nx]), chain[-1] == g
+
+
+def classic_plan(scenario: Scenario, free_space: FreeSpace, field: Field | None, budget: Budget = UNLIMITED) -> PlanResult:
+    """Steepest descent on `field` (DAPF's grid and potential for `scenario`) from start to goal.
+
+    Found: the path start, the nodes walked, goal, with `stats` steps. Stalled: found false with
+    `stats` stuck_at [x, y] (the local minimum's node), steps, and walk (the points from the start
+    to it), reason "stuck in a local minimum at (x, y)". `seconds` is the descent alone: the
+    field is DAPF's. No field (None) is only fine when start and goal coincide.
+    """
+    t0 = time.perf_counter()
+    start, goal = scenario.start, scenario.goal
+    if tuple(start) == tuple(goal):
+        return found_path(np.array([start, goal], dtype=float), time.perf_counter() - t0, steps=0)
+    if field is None:
+        return not_found("no potential field to descend", time.perf_counter() - t0, steps=0)
+    s_node = attach_node(field, free_space, start)
+    g_node = attach_node(field, free_space, goal)
+    if s_node is None or g_node is None:
+        return not_found("no free grid node is visible from the start or goal", time.perf_counter() - t0, steps=0)
+    budget.check()
+    moves = steepest_moves(field.potential)
+    nodes, reached = steepest_walk(moves, s_node, g_node, budget)
+    points = field.node_xy(nodes)
+    steps = len(nodes) - 1
+    if reached:
+        return found_path(np.vstack([start, points, goal]), time.perf_counter() - t0, steps=steps)
+    x, y = (float(v) for v in points[-1])
+    walk = np.vstack([start, points])
+    return not_found(f"stuck in a local minimum at ({x:.1f}, {y:.1f})", time.perf_counter() - t0,
+                     stuck_at=[x, y], steps=steps, walk=walk.tolist())
