@@ -274,8 +274,54 @@ def report_markdown(rows: list[dict]) -> str:
         cells = [f"{s[(n, p)]['found']}/{s[(n, p)]['runs']}" if (n, p) in s else "-" for p in PLANNER_NAMES]
         lines.append(f"| {n} | " + " | ".join(cells) + " |")
     lines += ["", "The paper reports that DAPF never failed.", ""]
+    lines += classic_contrast(rows)
     lines += ["## Plots", ""] + [f"![{name}]({name})" for name in PLOTS] + [""]
     return "\n".join(lines)
+
+
+def contrast(rows: list[dict]) -> dict[int, dict[str, int]]:
+    """Per N, scene by scene: how often DAPF and the classic field found a path, and where one
+    found it and the other did not (scenes with both planners' rows only)."""
+    by_scene: dict[tuple[int, str], dict[str, bool]] = {}
+    for row in rows:
+        if row["planner"] in ("dapf", "classic"):
+            by_scene.setdefault((row["n"], row["scene"]), {})[row["planner"]] = row["found"]
+    out: dict[int, dict[str, int]] = {}
+    for (n, _), found in sorted(by_scene.items()):
+        if len(found) < 2:
+            continue
+        c = out.setdefault(n, {"scenes": 0, "dapf": 0, "classic": 0, "only_dapf": 0, "only_classic": 0})
+        c["scenes"] += 1
+        c["dapf"] += found["dapf"]
+        c["classic"] += found["classic"]
+        c["only_dapf"] += found["dapf"] and not found["classic"]
+        c["only_classic"] += found["classic"] and not found["dapf"]
+    return out
+
+
+def classic_contrast(rows: list[dict]) -> list[str]:
+    """The report's section on DAPF beside the classic potential field (no lines without classic rows)."""
+    counts = contrast(rows)
+    if not counts:
+        return []
+    lines = [
+        "## DAPF beside the classic potential field",
+        "",
+        "The classic field descends the same potential on the same grid with no memory and stops at",
+        "the first local minimum; DAPF's memory (it fills the basin and spills over) and its portals",
+        "through necks narrower than the grid are the whole difference.",
+        "",
+        "| N | scenes | DAPF found | classic found | classic stalled, DAPF found | DAPF failed, classic found |",
+        "|---|---|---|---|---|---|",
+    ]
+    for n, c in counts.items():
+        lines.append(f"| {n} | {c['scenes']} | {c['dapf']} | {c['classic']} | {c['only_dapf']} | {c['only_classic']} |")
+    verdict = ("DAPF found a path on every scene where the classic field did"
+               if all(c["only_classic"] == 0 for c in counts.values())
+               else "DAPF failed on some scene where the classic field found a path (last column)")
+    stalled = sum(c["only_dapf"] for c in counts.values())
+    scenes = "scene" if stalled == 1 else "scenes"
+    return [*lines, "", f"{verdict}; the classic field stalled on {stalled} {scenes} DAPF solved.", ""]
 
 
 def write_plots(rows: list[dict], out: Path) -> list[Path]:

@@ -11,6 +11,17 @@ from shapely.geometry import LineString, Point, Polygon, box
 ROOT = Path(__file__).resolve().parent.parent
 STATIC = ROOT / "static_scenarios"
 
+# The planners that must find a path whenever the goal is reachable. The classic potential
+# field may legitimately stall in a local minimum: tests treat it by its own rule (test_classic).
+STALLS = ("classic",)
+
+
+def complete_planners():
+    """The registry's planners except those that may stall (STALLS), in the registry's order."""
+    from dapf_core.planners import PLANNER_NAMES
+
+    return tuple(name for name in PLANNER_NAMES if name not in STALLS)
+
 # Hypothesis profiles: `thorough` (make test) runs every property test at its full count,
 # `quick` (make test-fast, and the default) a tenth of it, at least 10 examples.
 PROFILE = os.environ.get("HYPOTHESIS_PROFILE", "quick")

@@ -10,6 +10,8 @@ from dapf_core.bench import CSV_NAME, PLOTS, REPORT_NAME, run_bench
 from dapf_core.planners import PLANNER_NAMES
 from dapf.cli import main
 
+from .conftest import STALLS
+
 
 def csv_rows(path):
     with open(path, newline="") as f:
@@ -34,15 +36,15 @@ def test_tiny_run_writes_csv_report_and_plots(tiny):
     rows = csv_rows(tiny / CSV_NAME)
     assert len(rows) == 2 * 3 * len(PLANNER_NAMES)
     assert {(r["n"], r["planner"]) for r in rows} == {(n, p) for n in ("10", "30") for p in PLANNER_NAMES}
-    assert all(r["found"] == "1" for r in rows)  # every scene of the paper's setting is solvable
+    assert all(r["found"] == "1" for r in rows if r["planner"] not in STALLS)  # every scene of the paper's setting is solvable
     for name in PLOTS:
         from PIL import Image
 
         with Image.open(tiny / name) as img:
             assert img.size[0] > 300 and img.size[1] > 200
     vg = {r["scene"]: float(r["length"]) for r in rows if r["planner"] == "vg"}
-    for r in rows:  # no planner beats the exact optimum
-        assert float(r["length"]) >= vg[r["scene"]] * (1 - 1e-9)
+    for r in rows:  # no planner beats the exact optimum; a planner that stalled has no length
+        assert float(r["length"]) >= vg[r["scene"]] * (1 - 1e-9) if r["found"] == "1" else r["length"] == ""
 
 
 def test_report_tables_are_the_csv_numbers(tiny):
@@ -67,7 +69,11 @@ def test_report_tables_are_the_csv_numbers(tiny):
             checked += 1
     assert checked == 2 * 2 + 2 * 3
     success = dict((row[0], row[1:]) for row in table_rows(report, "Success rate"))
-    assert success["10"] == ["3/3"] * len(PLANNER_NAMES)
+    for n, cells in success.items():
+        for planner, cell in zip(PLANNER_NAMES, cells):
+            found = sum(r["found"] == "1" for r in rows if r["n"] == n and r["planner"] == planner)
+            assert cell == f"{found}/3", (n, planner)
+    assert all(cell == "3/3" for planner, cell in zip(PLANNER_NAMES, success["10"]) if planner not in STALLS)
 
 
 def test_resume_finishes_an_interrupted_run(tmp_path, tiny):
@@ -111,3 +117,29 @@ def test_bad_bench_arguments_are_one_line_errors(tmp_path, capsys, args, field):
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and err.startswith(f"error: {field}")
     assert not re.search(r"Traceback", err)
+
+
+def test_report_sets_dapf_beside_the_classic_field(tiny):
+    rows = csv_rows(tiny / CSV_NAME)
+    report = (tiny / REPORT_NAME).read_text()
+    table = table_rows(report, "DAPF beside the classic potential field")
+    assert [row[0] for row in table] == ["10", "30"]
+    for n, scenes, dapf, classic, only_dapf, only_classic in table:
+        found = {(r["scene"], r["planner"]): r["found"] == "1" for r in rows if r["n"] == n}
+        names = {scene for scene, _ in found}
+        assert int(scenes) == len(names) == 3
+        assert int(dapf) == sum(found[(k, "dapf")] for k in names)
+        assert int(classic) == sum(found[(k, "classic")] for k in names)
+        assert int(only_dapf) == sum(found[(k, "dapf")] and not found[(k, "classic")] for k in names)
+        assert int(only_classic) == sum(found[(k, "classic")] and not found[(k, "dapf")] for k in names) == 0
+    assert "DAPF found a path on every scene where the classic field did" in report
+
+
+def test_contrast_counts_scene_by_scene():
+    from dapf_core.bench import classic_contrast, contrast
+
+    rows = [{"n": 5, "scene": f"s{k}", "planner": p, "found": f} for k, (d, c) in enumerate([(True, False), (True, True), (False, True)])
+            for p, f in (("dapf", d), ("classic", c))]
+    assert contrast(rows) == {5: {"scenes": 3, "dapf": 2, "classic": 2, "only_dapf": 1, "only_classic": 1}}
+    assert "DAPF failed on some scene" in "\n".join(classic_contrast(rows))
+    assert classic_contrast([r for r in rows if r["planner"] == "dapf"]) == []  # an old CSV without classic rows

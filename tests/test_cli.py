@@ -4,7 +4,7 @@ import sys
 
 import pytest
 
-from .conftest import STATIC
+from .conftest import STATIC, complete_planners
 
 DAPF = [sys.executable, "-m", "dapf"]
 
@@ -24,8 +24,8 @@ def test_plan_json_schema_and_exit_code(tmp_path):
     lines = [json.loads(line) for line in out.stdout.strip().splitlines()]
     assert [d["scenario"] for d in lines] == [files[0], files[2]]
     for d in lines:
-        assert set(d) >= {"scenario", "name", "dapf", "pruned", "tight", "vg"}
-        for key in ("dapf", "pruned", "tight", "vg"):
+        assert set(d) >= {"scenario", "name", "dapf", "pruned", "tight", "vg", "classic"}
+        for key in ("dapf", "pruned", "tight", "vg", "classic"):
             r = d[key]
             assert set(r) >= {"found", "length", "seconds", "path"}
             assert isinstance(r["seconds"], float) and r["seconds"] >= 0
@@ -37,7 +37,10 @@ def test_plan_json_schema_and_exit_code(tmp_path):
         assert "local_minima" in d["dapf"]
     trap, unreachable = lines
     assert all(trap[k]["found"] for k in ("dapf", "pruned", "tight", "vg"))
-    assert not any(unreachable[k]["found"] for k in ("dapf", "pruned", "tight", "vg"))
+    assert not any(unreachable[k]["found"] for k in ("dapf", "pruned", "tight", "vg", "classic"))
+    stuck = trap["classic"]  # the classic field stalls inside the U
+    assert stuck["found"] is False and len(stuck["stuck_at"]) == 2 and stuck["reason"].startswith("stuck in a local minimum")
+    assert stuck["walk"][0] == [100.0, 375.0] and stuck["walk"][-1] == stuck["stuck_at"] and stuck["steps"] > 0
 
 
 def test_plan_human_table_and_field_option():
@@ -50,11 +53,13 @@ def test_plan_human_table_and_field_option():
     lines = out.stdout.splitlines()
     assert lines[0].startswith(str(STATIC / "wall_gap.json")) and "(wall_gap)" in lines[0]
     rows = {line.split()[0]: line.split() for line in lines[2:]}
-    assert list(rows) == ["dapf", "pruned", "tight", "vg"]
+    assert list(rows) == ["dapf", "pruned", "tight", "vg", "classic"]
     # Each row's length is the planner's own, and the VG row's ratio is 1.
     plans = plan(load_scenario(STATIC / "wall_gap.json"), FieldParams(field="paper"))
-    for key, cells in rows.items():
+    for key in complete_planners():
+        cells = rows[key]
         assert cells[1] == "true" and float(cells[2]) == pytest.approx(plans[key].length, abs=0.006)
+    assert rows["classic"][1] == "false" and "stuck in a local minimum at" in " ".join(rows["classic"])
     assert rows["vg"][3] == "1.0000" and float(rows["dapf"][3]) >= 1.0
     assert "grid" in " ".join(rows["dapf"]) and "local minima" in " ".join(rows["dapf"])
 

@@ -21,6 +21,11 @@ def check_all(scenario, plans):
         assert r.found, f"{scenario.name}: {key}: {r.reason}"
         assert_path_valid(scenario, r.path, union)
         assert r.length == pytest.approx(polyline_length(r.path))
+    classic = plans.classic  # by its own rule: a valid path to the goal, or stuck with a reason
+    if classic.found:
+        assert_path_valid(scenario, classic.path, union)
+    else:
+        assert classic.reason.startswith("stuck in a local minimum at"), f"{scenario.name}: classic: {classic.reason}"
     vg = plans.vg.length
     assert plans.pruned.length <= plans.dapf.length + 1e-9
     assert plans.tight.length <= plans.pruned.length + 1e-9

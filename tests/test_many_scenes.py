@@ -149,6 +149,12 @@ def test_hundreds_of_random_scenes(block):
             assert r.found == want, f"seed {seed}: {key}: found {r.found}, reachable {want}: {r.reason}"
             if r.found:
                 assert_path_valid(s, r.path, union)
+        classic = plans.classic  # may stall where the goal is reachable, never claims an unreachable one
+        assert not classic.found or want, f"seed {seed}: classic found an unreachable goal"
+        if classic.found:
+            assert_path_valid(s, classic.path, union)
+        else:
+            assert classic.reason, f"seed {seed}: classic gives no reason"
         if want:
             assert plans.tight.length <= plans.pruned.length + 1e-9 <= plans.dapf.length + 2e-9
             assert plans.tight.length >= plans.vg.length * (1 - 1e-9)

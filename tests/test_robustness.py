@@ -18,7 +18,7 @@ from dapf_core.scenario import (MAX_FILE_BYTES, MAX_OBSTACLES, MAX_VERTICES, Sce
                                 load_scenario,
                                 parse_scenario, scenario_from_dict)
 
-from .conftest import examples, STATIC, assert_path_valid
+from .conftest import examples, STATIC, assert_path_valid, complete_planners
 
 VALID = [json.loads((STATIC / f"{name}.json").read_text()) for name in ("u_trap", "touching_obstacles", "empty", "maze")]
 
@@ -156,7 +156,8 @@ def test_time_limit_stops_every_planner_with_a_clear_answer():
         assert not r.found and r.reason == "stopped at the time limit of 0.0001 s", (key, r.reason)
     # A generous limit changes nothing.
     free = plan(s, time_limit=120)
-    assert all(getattr(free, k).found for k in PLANNER_NAMES)
+    assert all(getattr(free, k).found for k in complete_planners())
+    assert free.classic.found or free.classic.reason.startswith("stuck in a local minimum")
     with pytest.raises(ValueError, match="time_limit"):
         plan(s, time_limit=-1)
 
