@@ -244,7 +244,7 @@ def build_parser() -> argparse.ArgumentParser:
     shot_cmd.add_argument("--height", type=int, default=800, help="page height in pixels")
     shot_cmd.add_argument("--camera", default="oblique", help="camera preset(s), comma-separated: oblique, top, side")
     shot_cmd.add_argument("--layers", default=None,
-                          help="comma-separated layers to show: surface,dapf,pruned,tight,vg (default: all)")
+                          help="comma-separated layers to show: surface,dapf,pruned,tight,vg,classic (default: all)")
     shot_cmd.add_argument("--panel", action="store_true", help="include the GUI panel and drag handles")
     shot_cmd.add_argument("--browser", default=None,
                           help="Chromium executable (default: $DAPF_CHROMIUM, /usr/bin/chromium, Playwright's own)")
