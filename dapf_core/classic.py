@@ -37,35 +37,55 @@ def steepest_moves(potential: np.ndarray) -> np.ndarray:
     ny, nx = potential.shape
     padded = np.full((ny + 2, nx + 2), np.inf)
     padded[1:-1, 1:-1] = potential
-    best = np.asarray(potential, dtype=float).copy()
-    target = np.full((ny, nx), -1, dtype=np.int64)
-    here = np.arange(ny * nx, dtype=np.int64).reshape(ny, nx)
-    for di, dj in _OFFSETS:
-        neighbour = padded[1 + di : ny + 1 + di, 1 + dj : nx + 1 + dj]
-        lower = neighbour < best
-        best = np.where(lower, neighbour, best)
-        target = np.where(lower, here + di * nx + dj, target)
-    target[~np.isfinite(potential)] = -1
+    # The node itself first: argmin keeps the first of equal values, so a neighbour is taken
+    # only when strictly lower.
+    around = np.stack([padded[1 + di : ny + 1 + di, 1 + dj : nx + 1 + dj] for di, dj in ((0, 0), *_OFFSETS)])
+    pick = np.argmin(around, axis=0)
+    step = np.array([0, *(di * nx + dj for di, dj in _OFFSETS)], dtype=np.int64)
+    target = np.arange(ny * nx, dtype=np.int64).reshape(ny, nx) + step[pick]
+    target[(pick == 0) | ~np.isfinite(potential)] = -1
     return target
 
 
+def tile_moves(field: Field, ti: int, tj: int, size: int) -> tuple[int, int, np.ndarray]:
+    """`steepest_moves` of the nodes of tile (ti, tj) (size x size nodes), as global flat indices.
+
+    The potential is evaluated on the tile and a one-node rim (`Field.sample`), so the walk pays
+    for the nodes near it, not for the whole grid. Returns (first row, first column, moves).
+    """
+    ny, nx = field.shape
+    i0, j0 = ti * size, tj * size
+    i1, j1 = min(i0 + size, ny), min(j0 + size, nx)
+    r0, c0 = max(i0 - 1, 0), max(j0 - 1, 0)
+    rows, cols = np.arange(r0, min(i1 + 1, ny)), np.arange(c0, min(j1 + 1, nx))
+    local = steepest_moves(field.sample(rows, cols))[i0 - r0 : i1 - r0, j0 - c0 : j1 - c0]
+    width = len(cols)
+    moves = np.where(local < 0, -1, (local // width + r0) * nx + local % width + c0)
+    return i0, j0, moves
+
+
 def steepest_walk(
-    moves: np.ndarray, start: tuple[int, int], goal: tuple[int, int], budget: Budget = UNLIMITED,
+    field: Field, start: tuple[int, int], goal: tuple[int, int], budget: Budget = UNLIMITED, tile: int = 32,
 ) -> tuple[np.ndarray, bool]:
-    """Follow `moves` (from `steepest_moves`) from node `start`; returns (the (k, 2) nodes walked,
-    start first, and whether the walk reached `goal`). It stops at the goal or where no neighbour
-    is lower. The potential falls strictly at every step, so no node repeats; the walk is also
-    capped at the number of nodes."""
-    ny, nx = moves.shape
-    flat = moves.reshape(-1)
+    """Steepest descent on `field` from node `start`; returns (the (k, 2) nodes walked, start
+    first, and whether the walk reached `goal`). It stops at the goal or where no neighbour is
+    lower. The potential falls strictly at every step, so no node repeats; the walk is also
+    capped at the number of nodes. Moves are worked out a tile at a time, as the walk enters it."""
+    ny, nx = field.shape
+    tiles: dict[tuple[int, int], tuple[int, int, np.ndarray]] = {}
     u, g = start[0] * nx + start[1], goal[0] * nx + goal[1]
     chain = [u]
-    for step in range(1, flat.size + 1):
+    for step in range(1, ny * nx + 1):
         if u == g:
             break
         if not step & 1023:
             budget.check()
-        u = int(flat[u])
+        i, j = divmod(u, nx)
+        key = (i // tile, j // tile)
+        if key not in tiles:
+            tiles[key] = tile_moves(field, key[0], key[1], tile)
+        i0, j0, moves = tiles[key]
+        u = int(moves[i - i0, j - j0])
         if u < 0:
             break
         chain.append(u)
@@ -91,9 +111,7 @@ def classic_plan(scenario: Scenario, free_space: FreeSpace, field: Field | None,
     g_node = attach_node(field, free_space, goal)
     if s_node is None or g_node is None:
         return not_found("no free grid node is visible from the start or goal", time.perf_counter() - t0, steps=0)
-    budget.check()
-    moves = steepest_moves(field.potential)
-    nodes, reached = steepest_walk(moves, s_node, g_node, budget)
+    nodes, reached = steepest_walk(field, s_node, g_node, budget)
     points = field.node_xy(nodes)
     steps = len(nodes) - 1
     if reached:

@@ -9,7 +9,7 @@ from shapely.geometry import LineString, Point, Polygon
 
 from dapf_core.budget import Budget, TimeLimitReached
 from dapf_core.classic import steepest_moves, steepest_walk
-from dapf_core.field import FieldParams
+from dapf_core.field import Field, FieldParams
 from dapf_core.generate import random_scenario
 from dapf_core.geometry import polyline_length
 from dapf_core.plan import plan
@@ -118,6 +118,15 @@ def test_start_on_the_goal_is_found_without_a_walk():
     assert classic.found and classic.path.tolist() == [list(s.start), list(s.start)]
 
 
+def field_of(potential):
+    """A Field whose V_total is `potential` (+inf: blocked), for walks on hand-made surfaces."""
+    potential = np.asarray(potential, dtype=float)
+    ny, nx = potential.shape
+    blocked = ~np.isfinite(potential)
+    return Field(np.arange(nx, dtype=float), np.arange(ny, dtype=float), blocked, {},
+                 obstacle_term=np.where(blocked, 0.0, potential))
+
+
 def test_steepest_moves_go_to_the_lowest_strictly_lower_neighbour():
     v = np.array([[5.0, 4.0, 3.0],
                   [4.0, 2.0, 1.0],
@@ -127,15 +136,41 @@ def test_steepest_moves_go_to_the_lowest_strictly_lower_neighbour():
     assert moves[1, 1] == 5  # to (1, 2), value 1: the first of two equal lowest (E before SE)
     assert moves[1, 2] == -1 and moves[2, 2] == -1  # flat: no strictly lower neighbour, a minimum
     assert moves[2, 1] == -1  # blocked nodes never move
-    nodes, reached = steepest_walk(moves, (0, 0), (1, 2))
-    assert reached and nodes.tolist() == [[0, 0], [1, 1], [1, 2]]
-    nodes, reached = steepest_walk(moves, (0, 0), (2, 2))
-    assert not reached and nodes[-1].tolist() == [1, 2]
+    for tile in (1, 2, 32):
+        nodes, reached = steepest_walk(field_of(v), (0, 0), (1, 2), tile=tile)
+        assert reached and nodes.tolist() == [[0, 0], [1, 1], [1, 2]]
+        nodes, reached = steepest_walk(field_of(v), (0, 0), (2, 2), tile=tile)
+        assert not reached and nodes[-1].tolist() == [1, 2]
+
+
+def follow(moves, start, goal):
+    """The walk on a whole grid's moves, for comparison with the tiled one."""
+    ny, nx = moves.shape
+    u, g, chain = start[0] * nx + start[1], goal[0] * nx + goal[1], []
+    while True:
+        chain.append(u)
+        if u == g or moves.flat[u] < 0:
+            return [list(divmod(c, nx)) for c in chain], u == g
+        u = int(moves.flat[u])
+
+
+@pytest.mark.parametrize("n, seed", [(50, 2), (200, 0), (200, 5)])
+def test_the_tiled_walk_is_the_walk_on_the_whole_grid(n, seed):
+    from dapf_core.dapf import attach_node
+
+    s = random_scenario(n, seed)
+    plans = plan(s)
+    field = plans.field
+    a, b = attach_node(field, plans.free_space, s.start), attach_node(field, plans.free_space, s.goal)
+    whole = follow(steepest_moves(field.potential), a, b)
+    for tile in (5, 32, 10**6):
+        nodes, reached = steepest_walk(field, a, b, tile=tile)
+        assert (nodes.tolist(), reached) == whole, tile
 
 
 def test_the_walk_checks_its_budget():
-    moves = steepest_moves(np.add.outer(np.zeros(3), -np.arange(3000.0)))  # a long slope eastwards
+    field = field_of(np.add.outer(np.zeros(3), -np.arange(3000.0)))  # a long slope eastwards
     with pytest.raises(TimeLimitReached):
-        steepest_walk(moves, (1, 0), (1, 2999), Budget(1.0, deadline=0.0))
-    nodes, reached = steepest_walk(moves, (1, 0), (1, 2999))
+        steepest_walk(field, (1, 0), (1, 2999), Budget(1.0, deadline=0.0))
+    nodes, reached = steepest_walk(field, (1, 0), (1, 2999))
     assert reached and len(nodes) == 3000
