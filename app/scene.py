@@ -90,7 +90,7 @@ class Scene:
         self.bounds_frame: viser.LineSegmentsHandle | None = None
         self._serial = 0  # makes node names unique: a node replaced under one name twice in quick succession can vanish
         self.endpoints: dict[str, tuple[float, float]] = {}
-        self.paths: dict[str, list[viser.LineSegmentsHandle]] = {}
+        self.paths: dict[str, list[Any]] = {}  # each path's nodes: its outline, its line, where it got stuck
         self.path_xyz: dict[str, np.ndarray] = {}  # each drawn path's 3D points (scene units)
         self.minima: list[viser.IcosphereHandle] = []
         self.surface: viser.GlbHandle | None = None
@@ -350,11 +350,22 @@ class Scene:
             self.surface = scene.add_mesh_trimesh(self._unique("/surface"), surface_mesh(self.grid, scenario.bounds, flat=self.flat))
         for key, color in COLORS.items():
             r = plans.results.get(key)
-            if r is None or not r.found or len(r.path) < 2:
+            if r is None:
                 continue
-            pts = self.path_points(key, r.path)
+            # A planner that stalled (the classic field) shows the walk it took up to where it got stuck.
+            path = r.path if r.found else np.asarray(r.stats.get("walk") or np.zeros((0, 2)), dtype=float)
+            if len(path) < 2:
+                continue
+            pts = self.path_points(key, path)
             self.path_xyz[key] = pts
             self.paths[key] = self._draw_line(key, pts, GREY if self.greyed else color)
+            stuck = r.stats.get("stuck_at") if not r.found else None
+            if stuck is not None:
+                p = pts[-1]
+                self.paths[key].append(scene.add_icosphere(self._unique(f"/paths/{key}-stuck"), radius=0.11, color=color,
+                                                           position=tuple(p)))
+                self.paths[key].append(scene.add_label(self._unique(f"/paths/{key}-stuck-label"), "stuck",
+                                                       position=tuple(p + [0.0, 0.0, 0.25]), anchor="bottom-center"))
         minima = plans.dapf.stats.get("minima", []) if plans.dapf.found else []
         for k, m in enumerate(minima[:MAX_MINIMA_SHOWN]):
             p = self._scene_xyz(np.array([[*m, self.height_at(m)[0]]]))[0]
@@ -362,7 +373,7 @@ class Scene:
                                                    position=tuple(p)))
         self._apply_layers()
 
-    def _draw_line(self, key: str, pts: np.ndarray, color: tuple[int, int, int]) -> list[viser.LineSegmentsHandle]:
+    def _draw_line(self, key: str, pts: np.ndarray, color: tuple[int, int, int]) -> list[Any]:
         scene = self.client.scene
         style = LINES.get(key, "solid")
         thickness = PATH_THICKNESS.get(key, 0.05)
@@ -388,7 +399,8 @@ class Scene:
     def grey_paths(self) -> None:
         self.greyed = True
         for handles in self.paths.values():
-            for handle in handles[-1:]:  # the outline stays dark
+            lines = [h for h in handles if isinstance(h, viser.LineSegmentsHandle)]
+            for handle in lines[-1:]:  # the line itself; its outline stays dark
                 handle.colors = np.broadcast_to(np.array(GREY, dtype=np.uint8), handle.colors.shape).copy()
 
     def restore_paths(self) -> None:

@@ -22,8 +22,8 @@ COLORS: dict[str, tuple[int, int, int]] = {p.name: p.color for p in PLANNERS}
 LABELS: dict[str, str] = {p.name: p.label for p in PLANNERS}
 LINES: dict[str, str] = {p.name: p.line for p in PLANNERS}
 #: World thickness and height above the sheet of each path; later ones are drawn over earlier ones.
-PATH_THICKNESS = {"dapf": 0.045, "pruned": 0.06, "tight": 0.07, "vg": 0.06}
-PATH_LIFT = {"dapf": 0.03, "pruned": 0.07, "tight": 0.12, "vg": 0.16}
+PATH_THICKNESS = {"dapf": 0.045, "pruned": 0.06, "tight": 0.07, "vg": 0.06, "classic": 0.07}
+PATH_LIFT = {"dapf": 0.03, "pruned": 0.07, "tight": 0.12, "vg": 0.16, "classic": 0.05}
 OUTLINE = (20, 20, 20)
 GREY = (120, 120, 120)
 # Okabe-Ito colours that stand out on viridis where each sits: start (blue) on the high, yellow
