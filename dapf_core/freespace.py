@@ -16,6 +16,7 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon, box
 
+from .edgegrid import FREE, UNSURE, EdgeGrid, build_edge_grid
 from .geometry import ORIENT_ERRBOUND as _ERRBOUND, orient, strictly_between
 from .scenario import Scenario
 
@@ -84,18 +85,39 @@ class FreeSpace:
         return list(getattr(self.region, "geoms", [self.region])) if not self.region.is_empty else []
 
     @cached_property
+    def turn(self) -> np.ndarray:
+        """(V,) int8: exact orientation prev -> vertex -> next (free side on the left: +1 convex)."""
+        p, v, n = self.vertices[self.prev_index], self.vertices, self.vertices[self.next_index]
+        return orient(p[:, 0], p[:, 1], v[:, 0], v[:, 1], n[:, 0], n[:, 1])
+
+    @cached_property
     def reflex(self) -> np.ndarray:
         """(V,) bool: ring vertices where the free region's angle exceeds 180 degrees.
 
         These are the obstacles' convex corners inside the bounds: the only places a shortest
         path can bend, hence the visibility graph's nodes.
         """
-        p, v, n = self.vertices[self.prev_index], self.vertices, self.vertices[self.next_index]
-        return orient(p[:, 0], p[:, 1], v[:, 0], v[:, 1], n[:, 0], n[:, 1]) < 0
+        return self.turn < 0
+
+    @cached_property
+    def edge_grid(self) -> EdgeGrid:
+        """The boundary edges bucketed by cell, for the compiled segment and point tests."""
+        return build_edge_grid(self.vertices, self.next_index, self.prev_index, self.turn, self._location[1])
 
     def points_free(self, points: np.ndarray) -> np.ndarray:
         """(M,) bool: which points lie in the closed free region."""
         points = np.asarray(points, dtype=float).reshape(-1, 2)
+        if len(self.vertices) == 0:
+            return np.zeros(len(points), dtype=bool)
+        status = self.edge_grid.points(points)
+        out = status == FREE
+        unsure = np.flatnonzero(status == UNSURE)
+        if len(unsure):
+            out[unsure] = self._points_free_exact(points[unsure])
+        return out
+
+    def _points_free_exact(self, points: np.ndarray) -> np.ndarray:
+        """points_free by GEOS's covers (the reference the compiled test defers to when unsure)."""
         if self.region.is_empty:
             return np.zeros(len(points), dtype=bool)
         return shapely.covers(self.region, shapely.points(points))
@@ -130,11 +152,30 @@ class FreeSpace:
         piece_idx, edge_idx = self._edge_tree.query(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]))
         return owner[piece_idx], edge_idx
 
-    def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """(M,) bool: which closed segments a[i] -> b[i] lie entirely in the free region."""
+    def segments_free(self, a: np.ndarray, b: np.ndarray, ends_free: bool = False) -> np.ndarray:
+        """(M,) bool: which closed segments a[i] -> b[i] lie entirely in the free region.
+
+        The compiled edge-grid test decides almost every segment; those its float filter
+        cannot, and those through pinch points, go through `segments_free_exact`.
+        `ends_free`: the caller knows every end point is free (ring vertices, a free path's points).
+        """
         a = np.asarray(a, dtype=float).reshape(-1, 2)
         b = np.asarray(b, dtype=float).reshape(-1, 2)
-        free = self.points_free(a) & self.points_free(b)
+        if len(self.vertices) == 0:
+            return np.zeros(len(a), dtype=bool)
+        status = self.edge_grid.segments(a, b, ends_free)
+        out = status == FREE
+        unsure = np.flatnonzero(status == UNSURE)
+        if len(unsure):
+            out[unsure] = self.segments_free_exact(a[unsure], b[unsure])
+        return out
+
+    def segments_free_exact(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """segments_free in numpy with exact rational fallbacks: the reference, and the last word
+        wherever the compiled test is unsure."""
+        a = np.asarray(a, dtype=float).reshape(-1, 2)
+        b = np.asarray(b, dtype=float).reshape(-1, 2)
+        free = self._points_free_exact(a) & self._points_free_exact(b)
         todo = np.flatnonzero(free & np.any(a != b, axis=1))
         if len(self.vertices) == 0 or len(todo) == 0:
             return free

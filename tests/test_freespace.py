@@ -4,6 +4,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Point
 
+from dapf_core.edgegrid import FREE, UNSURE
 from dapf_core.freespace import build_free_space
 from dapf_core.scenario import ScenarioError, scenario_from_dict
 
@@ -109,3 +110,43 @@ def test_neck_points_are_pinches_and_midpoints_of_narrow_gaps():
     assert len(gap) >= 1 and ((gap[:, 1] >= 20) & (gap[:, 1] <= 40)).all()
     assert fs.points_free(necks).all()
     assert fs.neck_points(0.4).tolist() == [[60.0, 40.0]]  # the 0.5 gap is wider than 0.4
+
+
+@settings(max_examples=60, deadline=None)
+@given(integer_scenes(), st.integers(0, 2**31 - 1))
+def test_compiled_edge_grid_agrees_with_the_exact_path(obstacles, seed):
+    """Every FREE / BLOCKED of the compiled test equals the exact numpy path; UNSURE defers to it."""
+    try:
+        _, fs = space(obstacles)
+    except ScenarioError:
+        assume(False)
+    rng = np.random.default_rng(seed)
+    verts = fs.vertices
+    pts = rng.integers(0, 11, size=(300, 4)).astype(float) / rng.choice([1.0, 2.0, 3.0])
+    a = np.vstack([pts[:, :2], verts[rng.integers(len(verts), size=200)]])
+    b = np.vstack([pts[:, 2:], verts[rng.integers(len(verts), size=200)]])
+    exact = fs.segments_free_exact(a, b)
+    status = fs.edge_grid.segments(a, b)
+    decided = status != UNSURE
+    assert np.array_equal(status[decided] == FREE, exact[decided])
+    assert np.array_equal(fs.segments_free(a, b), exact)
+    on_vertices = slice(300, None)  # ring vertices are free: the caller may say so
+    assert np.array_equal(fs.segments_free(a[on_vertices], b[on_vertices], ends_free=True), exact[on_vertices])
+    points = np.vstack([a, b, rng.uniform(-1, 11, size=(200, 2))])
+    assert np.array_equal(fs.points_free(points), fs._points_free_exact(points))
+
+
+def test_compiled_test_defers_pinch_points_and_float_doubt_to_the_exact_path():
+    _, fs = space([sq(2, 2, 2), sq(4, 4, 2)])  # a pinch point at (4, 4)
+    status = fs.edge_grid.segments(np.array([[3.0, 5.0], [1.0, 1.0]]), np.array([[5.0, 3.0], [1.5, 9.0]]))
+    assert status.tolist() == [UNSURE, FREE]
+    # Ends rounded onto (or a hair beside) an edge that is not axis-parallel: the float filter
+    # cannot always tell which side, and must say so rather than guess.
+    _, thin = space([[[1.0, 1.0], [9.0, 1.0 + 1.0 / 3.0], [9.0, 2.0]]])
+    t = np.random.default_rng(0).uniform(0, 1, 500)[:, None]
+    ends = np.array([1.0, 1.0]) + np.array([8.0, 1.0 / 3.0]) * t
+    status = thin.edge_grid.segments(ends - [0, 0.5], ends)
+    exact = thin.segments_free_exact(ends - [0, 0.5], ends)
+    assert (status == UNSURE).sum() > 50 and exact.any() and not exact.all()
+    assert np.array_equal(status[status != UNSURE] == FREE, exact[status != UNSURE])
+    assert np.array_equal(thin.segments_free(ends - [0, 0.5], ends), exact)
