@@ -11,22 +11,21 @@ its position. The path is the chain of nodes by which each one was first reached
 
 from __future__ import annotations
 
-import heapq
 import time
 from typing import Any
 
 import numpy as np
+from numba import njit
 from scipy import ndimage
 
 from .budget import UNLIMITED, Budget
-from .field import Field, FieldParams, compute_field, make_grid, rule_dh
+from .field import Field, FieldParams, compute_field, goal_start_terms, make_grid, rule_dh
 from .freespace import FreeSpace
 from .portals import grid_portals
 from .result import PlanResult, found_path, not_found
 from .scenario import Scenario
 
 _MAX_REFINES = 4
-_NODES_BEFORE_ROW = 24  # nodes of a row evaluated one by one before the row is computed whole
 
 
 def attach_node(field: Field, free_space: FreeSpace, point) -> tuple[int, int] | None:
@@ -57,83 +56,159 @@ def descend(
 ):
     """Best-first descent with memory; returns (node path or None, minima positions, visited).
 
-    `portals` ((node a, node b, neck point), see portals.py) are extra neighbour pairs.
+    `portals` ((node a, node b, neck point), see portals.py) are extra neighbour pairs. The
+    walk is compiled (`_walk`) and runs in slices of _SLICE pops with the budget checked
+    between them; potentials are computed node by node as the walk first sees them.
     """
     ny, nx = field.shape
     width = nx + 2  # a blocked border of one node removes all bounds checks
-    across: dict[int, list[int]] = {}
-    for (ai, aj), (bi, bj), _ in portals:
-        a, b = (ai + 1) * width + aj + 1, (bi + 1) * width + bj + 1
-        across.setdefault(a, []).append(b)
-        across.setdefault(b, []).append(a)
-    inf = float("inf")
-    border = [inf] * width
-    # Potentials by node while a row is touched a few times, then the whole row as a list:
-    # a walk across the grid costs a few nodes per row, a basin filled costs its rows.
-    rows: list[list[float] | None] = [border] + [None] * ny + [border]
-    touched = [0] * (ny + 2)
-    at_node = field.node_value()
-
-    def value(node: int) -> float:
-        i = node // width
-        row = rows[i]
-        if row is not None:
-            return row[node - i * width]
-        touched[i] += 1
-        if touched[i] > _NODES_BEFORE_ROW:
-            row = rows[i] = [inf, *field.rows(i - 1, i)[0].tolist(), inf]
-            return row[node - i * width]
-        j = node - i * width - 1
-        return at_node(i - 1, j) if 0 <= j < nx else inf
-
+    size = (ny + 2) * width
+    pairs = [((ai + 1) * width + aj + 1, (bi + 1) * width + bj + 1) for (ai, aj), (bi, bj), _ in portals]
+    ends = np.array(pairs + [(b, a) for a, b in pairs], dtype=np.int64).reshape(-1, 2)
+    ends = ends[np.argsort(ends[:, 0], kind="stable")]
+    term = field.obstacle_term if field.obstacle_term is not None else np.zeros((0, 0))
+    grid = (np.ascontiguousarray(field.blocked), np.ascontiguousarray(term, dtype=np.float64), field.obstacle_term is not None,
+            np.ascontiguousarray(field.xs, dtype=np.float64), np.ascontiguousarray(field.ys, dtype=np.float64),
+            *field.attractor, *field.repeller)
     s = (start[0] + 1) * width + start[1] + 1
     g = (goal[0] + 1) * width + goal[1] + 1
-    if value(s) == inf or value(g) == inf:
-        return None, [], 0
-    offsets = (1, -1, width, -width, width + 1, width - 1, -width + 1, -width - 1)
-    parent = {s: -1}  # every node seen: pushed once (free) or never (blocked)
-    heap = [(value(s), s)]
-    minima: list[int] = []
-    last_value = heap[0][0]
-    last_node = s
-    descending = True
-    visited = 0
-    while heap:
-        here, u = heapq.heappop(heap)
-        visited += 1
-        if not visited & 4095:
-            budget.check()
-        if here > last_value and descending:
-            minima.append(last_node)  # stuck: no lower neighbour left, climb out
-            descending = False
-        elif here < last_value:
-            descending = True
-        last_value, last_node = here, u
-        if u == g:
+    heap_v = np.empty(size, dtype=np.float64)  # every node is pushed at most once
+    heap_n = np.empty(size, dtype=np.int64)
+    parent = np.full(size, -2, dtype=np.int64)  # -2: not seen yet, -1: the start
+    minima = np.empty(size, dtype=np.int64)
+    state = np.zeros(_STATE_SIZE, dtype=np.int64)
+    last = np.zeros(1, dtype=np.float64)
+    while True:
+        budget.check()
+        _walk(*grid, width, s, g, np.ascontiguousarray(ends[:, 0]), np.ascontiguousarray(ends[:, 1]),
+              heap_v, heap_n, parent, minima, state, last, _SLICE)
+        if state[_DONE]:
             break
+    visited = int(state[_VISITED])
+    if state[_DONE] != _REACHED:
+        return None, [], visited
+    chain = [g]
+    while parent[chain[-1]] >= 0:
+        chain.append(int(parent[chain[-1]]))
+    chain.reverse()
+    chain_arr = np.array(chain, dtype=np.int64)
+    nodes = np.column_stack([chain_arr // width - 1, chain_arr % width - 1])
+    found = minima[: state[_MINIMA]]
+    minima_nodes = np.column_stack([found // width - 1, found % width - 1]).reshape(-1, 2)
+    return nodes, minima_nodes, visited
+
+
+_SLICE = 1 << 18  # pops between budget checks (a few ms compiled)
+_STATE_SIZE = 7
+_HEAP, _VISITED, _MINIMA, _LAST_NODE, _DESCENDING, _DONE, _STARTED = range(_STATE_SIZE)
+_REACHED, _EXHAUSTED = 1, 2
+_goal_start_terms = njit(cache=True, nogil=True, inline="always")(goal_start_terms)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, node):
+    """V_total at padded node `node`, +inf off the grid or where blocked (the Field's formula)."""
+    i = node // width - 1
+    j = node - (i + 1) * width - 1
+    if i < 0 or i >= blocked.shape[0] or j < 0 or j >= blocked.shape[1] or blocked[i, j]:
+        return np.inf
+    v = _goal_start_terms(xs[j], ys[i], k_g, gx, gy, k_r, sx, sy, clamp)
+    return v + term[i, j] if has_term else v
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _less(heap_v, heap_n, a, b):
+    return heap_v[a] < heap_v[b] or (heap_v[a] == heap_v[b] and heap_n[a] < heap_n[b])
+
+
+@njit(cache=True, nogil=True)
+def _push(heap_v, heap_n, state, v, node):
+    k = state[_HEAP]
+    state[_HEAP] = k + 1
+    heap_v[k], heap_n[k] = v, node
+    while k > 0:
+        up = (k - 1) >> 1
+        if not _less(heap_v, heap_n, k, up):
+            break
+        heap_v[k], heap_v[up] = heap_v[up], heap_v[k]
+        heap_n[k], heap_n[up] = heap_n[up], heap_n[k]
+        k = up
+
+
+@njit(cache=True, nogil=True)
+def _pop(heap_v, heap_n, state):
+    v, node = heap_v[0], heap_n[0]
+    n = state[_HEAP] - 1
+    state[_HEAP] = n
+    heap_v[0], heap_n[0] = heap_v[n], heap_n[n]
+    k = 0
+    while True:
+        child = 2 * k + 1
+        if child >= n:
+            break
+        if child + 1 < n and _less(heap_v, heap_n, child + 1, child):
+            child += 1
+        if not _less(heap_v, heap_n, child, k):
+            break
+        heap_v[k], heap_v[child] = heap_v[child], heap_v[k]
+        heap_n[k], heap_n[child] = heap_n[child], heap_n[k]
+        k = child
+    return v, node
+
+
+@njit(cache=True, nogil=True)
+def _walk(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, s, g, port_from, port_to,
+          heap_v, heap_n, parent, minima, state, last, pops):
+    """Up to `pops` steps of Fig. 2 with memory; all of its state lives in the arrays passed.
+
+    Pops the lowest (value, node) seen; a pop above the previous one after descending marks
+    that previous node a local minimum. state[_DONE] becomes _REACHED or _EXHAUSTED.
+    """
+    if not state[_STARTED]:
+        state[_STARTED] = 1
+        vs = _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, s)
+        vg = _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, g)
+        if vs == np.inf or vg == np.inf:
+            state[_DONE] = _EXHAUSTED
+            return
+        parent[s] = -1
+        _push(heap_v, heap_n, state, vs, s)
+        last[0] = vs
+        state[_LAST_NODE] = s
+        state[_DESCENDING] = 1
+    offsets = (1, -1, width, -width, width + 1, width - 1, -width + 1, -width - 1)
+    for _ in range(pops):
+        if state[_HEAP] == 0:
+            state[_DONE] = _EXHAUSTED
+            return
+        here, u = _pop(heap_v, heap_n, state)
+        state[_VISITED] += 1
+        if here > last[0] and state[_DESCENDING]:
+            minima[state[_MINIMA]] = state[_LAST_NODE]  # stuck: no lower neighbour left, climb out
+            state[_MINIMA] += 1
+            state[_DESCENDING] = 0
+        elif here < last[0]:
+            state[_DESCENDING] = 1
+        last[0] = here
+        state[_LAST_NODE] = u
+        if u == g:
+            state[_DONE] = _REACHED
+            return
         for off in offsets:
             w = u + off
-            if w not in parent:
+            if parent[w] == -2:
                 parent[w] = u
-                v = value(w)
-                if v != inf:
-                    heapq.heappush(heap, (v, w))
-        if across and u in across:
-            for w in across[u]:
-                if w not in parent:
-                    parent[w] = u
-                    heapq.heappush(heap, (value(w), w))
-    else:
-        return None, [], visited
-    chain = []
-    u = g
-    while u != -1:
-        chain.append(u)
-        u = parent[u]
-    chain.reverse()
-    nodes = np.array([(c // width - 1, c % width - 1) for c in chain], dtype=np.int64)
-    minima_nodes = np.array([(c // width - 1, c % width - 1) for c in minima], dtype=np.int64).reshape(-1, 2)
-    return nodes, minima_nodes, visited
+                v = _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, w)
+                if v != np.inf:
+                    _push(heap_v, heap_n, state, v, w)
+        k = np.searchsorted(port_from, u)
+        while k < len(port_from) and port_from[k] == u:
+            w = port_to[k]
+            if parent[w] == -2:
+                parent[w] = u
+                _push(heap_v, heap_n, state, _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp,
+                                                    width, w), w)
+            k += 1
 
 
 def _through_necks(points: np.ndarray, nodes: np.ndarray, portals) -> np.ndarray:

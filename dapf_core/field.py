@@ -3,8 +3,9 @@
 V_total = K_g r_g + K_r / r_r + sum over obstacle perimeter points of K_o / r_o  (eqs. 1-4).
 The obstacle sum is a convolution of a point-count image with a 1/r kernel, done by FFT with
 the kernel's spectrum cached per grid (a short cut-off kernel by direct correlation). The
-goal and start terms are evaluated where the descent needs them (`Field.rows`,
-`Field.node_value`). Two presets:
+goal and start terms (`goal_start_terms`, one formula) are evaluated where they are needed:
+by rows or sub-grids for the surface (`Field.rows`, `Field.sample`), node by node in the
+compiled descent. Two presets:
 
 - ``paper``: eqs. 7-9 as printed. Its flaw, measured: the 1/r sum over every perimeter point
   is a dome over the whole scene several times larger than the whole attractive drop (0.8),
@@ -32,6 +33,17 @@ from scipy import fft as sfft, ndimage
 from .freespace import FreeSpace
 from .params import FieldParams
 from .scenario import Scenario
+
+
+def goal_start_terms(x, y, k_g, gx, gy, k_r, sx, sy, clamp):
+    """K_g r_g + K_r / max(r_r, clamp) (eqs. 1 and 3) at (x, y), from the goal (gx, gy) and start (sx, sy).
+
+    Arrays broadcast; the compiled descent calls the same function on plain floats, so the
+    grid, the surface and the descent see bit-identical values (sqrt(dx dx + dy dy), not hypot).
+    """
+    r_g = np.sqrt((x - gx) * (x - gx) + (y - gy) * (y - gy))
+    r_r = np.sqrt((x - sx) * (x - sx) + (y - sy) * (y - sy))
+    return k_g * r_g + k_r / np.maximum(r_r, clamp)
 
 
 @dataclass(frozen=True, eq=False)
@@ -63,52 +75,22 @@ class Field:
         """V_total on rows i0 .. i1 - 1, +inf where blocked."""
         if "potential" in self.__dict__:
             return self.__dict__["potential"][i0:i1]
-        k_g, gx, gy = self.attractor
-        k_r, sx, sy, clamp = self.repeller
-        x, y = self.xs[None, :], self.ys[i0:i1, None]
-        # sqrt(dx dx + dy dy) rather than hypot: the same IEEE operations as `node_value`, so
-        # a node's value does not depend on which of the two computed it.
-        out = k_g * np.sqrt((x - gx) * (x - gx) + (y - gy) * (y - gy))  # eq. 1
-        out += k_r / np.maximum(np.sqrt((x - sx) * (x - sx) + (y - sy) * (y - sy)), clamp)  # eq. 3
-        if self.obstacle_term is not None:
-            out += self.obstacle_term[i0:i1]  # eq. 2, summed (eq. 4)
-        out[self.blocked[i0:i1]] = np.inf
-        return out
+        return self._v_total(self.xs[None, :], self.ys[i0:i1, None], np.s_[i0:i1])
 
     def sample(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
         """V_total on the sub-grid rows x cols (what a decimated display needs), +inf where blocked."""
         rows, cols = np.asarray(rows), np.asarray(cols)
         if "potential" in self.__dict__:
             return self.__dict__["potential"][np.ix_(rows, cols)]
-        k_g, gx, gy = self.attractor
-        k_r, sx, sy, clamp = self.repeller
-        x, y = self.xs[cols][None, :], self.ys[rows][:, None]
-        out = k_g * np.sqrt((x - gx) * (x - gx) + (y - gy) * (y - gy))
-        out += k_r / np.maximum(np.sqrt((x - sx) * (x - sx) + (y - sy) * (y - sy)), clamp)
+        return self._v_total(self.xs[cols][None, :], self.ys[rows][:, None], np.ix_(rows, cols))
+
+    def _v_total(self, x: np.ndarray, y: np.ndarray, index) -> np.ndarray:
+        """V_total at nodes (x, y) whose grid index is `index` (broadcast), +inf where blocked."""
+        out = goal_start_terms(x, y, *self.attractor, *self.repeller)
         if self.obstacle_term is not None:
-            out += self.obstacle_term[np.ix_(rows, cols)]
-        out[self.blocked[np.ix_(rows, cols)]] = np.inf
+            out += self.obstacle_term[index]  # eq. 2, summed (eq. 4)
+        out[self.blocked[index]] = np.inf
         return out
-
-    def node_value(self):
-        """A function (i, j) -> V_total at one node, in plain floats: bit-identical to `rows`,
-        and far cheaper than a row when a walk touches a node or two per row."""
-        k_g, gx, gy = self.attractor
-        k_r, sx, sy, clamp = self.repeller
-        xs, ys = self.xs.tolist(), self.ys.tolist()
-        blocked = self.blocked.item
-        term = self.obstacle_term.item if self.obstacle_term is not None else None
-        sqrt, inf = math.sqrt, math.inf
-
-        def value(i: int, j: int) -> float:
-            if blocked(i, j):
-                return inf
-            x, y = xs[j], ys[i]
-            v = k_g * sqrt((x - gx) * (x - gx) + (y - gy) * (y - gy))
-            v += k_r / max(sqrt((x - sx) * (x - sx) + (y - sy) * (y - sy)), clamp)
-            return v + term(i, j) if term is not None else v
-
-        return value
 
     def node_xy(self, ij: np.ndarray) -> np.ndarray:
         ij = np.asarray(ij).reshape(-1, 2)

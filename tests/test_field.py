@@ -5,7 +5,9 @@ import math
 import numpy as np
 import pytest
 import shapely
+from numba import njit
 
+from dapf_core.dapf import _value
 from dapf_core.field import FieldParams, compute_field, perimeter_points
 from dapf_core.freespace import build_free_space
 from dapf_core.scenario import scenario_from_dict
@@ -76,14 +78,26 @@ def test_perimeter_points_lie_on_the_rings_evenly():
     assert len(fixed) == 36 and p_fixed == 12
 
 
+@njit
+def _compiled_values(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp):
+    """Every node's potential as the compiled descent computes it (padded numbering)."""
+    ny, nx = blocked.shape
+    out = np.empty((ny, nx))
+    for i in range(ny):
+        for j in range(nx):
+            out[i, j] = _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, nx + 2,
+                               (i + 1) * (nx + 2) + j + 1)
+    return out
+
+
 @pytest.mark.parametrize("params", [FieldParams(field="paper", dh=1.3), FieldParams(field="short", dh=0.9)])
-def test_node_by_node_values_equal_the_grid_bit_for_bit(params):
-    """The descent reads single nodes (node_value) or whole rows; both must agree exactly."""
+def test_descent_values_equal_the_grid_bit_for_bit(params):
+    """The compiled descent evaluates nodes one by one, the surface by rows: both must agree exactly."""
     fs = build_free_space(SCENE)
     field = compute_field(SCENE, fs, params, attractor=(85.1, 54.7), repeller=(4.2, 5.3))
-    at = field.node_value()
+    by_node = _compiled_values(field.blocked, field.obstacle_term, True, field.xs, field.ys, *field.attractor,
+                               *field.repeller)
     ny, nx = field.shape
-    by_node = np.array([[at(i, j) for j in range(nx)] for i in range(ny)])
     assert np.isinf(by_node[field.blocked]).all() and np.isfinite(by_node[~field.blocked]).all()
     assert np.array_equal(by_node, field.rows(0, ny))
     rows, cols = np.arange(0, ny, 7), np.r_[np.arange(0, nx, 5), nx - 1]
