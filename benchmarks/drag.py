@@ -4,7 +4,7 @@
 
 Start and goal moves (alternating, a few units each, everything else unchanged) re-plan with
 the `PlanCache` warm, as the app does: the free space, grids, obstacle term and the VG's
-bitangent table (listed once while idle, `graph.warm()`) are reused. Obstacle moves shift one
+node-pair visibility are reused. Obstacle moves shift one
 obstacle by a few units: a new free space, grid and field, a cold VG. Prints per-planner
 medians and, last, `drag_median_ms=<x> obstacle_median_ms=<y>`.
 """
@@ -73,7 +73,7 @@ def main() -> None:
     rng = np.random.default_rng(0)
     cache = PlanCache()
     timed(scenario, cache)  # cold: builds everything the drags reuse
-    cache.graph.warm()  # the app lists the VG's bitangent pairs while idle after a plan
+    cache.graph.warm()  # what the app does while idle after a plan
     moves = endpoint_moves(scenario, args.moves, rng)
     timed(moves[0], cache)  # the first re-plan pays one-off costs (row caches, compilation)
     profiler = cProfile.Profile() if args.profile else None

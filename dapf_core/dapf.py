@@ -21,6 +21,7 @@ from scipy import ndimage
 from .budget import UNLIMITED, Budget
 from .field import Field, FieldParams, compute_field, goal_start_terms, make_grid, rule_dh
 from .freespace import FreeSpace
+from .heap import heap_pop, heap_push
 from .portals import grid_portals
 from .result import PlanResult, found_path, not_found
 from .scenario import Scenario
@@ -100,7 +101,7 @@ def descend(
 
 _SLICE = 1 << 18  # pops between budget checks (a few ms compiled)
 _STATE_SIZE = 7
-_HEAP, _VISITED, _MINIMA, _LAST_NODE, _DESCENDING, _DONE, _STARTED = range(_STATE_SIZE)
+_HEAP, _VISITED, _MINIMA, _LAST_NODE, _DESCENDING, _DONE, _STARTED = range(_STATE_SIZE)  # heap size first (heap.py)
 _REACHED, _EXHAUSTED = 1, 2
 _goal_start_terms = njit(cache=True, nogil=True, inline="always")(goal_start_terms)
 
@@ -114,46 +115,6 @@ def _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, wid
         return np.inf
     v = _goal_start_terms(xs[j], ys[i], k_g, gx, gy, k_r, sx, sy, clamp)
     return v + term[i, j] if has_term else v
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _less(heap_v, heap_n, a, b):
-    return heap_v[a] < heap_v[b] or (heap_v[a] == heap_v[b] and heap_n[a] < heap_n[b])
-
-
-@njit(cache=True, nogil=True)
-def _push(heap_v, heap_n, state, v, node):
-    k = state[_HEAP]
-    state[_HEAP] = k + 1
-    heap_v[k], heap_n[k] = v, node
-    while k > 0:
-        up = (k - 1) >> 1
-        if not _less(heap_v, heap_n, k, up):
-            break
-        heap_v[k], heap_v[up] = heap_v[up], heap_v[k]
-        heap_n[k], heap_n[up] = heap_n[up], heap_n[k]
-        k = up
-
-
-@njit(cache=True, nogil=True)
-def _pop(heap_v, heap_n, state):
-    v, node = heap_v[0], heap_n[0]
-    n = state[_HEAP] - 1
-    state[_HEAP] = n
-    heap_v[0], heap_n[0] = heap_v[n], heap_n[n]
-    k = 0
-    while True:
-        child = 2 * k + 1
-        if child >= n:
-            break
-        if child + 1 < n and _less(heap_v, heap_n, child + 1, child):
-            child += 1
-        if not _less(heap_v, heap_n, child, k):
-            break
-        heap_v[k], heap_v[child] = heap_v[child], heap_v[k]
-        heap_n[k], heap_n[child] = heap_n[child], heap_n[k]
-        k = child
-    return v, node
 
 
 @njit(cache=True, nogil=True)
@@ -172,7 +133,7 @@ def _walk(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, widt
             state[_DONE] = _EXHAUSTED
             return
         parent[s] = -1
-        _push(heap_v, heap_n, state, vs, s)
+        heap_push(heap_v, heap_n, state, vs, s)
         last[0] = vs
         state[_LAST_NODE] = s
         state[_DESCENDING] = 1
@@ -181,7 +142,7 @@ def _walk(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, widt
         if state[_HEAP] == 0:
             state[_DONE] = _EXHAUSTED
             return
-        here, u = _pop(heap_v, heap_n, state)
+        here, u = heap_pop(heap_v, heap_n, state)
         state[_VISITED] += 1
         if here > last[0] and state[_DESCENDING]:
             minima[state[_MINIMA]] = state[_LAST_NODE]  # stuck: no lower neighbour left, climb out
@@ -200,13 +161,13 @@ def _walk(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, widt
                 parent[w] = u
                 v = _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, w)
                 if v != np.inf:
-                    _push(heap_v, heap_n, state, v, w)
+                    heap_push(heap_v, heap_n, state, v, w)
         k = np.searchsorted(port_from, u)
         while k < len(port_from) and port_from[k] == u:
             w = port_to[k]
             if parent[w] == -2:
                 parent[w] = u
-                _push(heap_v, heap_n, state, _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp,
+                heap_push(heap_v, heap_n, state, _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp,
                                                     width, w), w)
             k += 1
 

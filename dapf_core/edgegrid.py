@@ -45,17 +45,18 @@ class EdgeGrid:
         `ends_free`: the caller knows every end lies in the free region (skips those tests).
         """
         out = np.empty(len(a), dtype=np.int8)
-        _segments_status(*self._arrays(), np.ascontiguousarray(a, dtype=np.float64),
+        _segments_status(*self.arrays(), np.ascontiguousarray(a, dtype=np.float64),
                          np.ascontiguousarray(b, dtype=np.float64), bool(ends_free), out)
         return out
 
     def points(self, p: np.ndarray) -> np.ndarray:
         """(M,) int8 FREE / BLOCKED / UNSURE: is each point in the closed free region?"""
         out = np.empty(len(p), dtype=np.int8)
-        _points_status(*self._arrays(), np.ascontiguousarray(p, dtype=np.float64), out)
+        _points_status(*self.arrays(), np.ascontiguousarray(p, dtype=np.float64), out)
         return out
 
-    def _arrays(self):
+    def arrays(self) -> tuple:
+        """What the compiled tests take first: the edges, their rings and the grid (see segment_status)."""
         return (self.vertices, self.next_index, self.prev_index, self.turn, self.pinch, self.origin[0],
                 self.origin[1], self.cell, self.shape[0], self.shape[1], self.cell_start, self.cell_edges)
 
@@ -278,42 +279,47 @@ def _points_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_
 @njit(cache=True, nogil=True)
 def _segments_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, cell_edges, a, b, ends_free, out):
     stamp = np.full(len(verts), -1, dtype=np.int64)
-    mark = 0
+    mark = np.zeros(1, dtype=np.int64)
     for i in range(len(a)):
-        ax, ay, bx, by = a[i, 0], a[i, 1], b[i, 0], b[i, 1]
-        status = FREE
-        for k in range(0 if ends_free else 2):
-            mark += 1
-            s = _point_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, cell_edges,
-                              ax if k == 0 else bx, ay if k == 0 else by, stamp, mark)
-            if s == BLOCKED:
-                status = BLOCKED
-                break
-            if s == UNSURE:
-                status = UNSURE
-        if status == BLOCKED or (ax == bx and ay == by) or len(verts) == 0:
-            out[i] = status
-            continue
-        mark += 1
-        pad = _pad(x0, y0, cell, ax, ay, bx, by)
-        c0, c1 = _column_range(x0, cell, cols, ax, bx, pad)
-        for c in range(c0, c1 + 1):
-            r0, r1 = _column_rows(x0, y0, cell, rows, cols, ax, ay, bx, by, c, pad)
-            for r in range(r0, r1 + 1):
-                k = r * cols + c
-                for m in range(cell_start[k], cell_start[k + 1]):
-                    e = cell_edges[m]
-                    if stamp[e] == mark:
-                        continue
-                    stamp[e] = mark
-                    hit = _pair(verts, nxt, prv, turn, pinch, e, ax, ay, bx, by)
-                    if hit == 1:
-                        status = BLOCKED
-                        break
-                    if hit == _UNSURE_SIGN:
-                        status = UNSURE
-                if status == BLOCKED:
-                    break
-            if status == BLOCKED:
-                break
-        out[i] = status
+        out[i] = segment_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, cell_edges,
+                                a[i, 0], a[i, 1], b[i, 0], b[i, 1], ends_free, stamp, mark)
+
+
+@njit(cache=True, nogil=True)
+def segment_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, cell_edges, ax, ay, bx, by,
+                   ends_free, stamp, mark):
+    """FREE / BLOCKED / UNSURE for one closed segment a-b (EdgeGrid.arrays() first, then the ends).
+
+    `stamp` (one int64 per edge) and `mark` (an int64 counter array of one) dedupe edges seen
+    in several cells; pass the same pair to every call of one kernel.
+    """
+    status = FREE
+    for k in range(0 if ends_free else 2):
+        mark[0] += 1
+        s = _point_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, cell_edges,
+                          ax if k == 0 else bx, ay if k == 0 else by, stamp, mark[0])
+        if s == BLOCKED:
+            return BLOCKED
+        if s == UNSURE:
+            status = UNSURE
+    if (ax == bx and ay == by) or len(verts) == 0:
+        return status
+    mark[0] += 1
+    here = mark[0]
+    pad = _pad(x0, y0, cell, ax, ay, bx, by)
+    c0, c1 = _column_range(x0, cell, cols, ax, bx, pad)
+    for c in range(c0, c1 + 1):
+        r0, r1 = _column_rows(x0, y0, cell, rows, cols, ax, ay, bx, by, c, pad)
+        for r in range(r0, r1 + 1):
+            k = r * cols + c
+            for m in range(cell_start[k], cell_start[k + 1]):
+                e = cell_edges[m]
+                if stamp[e] == here:
+                    continue
+                stamp[e] = here
+                hit = _pair(verts, nxt, prv, turn, pinch, e, ax, ay, bx, by)
+                if hit == 1:
+                    return BLOCKED
+                if hit == _UNSURE_SIGN:
+                    status = UNSURE
+    return status

@@ -11,7 +11,7 @@ from shapely.geometry import LineString, Point, Polygon
 from dapf_core.freespace import build_free_space
 from dapf_core.generate import random_scenario
 from dapf_core.scenario import ScenarioError, load_scenario, scenario_from_dict
-from dapf_core.visibility import VisibilityGraph, visibility_plan
+from dapf_core.visibility import VisibilityGraph
 
 from .conftest import STATIC, assert_path_valid, obstacle_union
 
@@ -51,7 +51,7 @@ def square(x, y, s):
 ])
 def test_known_lengths(obstacles, start, goal, expected):
     s = scenario_from_dict({"bounds": [0, 0, 10, 10], "start": list(start), "goal": list(goal), "obstacles": obstacles})
-    r = visibility_plan(build_free_space(s), s.start, s.goal)
+    r = VisibilityGraph(build_free_space(s)).shortest_path(s.start, s.goal)
     assert r.found
     assert_path_valid(s, r.path)
     assert r.length == pytest.approx(expected, rel=1e-12)
@@ -60,7 +60,7 @@ def test_known_lengths(obstacles, start, goal, expected):
 
 def test_flush_square_length():
     s = scenario_from_dict({"bounds": [0, 0, 10, 10], "start": [0, 0], "goal": [10, 0], "obstacles": [square(4, 0, 2)]})
-    r = visibility_plan(build_free_space(s), s.start, s.goal)
+    r = VisibilityGraph(build_free_space(s)).shortest_path(s.start, s.goal)
     assert r.length == pytest.approx(np.hypot(4, 2) * 2 + 2, rel=1e-12)
 
 
@@ -68,7 +68,7 @@ def test_flush_square_length():
                                   "bounds_crossing", "goal_touching_obstacle", "paper_n10", "empty"])
 def test_static_scenarios_match_brute_force(name):
     s = load_scenario(STATIC / f"{name}.json")
-    r = visibility_plan(build_free_space(s), s.start, s.goal)
+    r = VisibilityGraph(build_free_space(s)).shortest_path(s.start, s.goal)
     assert r.found
     assert_path_valid(s, r.path)
     assert r.length == pytest.approx(brute_force_length(s), rel=1e-9)
@@ -76,7 +76,7 @@ def test_static_scenarios_match_brute_force(name):
 
 def test_unreachable():
     s = load_scenario(STATIC / "unreachable.json")
-    r = visibility_plan(build_free_space(s), s.start, s.goal)
+    r = VisibilityGraph(build_free_space(s)).shortest_path(s.start, s.goal)
     assert not r.found and r.length is None and "reachable" in r.reason
 
 
@@ -138,7 +138,7 @@ def test_matches_brute_force_on_random_small_scenes(doc):
         s = scenario_from_dict(doc)
     except ScenarioError:
         return
-    r = visibility_plan(build_free_space(s), s.start, s.goal)
+    r = VisibilityGraph(build_free_space(s)).shortest_path(s.start, s.goal)
     expected = brute_force_length(s)
     if expected is None:
         assert not r.found
