@@ -327,33 +327,69 @@ class FreeSpace:
 def build_free_space(scenario: Scenario) -> FreeSpace:
     """Merge the obstacles and subtract them from the bounds; extract oriented boundary rings."""
     bounds = tuple(float(v) for v in scenario.bounds)
-    polygons = [Polygon(ring) for ring in scenario.obstacles]
-    union = shapely.unary_union(polygons) if polygons else Polygon()
-    region = shapely.difference(box(*bounds), union) if polygons else box(*bounds)
+    outer = box(*bounds)
+    polygons = _polygons(scenario.obstacles)
+    union, region = _union_and_region(outer, polygons)
     region = shapely.orient_polygons(region, exterior_cw=False)  # free space left of every ring
-    verts, nxt, prv, owner = [], [], [], []
-    offset = 0
-    for poly_id, poly in enumerate(getattr(region, "geoms", [region])):
-        if poly.is_empty or poly.geom_type != "Polygon":
-            continue
-        for ring in [poly.exterior, *poly.interiors]:
-            coords = np.asarray(ring.coords, dtype=float)[:-1]
-            keep = np.any(coords != np.roll(coords, 1, axis=0), axis=1)  # drop repeated points
-            coords = coords[keep]
-            # Exactly collinear vertices stay: one may be a pinch with another ring.
-            m = len(coords)
-            if m < 3:
-                continue
-            idx = np.arange(m)
-            verts.append(coords)
-            nxt.append(offset + (idx + 1) % m)
-            prv.append(offset + (idx - 1) % m)
-            owner.append(np.full(m, poly_id))
-            offset += m
-    if verts:
-        vertices = np.concatenate(verts)
-        next_index, prev_index, polygon_index = np.concatenate(nxt), np.concatenate(prv), np.concatenate(owner)
-    else:
-        vertices = np.zeros((0, 2))
-        next_index = prev_index = polygon_index = np.zeros(0, dtype=np.int64)
+    vertices, next_index, prev_index, polygon_index = _ring_arrays(region)
     return FreeSpace(bounds, region, union, vertices, next_index, prev_index, polygon_index)  # type: ignore[arg-type]
+
+
+def _polygons(rings) -> np.ndarray:
+    """The obstacles as an array of shapely polygons, built in one vectorised call."""
+    if not rings:
+        return np.zeros(0, dtype=object)
+    coords = np.concatenate([np.asarray(r, dtype=float) for r in rings])
+    index = np.repeat(np.arange(len(rings)), [len(r) for r in rings])
+    return shapely.polygons(shapely.linearrings(coords, indices=index))
+
+
+def _union_and_region(outer, polygons: np.ndarray):
+    """(union of the obstacles, bounds minus it). Obstacles that neither meet each other nor the
+    bounds' edges are their own union and the region's holes: no overlay needed."""
+    if not len(polygons):
+        return Polygon(), outer
+    left, right = shapely.STRtree(polygons).query(polygons, predicate="intersects")
+    if not (left != right).any() and shapely.contains_properly(outer, polygons).all():
+        union = polygons[0] if len(polygons) == 1 else shapely.multipolygons(polygons)
+        holes = shapely.get_exterior_ring(polygons)
+        return union, shapely.polygons(outer.exterior, holes=holes)
+    union = shapely.unary_union(polygons)
+    return union, shapely.difference(outer, union)
+
+
+def _ring_arrays(region) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Every ring of the region as (vertices, next, prev, polygon id), repeated points dropped.
+
+    Exactly collinear vertices stay: one may be a pinch with another ring.
+    """
+    parts = np.asarray(shapely.get_parts(region))
+    parts = parts[shapely.get_type_id(parts) == 3] if len(parts) else parts  # polygons only
+    parts = parts[~shapely.is_empty(parts)] if len(parts) else parts
+    empty = (np.zeros((0, 2)), *(np.zeros(0, dtype=np.int64),) * 3)
+    if not len(parts):
+        return empty  # type: ignore[return-value]
+    rings, ring_owner = shapely.get_rings(parts, return_index=True)
+    coords, ring_of = shapely.get_coordinates(rings, return_index=True)
+    last = np.r_[ring_of[1:] != ring_of[:-1], True]  # each ring repeats its first point last
+    coords, ring_of = coords[~last], ring_of[~last]
+    first = np.r_[True, ring_of[1:] != ring_of[:-1]]
+    start = np.flatnonzero(first)
+    size = np.diff(np.r_[start, len(ring_of)])
+    prev = np.arange(len(coords)) - 1
+    prev[start] = start + size - 1
+    keep = np.any(coords != coords[prev], axis=1)  # drop repeated points
+    coords, ring_of = coords[keep], ring_of[keep]
+    size = np.bincount(ring_of, minlength=len(rings))
+    coords, ring_of = coords[size[ring_of] >= 3], ring_of[size[ring_of] >= 3]
+    if not len(coords):
+        return empty  # type: ignore[return-value]
+    first = np.r_[True, ring_of[1:] != ring_of[:-1]]
+    start = np.flatnonzero(first)
+    size = np.diff(np.r_[start, len(ring_of)])
+    begin = np.repeat(start, size)
+    end = begin + np.repeat(size, size)
+    idx = np.arange(len(coords))
+    next_index = np.where(idx + 1 == end, begin, idx + 1)
+    prev_index = np.where(idx == begin, end - 1, idx - 1)
+    return coords, next_index, prev_index, ring_owner[ring_of].astype(np.int64)
