@@ -1,7 +1,7 @@
 """Run extremitypathfinder on free-space polygons read from stdin (JSON lines); print timings.
 
 Runs inside its own venv (extremitypathfinder 2.7.2 pins numpy < 2), so it imports nothing
-from dapf. Each input line: {"id", "boundary": [[x,y],...] CCW, "holes": [[[x,y],...] CW],
+from dapf; with numba in that venv extremitypathfinder uses its JIT. Each input line: {"id", "boundary": [[x,y],...] CCW, "holes": [[[x,y],...] CW],
 "start": [x,y], "goal": [x,y]}; each output line: {"id", "seconds", "length", "path"}.
 """
 
@@ -10,6 +10,12 @@ import sys
 import time
 
 from extremitypathfinder import PolygonEnvironment
+
+# One small untimed query first: with numba installed beside it, its JIT compiles (or loads its
+# cache) here and not inside the first timed scene.
+_warm = PolygonEnvironment()
+_warm.store([(0, 0), (10, 0), (10, 10), (0, 10)], [[(4, 4), (4, 6), (6, 6), (6, 4)]], validate=False)
+_warm.find_shortest_path((1, 1), (9, 9))
 
 for line in sys.stdin:
     job = json.loads(line)

@@ -1,11 +1,16 @@
 """Quality and speed of DAPF (short and paper fields), pruning, tightening and the VG, side by
 side with extremitypathfinder in one run.
 
-    python benchmarks/planners.py [--scenes 10] [--epf /path/to/venv/bin/python] [--only 'paper N=200,dense N=200']
+    python benchmarks/planners.py [--scenes 10] [--epf /path/to/venv/bin/python] [--epf-jit /path/to/other/bin/python]
+                                  [--only 'paper N=200,dense N=200']
 
 extremitypathfinder 2.7.2 pins numpy < 2, so it runs in its own venv as a subprocess
-(benchmarks/epf_runner.py); without --epf its columns are skipped. Prints medians, worst cases
-and time ratios per scene family.
+(benchmarks/epf_runner.py); without --epf its columns are skipped. --epf-jit names a second venv
+with numba installed beside it (its JIT). Prints medians, worst cases and time ratios per scene
+family: "dapf ms" is the whole DAPF pipeline (free space, field, both descents, pruning,
+tightening), "vg ms" one VG query in plan(), "cold ms" one VG query from scratch (free space,
+its edge grid and the graph built, nothing cached but the compiled code), "drag ms" a VG
+re-query after a small start move. EPF's time is its store + query.
 """
 
 from __future__ import annotations
@@ -59,48 +64,59 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--scenes", type=int, default=10)
     ap.add_argument("--epf", default=None, help="python of a venv with extremitypathfinder installed")
+    ap.add_argument("--epf-jit", default=None, help="python of a venv with extremitypathfinder and numba installed")
     ap.add_argument("--only", default=None, help="comma-separated family names to run, e.g. 'paper N=200,dense N=200'")
     args = ap.parse_args()
     print(f"{'family':<14} {'field':<6} {'raw med':>8} {'pruned med/max':>15} {'tight med/max':>14} {'minima':>7} "
-          f"{'dapf ms':>8} {'vg ms':>7} {'warm ms':>8} {'drag ms':>8} {'epf ms':>8} {'epf/vg':>7} {'epf/dapf':>8}")
+          f"{'dapf ms':>8} {'vg ms':>7} {'cold ms':>8} {'drag ms':>8} {'epf ms':>8} {'epf/cold':>8} {'epf/dapf':>8} "
+          f"{'jit ms':>8} {'jit/cold':>8} {'jit/dapf':>8}")
+    plan(random_scenario(5, 1))  # loads the compiled kernels once, outside every timing
     wanted = {f.strip() for f in args.only.split(",")} if args.only else None
+    nan = float("nan")
     for name, scenes in families(args.scenes):
         if wanted is not None and name not in wanted:
             continue
         epf = epf_times(args.epf, scenes) if args.epf else None
+        jit = epf_times(args.epf_jit, scenes) if args.epf_jit else None
         for field in ("short", "paper"):
-            raw, pru, tig, mins, t_dapf, t_vg, t_drag, t_warm = [], [], [], [], [], [], [], []
+            raw, pru, tig, mins, t_dapf, t_vg, t_drag, t_cold = [], [], [], [], [], [], [], []
+            lengths = []
             for s in scenes:
                 plans = plan(s, FieldParams(field=field))
                 vg = plans.vg.length
+                lengths.append(vg)
                 raw.append(plans.dapf.length / vg)
                 pru.append(plans.pruned.length / vg)
                 tig.append(plans.tight.length / vg)
                 mins.append(plans.dapf.stats["local_minima"])
                 t_dapf.append(plans.dapf.seconds + plans.pruned.seconds + plans.tight.seconds)
                 t_vg.append(plans.vg.seconds)
-                if field == "short":  # a drag: the same obstacles, the start moved in 10 small steps
-                    graph = VisibilityGraph(plans.free_space)
+                if field == "short":
+                    t0 = time.perf_counter()  # one query from nothing: free space, edge grid, graph
+                    graph = VisibilityGraph(build_free_space(s))
                     graph.shortest_path(s.start, s.goal)
-                    t0 = time.perf_counter()
-                    graph.warm()  # the app does this while idle after the first plan
-                    t_warm.append(time.perf_counter() - t0)
-                    for step in range(1, 11):
+                    t_cold.append(time.perf_counter() - t0)
+                    for step in range(1, 11):  # a drag: the same obstacles, the start moved in 10 small steps
                         moved = (s.start[0] + 0.7 * step, s.start[1] + 0.4 * step)
                         t0 = time.perf_counter()
                         graph.shortest_path(moved, s.goal)
                         t_drag.append(time.perf_counter() - t0)
-            med = lambda v: float(np.median(v))  # noqa: E731
-            epf_ms = med([e["seconds"] for e in epf if "seconds" in e]) * 1000 if epf else float("nan")
-            if epf:
-                ok = [e for e in epf if e.get("length")]
-                agree = sum(abs(e["length"] - plan(scenes[e["id"]]).vg.length) <= 1e-9 * e["length"] for e in ok) if field == "short" else None
+            med = lambda v: float(np.median(v)) if len(v) else nan  # noqa: E731
+            dapf_ms, cold_ms = med(t_dapf) * 1000, med(t_cold) * 1000
+            peers = []
+            for runs in (epf, jit):
+                ms = med([e["seconds"] for e in runs if "seconds" in e]) * 1000 if runs else nan
+                peers.append(f"{ms:8.0f} {ms / cold_ms:8.0f} {ms / dapf_ms:8.0f}")
+            same = ""
+            if field == "short":
+                for label, runs in (("epf", epf), ("jit", jit)):
+                    if runs:
+                        ok = [e for e in runs if e.get("length")]
+                        agree = sum(abs(e["length"] - lengths[e["id"]]) <= 1e-9 * e["length"] for e in ok)
+                        same += f"  same length as {label}: {agree}/{len(ok)}"
             print(f"{name:<14} {field:<6} {med(raw):8.3f} {med(pru):7.4f}/{max(pru):.4f} {med(tig):7.4f}/{max(tig):.4f} "
-                  f"{med(mins):7.1f} {med(t_dapf) * 1000:8.1f} {med(t_vg) * 1000:7.1f} "
-                  f"{(med(t_warm) * 1000 if t_warm else float('nan')):8.1f} "
-                  f"{(med(t_drag) * 1000 if t_drag else float('nan')):8.2f} {epf_ms:8.0f} "
-                  f"{epf_ms / (med(t_vg) * 1000):7.1f} {epf_ms / (med(t_dapf) * 1000):8.1f}"
-                  + (f"  same length as epf: {agree}/{len(ok)}" if epf and field == "short" else ""), flush=True)
+                  f"{med(mins):7.1f} {dapf_ms:8.1f} {med(t_vg) * 1000:7.1f} {cold_ms:8.1f} {med(t_drag) * 1000:8.2f} "
+                  f"{peers[0]} {peers[1]}{same}", flush=True)
 
 
 if __name__ == "__main__":

@@ -19,7 +19,7 @@ from numba import njit
 from scipy import ndimage
 
 from .budget import UNLIMITED, Budget
-from .field import Field, FieldParams, compute_field, goal_start_terms, make_grid, rule_dh
+from .field import Field, FieldParams, Grid, GridMemo, compute_field, goal_start_terms, make_grid, rule_dh
 from .freespace import FreeSpace
 from .heap import heap_pop, heap_push
 from .portals import grid_portals
@@ -188,24 +188,29 @@ def _through_necks(points: np.ndarray, nodes: np.ndarray, portals) -> np.ndarray
     return np.array(out, dtype=float)
 
 
+def _labelled_grid(scenario: Scenario, free_space: FreeSpace, dh: float) -> Grid:
+    """The grid for spacing dh with its free nodes' 8-connected component labels."""
+    xs, ys, blocked = make_grid(scenario, free_space, dh)
+    labels, _ = ndimage.label(~blocked, structure=np.ones((3, 3)))
+    return xs, ys, blocked, labels
+
+
 def dapf_plan(
-    scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: dict | None = None,
+    scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: GridMemo | None = None,
     budget: Budget = UNLIMITED,
 ) -> tuple[PlanResult, Field | None]:
     """Field + descent; refines dh (up to the cell cap) when the grid cannot join start and goal.
 
-    `memo` (a dict kept while the obstacles stay the same) reuses grids and obstacle terms.
+    `memo` (kept while the obstacles stay the same) reuses grids, portals and obstacle terms.
     """
+    memo = memo if memo is not None else GridMemo()
     t0 = time.perf_counter()
     start, goal = scenario.start, scenario.goal
     if not free_space.connected(start, goal):
         return not_found("goal is not reachable from start", time.perf_counter() - t0, local_minima=0), None
     if tuple(start) == tuple(goal):  # already there: no grid, no walk
         return found_path(np.array([start, goal], dtype=float), time.perf_counter() - t0, local_minima=0, minima=[]), None
-    dh_key = ("dh", params.dh, params.max_cells)
-    dh, why = memo[dh_key] if memo is not None and dh_key in memo else rule_dh(scenario, free_space, params)
-    if memo is not None:
-        memo[dh_key] = (dh, why)
+    dh, why = memo.spacing_of(params, lambda: rule_dh(scenario, free_space, params))
     floor = (scenario.width * scenario.height / params.max_cells) ** 0.5
     field = None
     reason = ""
@@ -213,26 +218,16 @@ def dapf_plan(
         budget.check()
         if attempt:
             why = f"{why}, halved {attempt}x: the grid did not join start and goal"
-        grid: Any = memo.get(("grid", dh)) if memo is not None else None
-        if grid is None:
-            grid = make_grid(scenario, free_space, dh)
-            labels, _ = ndimage.label(~grid[2], structure=np.ones((3, 3)))
-            grid = (*grid, labels)
-            if memo is not None:
-                memo[("grid", dh)] = grid
-        grid, labels = grid[:3], grid[3]
+        *grid, labels = memo.grid_of(dh, lambda: _labelled_grid(scenario, free_space, dh))
         probe = Field(grid[0], grid[1], grid[2], {})
         s_node = attach_node(probe, free_space, start)
         g_node = attach_node(probe, free_space, goal)
         portals: Any = ()
         if s_node is not None and g_node is not None:
             if labels[s_node] != labels[g_node]:  # apart on the grid: through a neck?
-                found = memo.get(("portals", dh)) if memo is not None else None
-                if found is None:
-                    found = grid_portals(grid[0], grid[1], grid[2], labels, free_space, budget.check)
-                    if memo is not None:
-                        memo[("portals", dh)] = found
-                portals, labels = found
+                grid_labels = labels
+                portals, labels = memo.portals_of(
+                    dh, lambda: grid_portals(grid[0], grid[1], grid[2], grid_labels, free_space, budget.check))
             if labels[s_node] == labels[g_node]:
                 attractor = (float(grid[0][g_node[1]]), float(grid[1][g_node[0]]))
                 repeller = (float(grid[0][s_node[1]]), float(grid[1][s_node[0]]))

@@ -25,10 +25,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
+from typing import Callable
 
 import numpy as np
 import shapely
-from scipy import fft as sfft, ndimage
+from numba import njit
+from scipy import fft as sfft
 
 from .freespace import FreeSpace
 from .params import FieldParams
@@ -97,6 +99,48 @@ class Field:
         return np.column_stack([self.xs[ij[:, 1]], self.ys[ij[:, 0]]])
 
 
+Grid = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]  # xs, ys, blocked, component labels
+
+
+class GridMemo:
+    """The DAPF work that depends only on bounds, obstacles and parameters, kept across plans
+    (one per PlanCache, emptied with it): grid spacings, grids, portals, perimeter points and
+    obstacle terms. Each `*_of` method returns the kept value or computes and keeps it.
+    """
+
+    def __init__(self) -> None:
+        self._spacings: dict[tuple[float | None, int], tuple[float, str]] = {}
+        self._grids: dict[float, Grid] = {}
+        self._portals: dict[float, tuple[list, np.ndarray]] = {}
+        self._points: dict[tuple[float, int | None], tuple[np.ndarray, int]] = {}
+        self._terms: dict[tuple, np.ndarray] = {}
+
+    def spacing_of(self, params: FieldParams, compute: Callable[[], tuple[float, str]]) -> tuple[float, str]:
+        """(dh, why) for these parameters' dh and cell cap."""
+        return _kept(self._spacings, (params.dh, params.max_cells), compute)
+
+    def grid_of(self, dh: float, compute: Callable[[], Grid]) -> Grid:
+        return _kept(self._grids, float(dh), compute)
+
+    def portals_of(self, dh: float, compute: Callable[[], tuple[list, np.ndarray]]) -> tuple[list, np.ndarray]:
+        """(portals, merged labels) of the grid with spacing dh."""
+        return _kept(self._portals, float(dh), compute)
+
+    def points_of(self, dh: float, p: int | None, compute: Callable[[], tuple[np.ndarray, int]]) -> tuple[np.ndarray, int]:
+        """(perimeter points, points per obstacle) for spacing dh and the parameter p."""
+        return _kept(self._points, (float(dh), p), compute)
+
+    def term_of(self, key: tuple, compute: Callable[[], np.ndarray]) -> np.ndarray:
+        """The summed obstacle term for a grid and kernel described by `key`."""
+        return _kept(self._terms, key, compute)
+
+
+def _kept(store: dict, key, compute):
+    if key not in store:
+        store[key] = compute()
+    return store[key]
+
+
 def rule_dh(scenario: Scenario, free_space: FreeSpace, params: FieldParams) -> tuple[float, str]:
     """Grid spacing from eq. 5 (read as 0.085 * 3500 / O) and its clamps; returns (dh, why)."""
     diag = math.hypot(scenario.width, scenario.height)
@@ -156,7 +200,7 @@ def blocked_mask(free_space: FreeSpace, xs: np.ndarray, ys: np.ndarray) -> np.nd
     hy = (ys[1] - ys[0]) / 2 * (1 + 1e-9) if len(ys) > 1 else 0.0
     parts = [g for g in getattr(union, "geoms", [union]) if not g.is_empty]
     rings = [np.asarray(part.exterior.coords)[:-1] for part in parts]
-    convex = [not part.interiors and _is_convex(ring) for part, ring in zip(parts, rings)]
+    convex = _convex(rings) & (shapely.get_num_interior_rings(parts) == 0)
     other = [part for part, ok in zip(parts, convex) if not ok]
     convex_rings = [ring for ring, ok in zip(rings, convex) if ok]
     if convex_rings:
@@ -174,12 +218,17 @@ def blocked_mask(free_space: FreeSpace, xs: np.ndarray, ys: np.ndarray) -> np.nd
     return blocked
 
 
-def _is_convex(ring: np.ndarray) -> bool:
-    """Does the closed ring (no repeated end point) turn one way only?"""
-    d = np.diff(np.vstack([ring, ring[:1]]), axis=0)
-    e = np.vstack([d[1:], d[:1]])
+def _convex(rings: list[np.ndarray]) -> np.ndarray:
+    """(len(rings),) bool: does each closed ring (no repeated end point) turn one way only?"""
+    p0, p1, sizes, first = _ring_edges(rings)
+    d = p1 - p0
+    e = d[np.r_[np.arange(1, len(d)), 0]]  # the edge after each one, within its ring:
+    e[first + sizes - 1] = d[first]  # a ring's last edge is followed by its first
     cross = d[:, 0] * e[:, 1] - d[:, 1] * e[:, 0]
-    return bool((cross >= 0).all() or (cross <= 0).all())
+    ring = np.repeat(np.arange(len(rings)), sizes)
+    left = np.bincount(ring, cross < 0, minlength=len(rings)) == 0
+    right = np.bincount(ring, cross > 0, minlength=len(rings)) == 0
+    return left | right
 
 
 def _ring_edges(rings: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -297,7 +346,8 @@ def repulsion(counts: np.ndarray, dx: float, dy: float, clamp: float, cutoff: fl
 
     kernel = 1/max(r, clamp), minus 1/cutoff and zero beyond it when the cutoff is finite.
     Full range: circular FFT convolution on a grid padded to 2n - 1, spectrum cached. Short
-    range (up to 15 x 15 taps): a direct correlation (scipy.ndimage), cheaper than any FFT.
+    range (up to 15 x 15 taps): the kernel added around each source cell (compiled), cheaper
+    than any FFT or dense correlation since sources are sparse.
     """
     ny, nx = counts.shape
     ry, rx = (int(math.ceil(cutoff / dy)), int(math.ceil(cutoff / dx))) if math.isfinite(cutoff) else (ny, nx)
@@ -305,11 +355,26 @@ def repulsion(counts: np.ndarray, dx: float, dy: float, clamp: float, cutoff: fl
         oy, ox = np.mgrid[-ry : ry + 1, -rx : rx + 1]
         r = np.maximum(np.hypot(oy * dy, ox * dx), clamp)
         weight = np.where(r < cutoff, 1.0 / r - 1.0 / cutoff, 0.0)
-        return ndimage.correlate(counts, weight, mode="constant", cval=0.0)
+        ii, jj = np.nonzero(counts)
+        out = np.zeros(counts.shape)
+        _scatter(ii, jj, counts[ii, jj].astype(np.float64), weight, out)
+        return out
     fast = (sfft.next_fast_len(2 * ny - 1, real=True), sfft.next_fast_len(2 * nx - 1, real=True))
     spectrum = _kernel_spectrum(ny, nx, dx, dy, clamp, cutoff, fast)
     out = sfft.irfft2(sfft.rfft2(counts, s=fast) * spectrum, s=fast)
     return out[:ny, :nx]
+
+
+@njit(cache=True, nogil=True)
+def _scatter(ii, jj, counts, weight, out):
+    """out[i + di, j + dj] += count * weight[di, dj] around each source (i, j), clipped to the grid."""
+    ry, rx = weight.shape[0] // 2, weight.shape[1] // 2
+    ny, nx = out.shape
+    for k in range(len(ii)):
+        i, j, c = ii[k], jj[k], counts[k]
+        for a in range(max(0, i - ry), min(ny, i + ry + 1)):
+            for b in range(max(0, j - rx), min(nx, j + rx + 1)):
+                out[a, b] += c * weight[a - i + ry, b - j + rx]
 
 
 def make_grid(scenario: Scenario, free_space: FreeSpace, dh: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -328,13 +393,13 @@ def compute_field(
     grid: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
     attractor: tuple[float, float] | None = None,
     repeller: tuple[float, float] | None = None,
-    memo: dict | None = None,
+    memo: GridMemo | None = None,
 ) -> Field:
     """V_total on the grid (eqs. 1-4) with gains from eqs. 7-9 unless overridden.
 
     `attractor` is where r_g is measured from (default: the goal; DAPF passes the goal's grid
     node so that node is the field's minimum and the descent ends exactly there); `repeller`
-    likewise for r_r and the start. `memo` (a dict kept with the obstacles, see PlanCache)
+    likewise for r_r and the start. `memo` (kept with the obstacles, see PlanCache)
     keeps the obstacle term, which does not change when only start or goal move.
     """
     if params.field not in ("short", "paper"):
@@ -347,13 +412,8 @@ def compute_field(
     dy = ys[1] - ys[0] if len(ys) > 1 else dh
     diag = math.hypot(scenario.width, scenario.height)
     n_obs = len(scenario.obstacles)
-    points_key = ("points", float(dh), params.p)
-    if memo is not None and points_key in memo:
-        points, p = memo[points_key]
-    else:
-        points, p = perimeter_points(scenario, dh, params.p)
-        if memo is not None:
-            memo[points_key] = (points, p)
+    memo = memo if memo is not None else GridMemo()
+    points, p = memo.points_of(dh, params.p, lambda: perimeter_points(scenario, dh, params.p))
 
     k_g = params.k_g if params.k_g is not None else 0.8 / diag  # eq. 7
     k_o = params.k_o if params.k_o is not None else (diag / (p * n_obs) if n_obs else 0.0)  # eq. 8
@@ -375,17 +435,15 @@ def compute_field(
     clamp = dh / 2.0
     term = None
     if len(points) and obstacle_gain:
-        key = (float(dx), float(dy), len(xs), len(ys), params.p, float(obstacle_gain), cutoff)
-        term = memo.get(key) if memo is not None else None
-        if term is None:
+        def term_now() -> np.ndarray:
             j = np.rint((points[:, 0] - xs[0]) / dx).astype(np.int64)
             i = np.rint((points[:, 1] - ys[0]) / dy).astype(np.int64)
             keep = (i >= 0) & (i < len(ys)) & (j >= 0) & (j < len(xs))
             counts = np.bincount(i[keep] * len(xs) + j[keep], minlength=len(ys) * len(xs)).reshape(len(ys), len(xs))
-            counts = counts.astype(float)
-            term = obstacle_gain * repulsion(counts, dx, dy, clamp, cutoff)  # eq. 2, summed
-            if memo is not None:
-                memo[key] = term
+            return obstacle_gain * repulsion(counts.astype(float), dx, dy, clamp, cutoff)  # eq. 2, summed
+
+        key = (float(dx), float(dy), len(xs), len(ys), params.p, float(obstacle_gain), cutoff)
+        term = memo.term_of(key, term_now)
     used = dict(
         field=params.field, dh=float(dh), dh_rule=why, p=p, k_g=k_g, k_o=k_o, k_r=k_r,
         obstacle_gain=obstacle_gain, cutoff_cells=params.cutoff_cells if params.field == "short" else None,

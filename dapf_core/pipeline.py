@@ -7,18 +7,18 @@ from dataclasses import replace
 
 from .budget import Budget
 from .dapf import dapf_plan
-from .field import Field, FieldParams
+from .field import Field, FieldParams, GridMemo
 from .freespace import FreeSpace
 from .geometry import polyline_length
 from .join import shortest_union
 from .params import Pruning
-from .prune import prune, tighten
+from .prune import TautMemo, prune, tighten
 from .result import PlanResult, found_path, not_found
 from .scenario import Scenario
 
 
 def dapf_pipeline(
-    scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: dict, pruning: Pruning, budget: Budget,
+    scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: GridMemo, pruning: Pruning, budget: Budget,
 ) -> tuple[PlanResult, Field | None, PlanResult, PlanResult]:
     """DAPF (one or two descents) with its pruning and tightening, all within one budget.
 
@@ -58,8 +58,8 @@ def dapf_pipeline(
     raw_length = polyline_length(dapf.path) + 1e-9
     candidates = [c for i, c in enumerate(candidates) if i == 0 or polyline_length(c[1]) <= raw_length]
     t2 = time.perf_counter()
-    known: dict = {}
-    tight_paths = [tighten(path, free_space, budget=budget, known=known) for _, path in candidates]
+    worked = TautMemo()
+    tight_paths = [tighten(path, free_space, budget=budget, memo=worked) for _, path in candidates]
     tight_seconds = time.perf_counter() - t2
     k = min(range(len(tight_paths)), key=lambda i: polyline_length(tight_paths[i]))
     source = candidates[k][0]

@@ -7,7 +7,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from .field import Field, FieldParams
+from .field import Field, FieldParams, GridMemo
 from .freespace import FreeSpace, build_free_space
 from .params import Pruning, check_pruning
 from .planners import PLANNERS, RUNS, PlanContext
@@ -51,20 +51,20 @@ class PlanCache:
         self._key: tuple | None = None
         self.free_space: FreeSpace | None = None
         self.graph: VisibilityGraph | None = None
-        self.memo: dict = {}
+        self.grids = GridMemo()
         self.hits = 0  # plans that reused everything (tests read it)
 
-    def prepare(self, scenario: Scenario) -> tuple[FreeSpace, VisibilityGraph, dict]:
-        """The free space, graph and memo of `scenario`'s obstacles (rebuilt when they changed)."""
+    def prepare(self, scenario: Scenario) -> tuple[FreeSpace, VisibilityGraph, GridMemo]:
+        """The free space, graph and grid memo of `scenario`'s obstacles (rebuilt when they changed)."""
         key = (tuple(scenario.bounds), scenario.obstacles)
         if key != self._key or self.free_space is None or self.graph is None:
             self._key = key
             self.free_space = build_free_space(scenario)
             self.graph = VisibilityGraph(self.free_space)
-            self.memo = {}
+            self.grids = GridMemo()
         else:
             self.hits += 1
-        return self.free_space, self.graph, self.memo
+        return self.free_space, self.graph, self.grids
 
 
 def plan(
@@ -93,7 +93,7 @@ def plan(
     if cache is not None:
         free_space, graph, memo = cache.prepare(scenario)
     else:
-        free_space, graph, memo = build_free_space(scenario), None, {}
+        free_space, graph, memo = build_free_space(scenario), None, GridMemo()  # the second descent reuses the grid
     ctx = PlanContext(scenario, free_space, params, pruning, time_limit, memo, graph, time.perf_counter() - t0)
     results: dict[str, PlanResult] = {}
     extras: dict[str, Any] = {}

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 from .budget import Budget, TimeLimitReached
-from .field import FieldParams
+from .field import FieldParams, GridMemo
 from .freespace import FreeSpace
 from .params import Pruning
 from .pipeline import dapf_pipeline
@@ -34,7 +34,7 @@ class PlanContext:
     params: FieldParams
     pruning: Pruning
     time_limit: float | None
-    memo: dict
+    memo: GridMemo
     graph: VisibilityGraph | None
     build_seconds: float
 

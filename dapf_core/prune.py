@@ -32,7 +32,7 @@ def prune(path: np.ndarray, free_space: FreeSpace, budget: Budget = UNLIMITED) -
         while nxt < n - 1:
             hi = min(n, nxt + 1 + batch)
             cand = np.arange(nxt + 1, hi)
-            ok = free_space.segments_free(np.repeat(path[anchor][None], len(cand), axis=0), path[cand])
+            ok = free_space.segments_free(np.repeat(path[anchor][None], len(cand), axis=0), path[cand], ends_free=True)
             if ok.all():
                 nxt = hi - 1
                 batch *= 2
@@ -45,33 +45,52 @@ def prune(path: np.ndarray, free_space: FreeSpace, budget: Budget = UNLIMITED) -
     return path[keep]
 
 
+class TautMemo:
+    """Waypoint triples (a, b, c) already worked out in one free space, and what replaces b:
+    the corners of the taut way from a to c (possibly none), or None when b stays. Shared by
+    the tightenings of one plan, so later passes and paths redo only triples not seen."""
+
+    def __init__(self) -> None:
+        self._done: dict[bytes, list[np.ndarray] | None] = {}
+
+    def knows(self, triple: np.ndarray) -> bool:
+        return triple.tobytes() in self._done
+
+    def replacement(self, triple: np.ndarray) -> list[np.ndarray] | None:
+        return self._done[triple.tobytes()]
+
+    def record(self, triple: np.ndarray, corners: list[np.ndarray] | None) -> None:
+        self._done[triple.tobytes()] = corners
+
+
 def tighten(
-    path: np.ndarray, free_space: FreeSpace, max_passes: int = 20, budget: Budget = UNLIMITED, known: dict | None = None,
+    path: np.ndarray, free_space: FreeSpace, max_passes: int = 20, budget: Budget = UNLIMITED,
+    memo: TautMemo | None = None,
 ) -> np.ndarray:
     """Pull the path taut around the obstacle corners it already wraps (repeat until stable).
 
     Red-black passes: first every odd waypoint is replaced between its two (fixed) neighbours,
     then every even one. The replacements of a half-pass are independent, so all their
-    candidate chains are checked against the free space in one batched call. `known` (triple
-    -> replacement, None: keep b) may be shared by tightenings in the same free space.
+    candidate chains are checked against the free space in one batched call. `memo` may be
+    shared by tightenings in the same free space.
     """
     path = np.asarray(path, dtype=float)
     corners = free_space.vertices[free_space.reflex]
-    known = {} if known is None else known  # later passes (and paths) redo only triples not seen
+    memo = TautMemo() if memo is None else memo
     still = 0  # consecutive half-passes that changed nothing
     for half in range(2 * max_passes):
         if len(path) <= 2 or still == 2:
             break
         budget.check()
-        todo = {}
+        todo: dict[bytes, tuple[np.ndarray, np.ndarray | None]] = {}
         for k in range(1 + half % 2, len(path) - 1, 2):
-            key = path[k - 1 : k + 2].tobytes()
-            if key not in known and key not in todo:
-                todo[key] = _taut_candidate(path[k - 1], path[k], path[k + 1], corners)
-        _settle(todo, known, free_space)
+            triple = path[k - 1 : k + 2]
+            if not memo.knows(triple) and triple.tobytes() not in todo:
+                todo[triple.tobytes()] = (triple, _taut_candidate(path[k - 1], path[k], path[k + 1], corners))
+        _settle(list(todo.values()), memo, free_space)
         out, changed = [path[0]], False
         for k in range(1, len(path) - 1):
-            chain = known[path[k - 1 : k + 2].tobytes()] if k % 2 == (1 + half % 2) % 2 else None
+            chain = memo.replacement(path[k - 1 : k + 2]) if k % 2 == (1 + half % 2) % 2 else None
             if chain is None:
                 out.append(path[k])
             else:
@@ -87,21 +106,22 @@ def tighten(
     return path
 
 
-def _settle(todo: dict, known: dict, free_space: FreeSpace) -> None:
-    """Check each candidate's way a -> chain -> c in one free-space call; keep b where it fails."""
-    checks = [(key, way) for key, way in todo.items() if way is not None]
-    for key, way in todo.items():
+def _settle(todo: list[tuple[np.ndarray, np.ndarray | None]], memo: TautMemo, free_space: FreeSpace) -> None:
+    """Check each (triple, candidate way a -> corners -> c) in one free-space call and record it:
+    its corners where the way is free, None (keep b) where it is not or there is no candidate."""
+    checks = [(triple, way) for triple, way in todo if way is not None]
+    for triple, way in todo:
         if way is None:
-            known[key] = None
+            memo.record(triple, None)
     if not checks:
         return
     starts = np.vstack([way[:-1] for _, way in checks])
     ends = np.vstack([way[1:] for _, way in checks])
-    free = free_space.segments_free(starts, ends)
+    free = free_space.segments_free(starts, ends, ends_free=True)  # path points and corners are free
     first = np.cumsum([0] + [len(way) - 1 for _, way in checks[:-1]])
     ok = np.logical_and.reduceat(free, first)
-    for (key, way), good in zip(checks, ok.tolist()):
-        known[key] = list(way[1:-1]) if good else None
+    for (triple, way), good in zip(checks, ok.tolist()):
+        memo.record(triple, list(way[1:-1]) if good else None)
 
 
 def _taut_candidate(a: np.ndarray, b: np.ndarray, c: np.ndarray, corners: np.ndarray) -> np.ndarray | None:
