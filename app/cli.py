@@ -64,6 +64,9 @@ def _plan(args: argparse.Namespace) -> int:
         return _error(f"--{exc.field.replace('_', '-')}: {exc.problem}")
     if args.files.count("-") > 1:
         return _error("-: standard input can be read only once")
+    from dapf_core.compiled import prepare
+
+    prepare()  # compiles the kernels on a first run after install (and says so on stderr if that is slow)
     status = 0
     for path in args.files:
         try:

@@ -24,7 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from dapf_core.edit import translate_obstacle  # noqa: E402
 from dapf_core.freespace import build_free_space  # noqa: E402
-from dapf_core.plan import PlanCache, plan_all  # noqa: E402
+from dapf_core.plan import PlanCache, plan  # noqa: E402
 from dapf_core.scenario import ScenarioError, load_scenario  # noqa: E402
 
 
@@ -57,7 +57,7 @@ def obstacle_moves(scenario, count: int, rng) -> list:
 
 def timed(scenario, cache) -> tuple[float, dict]:
     t0 = time.perf_counter()
-    plans = plan_all(scenario, cache=cache)
+    plans = plan(scenario, cache=cache)
     total = time.perf_counter() - t0
     assert plans.vg.found and plans.tight.found, scenario.name
     return total, {name: getattr(plans, name).seconds for name in ("dapf", "pruned", "tight", "vg")}

@@ -5,7 +5,7 @@
 Each size N gets a seeded paper-style scene (axis-aligned squares of side 10-30, at least 4
 apart, start and goal near opposite corners) in a square whose side grows as 750 sqrt(N / 200),
 so the density stays that of the paper's N = 200 in 750 x 750. Each is planned once, cold, by
-`plan_all` in a fresh process (so its peak memory is its own). Prints per size
+`plan` in a fresh process (so its peak memory is its own). Prints per size
 `n=<N> dapf_s=<x> vg_s=<y> total_s=<z> rss_mb=<m>` (dapf_s: DAPF with pruning and tightening,
 vg_s: one VG query, both including the free space they build; rss_mb: the process's peak
 resident memory) and, last, the exponents k of time ~ N^k fitted over the sizes.
@@ -36,12 +36,12 @@ def scene(n: int, seed: int):
 
 def one(n: int, seed: int) -> dict:
     """Plan one scene in this process; returns its figures."""
-    from dapf_core.plan import plan_all
+    from dapf_core.plan import plan
 
     s = scene(n, seed)
-    plan_all(random_scenario(5, 1))  # loads the compiled kernels (a one-off per process)
+    plan(random_scenario(5, 1))  # loads the compiled kernels (a one-off per process)
     t0 = time.perf_counter()
-    plans = plan_all(s)
+    plans = plan(s)
     total = time.perf_counter() - t0
     assert plans.vg.found and plans.tight.found, s.name
     return {"n": n, "dapf_s": plans.dapf.seconds + plans.pruned.seconds + plans.tight.seconds,

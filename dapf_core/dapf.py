@@ -16,7 +16,6 @@ from typing import Any
 
 import numpy as np
 from numba import njit
-from scipy import ndimage
 
 from .budget import UNLIMITED, Budget
 from .field import Field, FieldParams, Grid, GridMemo, compute_field, goal_start_terms, make_grid, rule_dh
@@ -103,10 +102,10 @@ _SLICE = 1 << 18  # pops between budget checks (a few ms compiled)
 _STATE_SIZE = 7
 _HEAP, _VISITED, _MINIMA, _LAST_NODE, _DESCENDING, _DONE, _STARTED = range(_STATE_SIZE)  # heap size first (heap.py)
 _REACHED, _EXHAUSTED = 1, 2
-_goal_start_terms = njit(cache=True, nogil=True, inline="always")(goal_start_terms)
+_goal_start_terms = njit(cache=True, nogil=True)(goal_start_terms)
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, node):
     """V_total at padded node `node`, +inf off the grid or where blocked (the Field's formula)."""
     i = node // width - 1
@@ -162,7 +161,13 @@ def _walk(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, widt
                 v = _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, w)
                 if v != np.inf:
                     heap_push(heap_v, heap_n, state, v, w)
-        k = np.searchsorted(port_from, u)
+        k, hi = 0, len(port_from)  # the first portal from u (sorted), by bisection
+        while k < hi:
+            mid = (k + hi) // 2
+            if port_from[mid] < u:
+                k = mid + 1
+            else:
+                hi = mid
         while k < len(port_from) and port_from[k] == u:
             w = port_to[k]
             if parent[w] == -2:
@@ -191,8 +196,34 @@ def _through_necks(points: np.ndarray, nodes: np.ndarray, portals) -> np.ndarray
 def _labelled_grid(scenario: Scenario, free_space: FreeSpace, dh: float) -> Grid:
     """The grid for spacing dh with its free nodes' 8-connected component labels."""
     xs, ys, blocked = make_grid(scenario, free_space, dh)
-    labels, _ = ndimage.label(~blocked, structure=np.ones((3, 3)))
+    labels = np.zeros(blocked.shape, dtype=np.int32)
+    _label_free(np.ascontiguousarray(blocked), labels)
     return xs, ys, blocked, labels
+
+
+@njit(cache=True, nogil=True)
+def _label_free(blocked, labels):
+    """Label the 8-connected parts of the free nodes 1, 2, ... in raster order (0: blocked)."""
+    ny, nx = blocked.shape
+    queue = np.empty(ny * nx, dtype=np.int64)
+    current = 0
+    for i0 in range(ny):
+        for j0 in range(nx):
+            if blocked[i0, j0] or labels[i0, j0]:
+                continue
+            current += 1
+            labels[i0, j0] = current
+            head, tail = 0, 1
+            queue[0] = i0 * nx + j0
+            while head < tail:
+                i, j = queue[head] // nx, queue[head] % nx
+                head += 1
+                for a in range(max(0, i - 1), min(ny, i + 2)):
+                    for b in range(max(0, j - 1), min(nx, j + 2)):
+                        if not blocked[a, b] and not labels[a, b]:
+                            labels[a, b] = current
+                            queue[tail] = a * nx + b
+                            tail += 1
 
 
 def dapf_plan(

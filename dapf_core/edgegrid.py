@@ -141,7 +141,7 @@ def _bucket(verts, nxt, x0, y0, cell, rows, cols, cursor, out, write):
                 cursor[k] += 1
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _orient(ax, ay, bx, by, cx, cy):
     """Sign of a -> b -> c (+1, -1, 0), or 2 when Shewchuk's float filter cannot tell."""
     dxa, dyb, dya, dxb = ax - cx, by - cy, ay - cy, bx - cx
@@ -158,7 +158,7 @@ def _orient(ax, ay, bx, by, cx, cy):
     return _UNSURE_SIGN
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _strictly_between(px, py, ax, ay, bx, by):
     """For p collinear with segment ab: strictly inside it (not at an end)?"""
     if not (min(ax, bx) <= px <= max(ax, bx) and min(ay, by) <= py <= max(ay, by)):

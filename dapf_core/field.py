@@ -30,7 +30,6 @@ from typing import Callable
 import numpy as np
 import shapely
 from numba import njit
-from scipy import fft as sfft
 
 from .freespace import FreeSpace
 from .params import FieldParams
@@ -330,6 +329,8 @@ def perimeter_points(scenario: Scenario, spacing: float, per_obstacle: int | Non
 @lru_cache(maxsize=8)
 def _kernel_spectrum(ny: int, nx: int, dx: float, dy: float, clamp: float, cutoff: float, fast: tuple[int, int]):
     """rfft2 of the 1/r kernel on the padded grid (r >= clamp; 0 beyond cutoff if finite)."""
+    from scipy import fft as sfft  # only the full-range field needs it (and it costs start-up time)
+
     iy = np.arange(fast[0])
     ix = np.arange(fast[1])
     oy = np.where(iy < ny, iy, iy - fast[0]) * dy
@@ -359,6 +360,8 @@ def repulsion(counts: np.ndarray, dx: float, dy: float, clamp: float, cutoff: fl
         out = np.zeros(counts.shape)
         _scatter(ii, jj, counts[ii, jj].astype(np.float64), weight, out)
         return out
+    from scipy import fft as sfft
+
     fast = (sfft.next_fast_len(2 * ny - 1, real=True), sfft.next_fast_len(2 * nx - 1, real=True))
     spectrum = _kernel_spectrum(ny, nx, dx, dy, clamp, cutoff, fast)
     out = sfft.irfft2(sfft.rfft2(counts, s=fast) * spectrum, s=fast)

@@ -9,7 +9,7 @@ from __future__ import annotations
 from numba import njit
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _less(keys, ids, a, b):
     return keys[a] < keys[b] or (keys[a] == keys[b] and ids[a] < ids[b])
 

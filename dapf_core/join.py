@@ -10,8 +10,7 @@ rounding of the crossing points (callers check it).
 from __future__ import annotations
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
+import heapq
 
 
 def shortest_union(paths: list[np.ndarray]) -> np.ndarray:
@@ -56,12 +55,31 @@ def shortest_union(paths: list[np.ndarray]) -> np.ndarray:
     if not rows:  # every segment has zero length: start and goal coincide
         return np.asarray(paths[0], dtype=float)
     pairs = np.unique(np.sort(np.column_stack([rows, cols]), axis=1), axis=0)  # a shared piece once
-    a, b = pairs[:, 0], pairs[:, 1]
-    weight = np.hypot(*(xy[a] - xy[b]).T)
-    graph = coo_matrix((weight, (a, b)), shape=(len(xy), len(xy))).tocsr()
+    weight = np.hypot(*(xy[pairs[:, 0]] - xy[pairs[:, 1]]).T)
     source, target = node(paths[0][0]), node(paths[0][-1])
-    _, parent = dijkstra(graph, directed=False, indices=source, return_predecessors=True)
+    parent = _dijkstra(len(xy), pairs.tolist(), weight.tolist(), source)
     walk = [target]
     while walk[-1] != source:
-        walk.append(int(parent[walk[-1]]))
+        walk.append(parent[walk[-1]])
     return xy[walk[::-1]]
+
+
+def _dijkstra(n: int, pairs: list[list[int]], weight: list[float], source: int) -> list[int]:
+    """Parents of the shortest-path tree from `source` over undirected weighted edges (a few hundred)."""
+    adjacent: list[list[tuple[int, float]]] = [[] for _ in range(n)]
+    for (p, q), w in zip(pairs, weight):
+        adjacent[p].append((q, w))
+        adjacent[q].append((p, w))
+    dist = [float("inf")] * n
+    parent = [-1] * n
+    dist[source] = 0.0
+    heap = [(0.0, source)]
+    while heap:
+        d, u = heapq.heappop(heap)
+        if d > dist[u]:
+            continue
+        for v, w in adjacent[u]:
+            if d + w < dist[v]:
+                dist[v], parent[v] = d + w, u
+                heapq.heappush(heap, (d + w, v))
+    return parent

@@ -148,7 +148,7 @@ class VisibilityGraph:
 _SEARCHING, _FOUND, _NO_PATH = 0, 1, 2
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _tangent(verts, nxt, prv, node_ring, node_pinch, k, nodes, wx, wy):
     """Is the line from node k towards w tangent there (both ring neighbours on one side)?
 
@@ -177,6 +177,7 @@ def _astar(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, c
     """
     n = len(nodes)
     start, goal = n, n + 1
+    ends_free = n >= 0  # a typed bool, not a literal (one specialisation of segment_status)
     if score[start] == np.inf and count[0] == 0 and counts[0] == 0:
         score[start] = 0.0
         heap_keys[0], heap_ids[0], count[0] = np.hypot(gx - sx, gy - sy), start, 1
@@ -212,7 +213,7 @@ def _astar(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, c
             if state == _UNKNOWN:
                 counts[1] += 1
                 status = segment_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start,
-                                        cell_edges, ux, uy, vx, vy, True, stamp, mark)
+                                        cell_edges, ux, uy, vx, vy, ends_free, stamp, mark)
                 state = _VISIBLE if status == FREE else _BLOCKED if status == BLOCKED else _DOUBT
                 if hi < n and len(cache):
                     cache[lo, hi] = state
@@ -228,8 +229,8 @@ def _astar(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, c
             if count[0] == len(heap_keys):
                 grown_keys = np.empty(2 * len(heap_keys), dtype=np.float64)
                 grown_ids = np.empty(2 * len(heap_ids), dtype=np.int64)
-                grown_keys[: count[0]] = heap_keys[: count[0]]
-                grown_ids[: count[0]] = heap_ids[: count[0]]
+                for k in range(count[0]):  # loops, not slices: they compile much faster
+                    grown_keys[k], grown_ids[k] = heap_keys[k], heap_ids[k]
                 heap_keys, heap_ids = grown_keys, grown_ids
             heap_push(heap_keys, heap_ids, count, cand + np.hypot(gx - vx, gy - vy), v)
     return _SEARCHING, heap_keys, heap_ids

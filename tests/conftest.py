@@ -72,3 +72,11 @@ def served_in_browser(name: str, width: int = 1000, height: int = 700):
     finally:
         browser.close()
         app.stop()
+
+
+def pytest_sessionstart(session):
+    """Compile (or load) the numba kernels once, before any test: the CLI tests start `dapf`
+    in fresh processes, which then load the cache instead of compiling and saying so on stderr."""
+    from dapf_core.compiled import prepare
+
+    prepare()
