@@ -1,6 +1,7 @@
 """PlanCache: re-planning with cached obstacle work gives exactly the uncached answers."""
 
 import numpy as np
+import pytest
 
 from dapf_core.field import FieldParams
 from dapf_core.freespace import build_free_space
@@ -9,7 +10,7 @@ from dapf_core.plan import PlanCache, plan
 from dapf_core.planners import PLANNER_NAMES
 from dapf_core.scenario import load_scenario
 
-from .conftest import STATIC
+from .conftest import STATIC, assert_path_valid, obstacle_union
 
 
 def same_plans(a, b):
@@ -46,3 +47,21 @@ def test_cache_is_emptied_when_obstacles_or_params_change():
     same_plans(plan(fewer, cache=cache), plan(fewer))
     for params in (FieldParams(field="paper"), FieldParams(dh=3.0), FieldParams(p=12)):
         same_plans(plan(s, params, cache=cache), plan(s, params))
+
+
+@pytest.mark.slow
+def test_a_thousand_obstacles_plan_end_to_end():
+    """A paper-density scene of 1000 squares: every planner finds a collision-free path, the
+    VG's is the shortest, and a drag re-plan through the cache agrees with a fresh plan."""
+    s = random_scenario(1000, 0, size=750 * 5 ** 0.5)
+    cache = PlanCache()
+    plans = plan(s, cache=cache)
+    union = obstacle_union(s)
+    for key in PLANNER_NAMES:
+        result = getattr(plans, key)
+        assert result.found, (key, result.reason)
+        assert_path_valid(s, result.path, union)
+    assert plans.vg.length <= plans.tight.length + 1e-9 <= plans.pruned.length + 2e-9
+    assert plans.tight.length <= 1.02 * plans.vg.length
+    moved = s.with_changes(start=(s.start[0] + 3.0, s.start[1] + 2.0))
+    same_plans(plan(moved, cache=cache), plan(moved))
