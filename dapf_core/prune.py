@@ -11,8 +11,10 @@ pruned path, so it is not a hidden visibility graph, and it never lengthens the 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from .budget import UNLIMITED, Budget
+from .edgegrid import _orient
 from .freespace import FreeSpace
 from .geometry import orient, orient_points
 
@@ -126,7 +128,101 @@ def _settle(todo: list[tuple[np.ndarray, np.ndarray | None]], memo: TautMemo, fr
 
 def _taut_candidate(a: np.ndarray, b: np.ndarray, c: np.ndarray, corners: np.ndarray) -> np.ndarray | None:
     """The shortest a -> c way inside triangle abc around the corners in it, as (k, 2) points
-    from a to c, not yet checked free; None when it is b itself (nothing to gain)."""
+    from a to c, not yet checked free; None when it is b itself (nothing to gain).
+
+    Compiled (`_taut_way`) with float-filtered orientations; where the filter cannot decide
+    a sign, the exact version below (`_taut_candidate_exact`) answers.
+    """
+    out = np.empty((len(corners) + 1, 2))
+    k = _taut_way(float(a[0]), float(a[1]), float(b[0]), float(b[1]), float(c[0]), float(c[1]), corners, out)
+    if k == _UNSURE_WAY:
+        return _taut_candidate_exact(a, b, c, corners)
+    if k == _KEEP_B:
+        return None
+    return np.vstack([a, out[:k], c])
+
+
+_KEEP_B, _UNSURE_WAY = -1, -2
+
+
+@njit(cache=True, nogil=True)
+def _taut_way(ax, ay, bx, by, cx, cy, corners, out):
+    """_taut_candidate_exact in compiled form: writes the way's inner points to `out` and returns
+    their count, or _KEEP_B, or _UNSURE_WAY when an orientation sign is in doubt."""
+    side = _orient(ax, ay, cx, cy, bx, by)
+    if side == 2:
+        return _UNSURE_WAY
+    if side == 0:
+        return 0  # a, b, c collinear: b is dropped when a sees c
+    lox, hix = min(ax, bx, cx), max(ax, bx, cx)
+    loy, hiy = min(ay, by, cy), max(ay, by, cy)
+    inner = np.empty(len(corners), dtype=np.int64)
+    m = 0
+    for k in range(len(corners)):
+        px, py = corners[k, 0], corners[k, 1]
+        if px < lox or px > hix or py < loy or py > hiy:
+            continue
+        s_ac = _orient(ax, ay, cx, cy, px, py)
+        s_cb = _orient(cx, cy, bx, by, px, py)
+        s_ba = _orient(bx, by, ax, ay, px, py)
+        if s_ac == 2 or s_cb == 2 or s_ba == 2:
+            return _UNSURE_WAY
+        if s_ac * side > 0 and s_cb * side >= 0 and s_ba * side >= 0:
+            inner[m] = k
+            m += 1
+    if m == 0:
+        return 0
+    # Andrew's monotone chain over a, c and the inner corners (sorted by x, then y).
+    pts = np.empty((m + 2, 2))
+    pts[0, 0], pts[0, 1], pts[1, 0], pts[1, 1] = ax, ay, cx, cy
+    for k in range(m):
+        pts[k + 2, 0], pts[k + 2, 1] = corners[inner[k], 0], corners[inner[k], 1]
+    order = np.arange(m + 2)
+    for i in range(1, m + 2):  # insertion sort: a handful of points, stable like np.lexsort
+        j = i
+        while j > 0 and (pts[order[j - 1], 0] > pts[order[j], 0] or
+                         (pts[order[j - 1], 0] == pts[order[j], 0] and pts[order[j - 1], 1] > pts[order[j], 1])):
+            order[j - 1], order[j] = order[j], order[j - 1]
+            j -= 1
+    hull = np.empty(2 * (m + 2), dtype=np.int64)
+    size = 0
+    for sweep in range(2):
+        base = size
+        for t in range(m + 2):
+            k = order[t] if sweep == 0 else order[m + 1 - t]
+            while size - base >= 2:
+                p, q = hull[size - 2], hull[size - 1]
+                o = _orient(pts[p, 0], pts[p, 1], pts[q, 0], pts[q, 1], pts[k, 0], pts[k, 1])
+                if o == 2:
+                    return _UNSURE_WAY
+                if o <= 0:
+                    size -= 1
+                else:
+                    break
+            hull[size] = k
+            size += 1
+        size -= 1  # each half's last point starts the other half
+    ia, ic = -1, -1
+    for i in range(size):
+        if hull[i] == 0:
+            ia = i
+        elif hull[i] == 1:
+            ic = i
+    if ia < 0 or ic < 0:
+        return _UNSURE_WAY
+    count = 0
+    steps = (ic - ia) % size if side < 0 else (ia - ic) % size  # right of a->c: counter-clockwise
+    for t in range(1, steps):
+        k = hull[(ia + t) % size] if side < 0 else hull[(ia - t) % size]
+        out[count, 0], out[count, 1] = pts[k, 0], pts[k, 1]
+        count += 1
+    if count == 1 and out[0, 0] == bx and out[0, 1] == by:
+        return _KEEP_B  # b is the only corner that matters: already taut here
+    return count
+
+
+def _taut_candidate_exact(a: np.ndarray, b: np.ndarray, c: np.ndarray, corners: np.ndarray) -> np.ndarray | None:
+    """_taut_candidate with exact orientation signs (rational fallback)."""
     side = orient_points(a, c, b)
     if side == 0:
         # a, b, c collinear: b is dropped when a sees c (it does if b lies between them).
