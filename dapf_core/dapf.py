@@ -74,7 +74,7 @@ def descend(
     g = (goal[0] + 1) * width + goal[1] + 1
     heap_v = np.empty(size, dtype=np.float64)  # every node is pushed at most once
     heap_n = np.empty(size, dtype=np.int64)
-    parent = np.full(size, -2, dtype=np.int64)  # -2: not seen yet, -1: the start
+    parent = np.full(size, -2, dtype=np.int32 if size < 2**31 else np.int64)  # -2: not seen yet, -1: the start
     minima = np.empty(size, dtype=np.int64)
     state = np.zeros(_STATE_SIZE, dtype=np.int64)
     last = np.zeros(1, dtype=np.float64)
@@ -203,27 +203,57 @@ def _labelled_grid(scenario: Scenario, free_space: FreeSpace, dh: float) -> Grid
 
 @njit(cache=True, nogil=True)
 def _label_free(blocked, labels):
-    """Label the 8-connected parts of the free nodes 1, 2, ... in raster order (0: blocked)."""
+    """Label the 8-connected parts of the free nodes 1, 2, ... in raster order (0: blocked).
+
+    One raster pass joins each node to its already-seen neighbours (union-find over nodes),
+    a second numbers the parts by their first node, as scipy.ndimage.label does.
+    """
     ny, nx = blocked.shape
-    queue = np.empty(ny * nx, dtype=np.int64)
-    current = 0
-    for i0 in range(ny):
-        for j0 in range(nx):
-            if blocked[i0, j0] or labels[i0, j0]:
+    root = np.empty(ny * nx, dtype=np.int32)
+    for i in range(ny):
+        for j in range(nx):
+            if blocked[i, j]:
                 continue
-            current += 1
-            labels[i0, j0] = current
-            head, tail = 0, 1
-            queue[0] = i0 * nx + j0
-            while head < tail:
-                i, j = queue[head] // nx, queue[head] % nx
-                head += 1
-                for a in range(max(0, i - 1), min(ny, i + 2)):
-                    for b in range(max(0, j - 1), min(nx, j + 2)):
-                        if not blocked[a, b] and not labels[a, b]:
-                            labels[a, b] = current
-                            queue[tail] = a * nx + b
-                            tail += 1
+            here = i * nx + j
+            up = i > 0 and not blocked[i - 1, j]
+            up_left = i > 0 and j > 0 and not blocked[i - 1, j - 1]
+            up_right = i > 0 and j + 1 < nx and not blocked[i - 1, j + 1]
+            left = j > 0 and not blocked[i, j - 1]
+            # Seen neighbours that touch each other are already one part: join only the others.
+            if up:
+                root[here] = here - nx
+            elif up_right:
+                root[here] = here - nx + 1
+                other = here - nx - 1 if up_left else here - 1 if left else -1
+                if other >= 0:
+                    r1, r2 = _find(root, here - nx + 1), _find(root, other)
+                    if r1 != r2:
+                        root[max(r1, r2)] = min(r1, r2)
+            elif up_left:
+                root[here] = here - nx - 1
+            elif left:
+                root[here] = here - 1
+            else:
+                root[here] = here
+    number = np.zeros(ny * nx, dtype=np.int32)
+    count = 0
+    for i in range(ny):
+        for j in range(nx):
+            if blocked[i, j]:
+                continue
+            r = _find(root, i * nx + j)
+            if number[r] == 0:
+                count += 1
+                number[r] = count
+            labels[i, j] = number[r]
+
+
+@njit(cache=True, nogil=True)
+def _find(root, k):
+    while root[k] != k:
+        root[k] = root[root[k]]
+        k = root[k]
+    return k
 
 
 def dapf_plan(

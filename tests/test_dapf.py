@@ -188,3 +188,18 @@ def test_start_equal_to_goal_is_found_with_no_walk():
     for key in ("dapf", "pruned", "tight", "vg"):
         r = getattr(plans, key)
         assert r.found and r.length == 0.0 and tuple(r.path[0]) == tuple(r.path[-1]) == (3.0, 3.0)
+
+
+def test_grid_labels_equal_scipy_ndimage_label():
+    """The compiled 8-connected labelling numbers the parts like ndimage.label (raster order)."""
+    from scipy import ndimage
+
+    from dapf_core.dapf import _label_free
+
+    rng = np.random.default_rng(0)
+    for k in range(40):
+        blocked = rng.random((rng.integers(1, 40), rng.integers(1, 50))) < rng.uniform(0.1, 0.9)
+        want, _ = ndimage.label(~blocked, structure=np.ones((3, 3)))
+        got = np.zeros(blocked.shape, dtype=np.int32)
+        _label_free(blocked, got)
+        assert np.array_equal(got, want), k
