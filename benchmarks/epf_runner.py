@@ -1,8 +1,9 @@
 """Run extremitypathfinder on free-space polygons read from stdin (JSON lines); print timings.
 
 Runs inside its own venv (extremitypathfinder 2.7.2 pins numpy < 2), so it imports nothing
-from dapf; with numba in that venv extremitypathfinder uses its JIT. Each input line: {"id", "boundary": [[x,y],...] CCW, "holes": [[[x,y],...] CW],
-"start": [x,y], "goal": [x,y]}; each output line: {"id", "seconds", "length", "path"}.
+from dapf; with numba in that venv, extremitypathfinder uses its JIT. Each input line: {"id",
+"boundary": [[x,y],...] CCW, "holes": [[[x,y],...] CW], "start": [x,y], "goal": [x,y]}; each output
+line: {"id", "seconds", "length", "path"}.
 """
 
 import json

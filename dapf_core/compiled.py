@@ -11,7 +11,7 @@ never when it only loads its cache.
 from __future__ import annotations
 
 import sys
-from typing import Callable
+from collections.abc import Callable
 
 from numba.core import event
 

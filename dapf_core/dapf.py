@@ -12,6 +12,7 @@ its position. The path is the chain of nodes by which each one was first reached
 from __future__ import annotations
 
 import time
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -279,16 +280,16 @@ def dapf_plan(
         budget.check()
         if attempt:
             why = f"{why}, halved {attempt}x: the grid did not join start and goal"
-        *grid, labels = memo.grid_of(dh, lambda: _labelled_grid(scenario, free_space, dh))
+        xs, ys, blocked, labels = memo.grid_of(dh, partial(_labelled_grid, scenario, free_space, dh))
+        grid = (xs, ys, blocked)
         probe = Field(grid[0], grid[1], grid[2], {})
         s_node = attach_node(probe, free_space, start)
         g_node = attach_node(probe, free_space, goal)
         portals: Any = ()
         if s_node is not None and g_node is not None:
             if labels[s_node] != labels[g_node]:  # apart on the grid: through a neck?
-                grid_labels = labels
                 portals, labels = memo.portals_of(
-                    dh, lambda: grid_portals(grid[0], grid[1], grid[2], grid_labels, free_space, budget.check))
+                    dh, partial(grid_portals, grid[0], grid[1], grid[2], labels, free_space, budget.check))
             if labels[s_node] == labels[g_node]:
                 attractor = (float(grid[0][g_node[1]]), float(grid[1][g_node[0]]))
                 repeller = (float(grid[0][s_node[1]]), float(grid[1][s_node[0]]))

@@ -23,9 +23,9 @@ the narrowest gap between obstacles, and raised to respect the grid cell cap.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
-from typing import Callable
 
 import numpy as np
 import shapely

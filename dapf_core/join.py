@@ -9,8 +9,9 @@ rounding of the crossing points (callers check it).
 
 from __future__ import annotations
 
-import numpy as np
 import heapq
+
+import numpy as np
 
 
 def shortest_union(paths: list[np.ndarray]) -> np.ndarray:

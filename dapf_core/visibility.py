@@ -52,7 +52,7 @@ class VisibilityGraph:
 
     def warm(self) -> None:
         """Build what every query needs (the free space's edge grid), e.g. while the app is idle."""
-        self.free_space.edge_grid
+        _ = self.free_space.edge_grid
 
     def shortest_path(self, start, goal, budget: Budget = UNLIMITED) -> PlanResult:
         """Exact shortest free path from start to goal (a PlanResult timed by itself)."""

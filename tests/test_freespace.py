@@ -1,7 +1,6 @@
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
-from hypothesis import strategies as st
+from hypothesis import assume, given, settings, strategies as st
 from shapely.geometry import LineString, Point
 
 from dapf_core.edgegrid import FREE, UNSURE
@@ -112,7 +111,7 @@ def test_neck_points_are_pinches_and_midpoints_of_narrow_gaps():
     assert fs.neck_points(0.4).tolist() == [[60.0, 40.0]]  # the 0.5 gap is wider than 0.4
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 @given(integer_scenes(), st.integers(0, 2**31 - 1))
 def test_compiled_edge_grid_agrees_with_the_exact_path(obstacles, seed):
     """Every FREE / BLOCKED of the compiled test equals the exact numpy path; UNSURE defers to it."""
