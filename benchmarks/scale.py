@@ -1,11 +1,12 @@
 """How planning time and memory grow with the number of obstacles, at the paper's density.
 
-    python benchmarks/scale.py [--sizes 500,1000,2000] [--seed 0]
+    python benchmarks/scale.py [--sizes 500,1000,2000] [--seeds 3]
 
 Each size N gets a seeded paper-style scene (axis-aligned squares of side 10-30, at least 4
 apart, start and goal near opposite corners) in a square whose side grows as 750 sqrt(N / 200),
 so the density stays that of the paper's N = 200 in 750 x 750. Each is planned once, cold, by
-`plan` in a fresh process (so its peak memory is its own). Prints per size
+`plan` in a fresh process (so its peak memory is its own), for seeds 0 .. `--seeds` - 1
+(medians over them are printed: scenes differ, and the machine is shared). Prints per size
 `n=<N> dapf_s=<x> vg_s=<y> total_s=<z> rss_mb=<m>` (dapf_s: DAPF with pruning and tightening,
 vg_s: one VG query, both including the free space they build; rss_mb: the process's peak
 resident memory) and, last, the exponents k of time ~ N^k fitted over the sizes.
@@ -52,7 +53,8 @@ def one(n: int, seed: int) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--sizes", default="500,1000,2000")
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seeds", type=int, default=3, help="scenes per size (one fresh process each); medians")
+    ap.add_argument("--seed", type=int, default=0, help=argparse.SUPPRESS)  # the child's scene
     ap.add_argument("--one", type=int, default=None, help=argparse.SUPPRESS)  # the per-size child process
     args = ap.parse_args()
     if args.one is not None:
@@ -60,12 +62,15 @@ def main() -> None:
         return
     rows = []
     for n in (int(v) for v in args.sizes.split(",")):
-        out = subprocess.run([sys.executable, __file__, "--one", str(n), "--seed", str(args.seed)], capture_output=True,
-                             text=True, check=True)
-        row = json.loads(out.stdout.splitlines()[-1])
+        runs = []
+        for seed in range(args.seeds):
+            out = subprocess.run([sys.executable, __file__, "--one", str(n), "--seed", str(seed)],
+                                 capture_output=True, text=True, check=True)
+            runs.append(json.loads(out.stdout.splitlines()[-1]))
+        row = {key: float(np.median([r[key] for r in runs])) for key in runs[0]}
         rows.append(row)
         print(f"n={n} dapf_s={row['dapf_s']:.3f} vg_s={row['vg_s']:.3f} total_s={row['total_s']:.3f} "
-              f"rss_mb={row['rss_mb']:.0f}  (tight/vg {row['tight_over_vg']:.4f}, vg nodes {row['vg_nodes']})", flush=True)
+              f"rss_mb={row['rss_mb']:.0f}  (tight/vg {row['tight_over_vg']:.4f}, vg nodes {row['vg_nodes']:.0f})", flush=True)
     if len(rows) >= 2:
         logn = np.log([r["n"] for r in rows])
         fit = {key: float(np.polyfit(logn, np.log([r[key] for r in rows]), 1)[0]) for key in ("dapf_s", "vg_s", "total_s")}

@@ -91,7 +91,8 @@ class VisibilityGraph:
     def _search(self, s, g, inside, bound, budget: Budget):
         """A* from s to g over the bitangent edges among `inside`, within `bound`; (chain, counts).
 
-        Visibility is tested only for the edges the search relaxes. An edge the float filter
+        Lazy: an edge's visibility is tested only when the search pops it (it would close its
+        end node), so edges that never come up cost nothing. An edge the float filter
         could not decide is taken as visible for the search; every edge of the path found is
         then checked by the exact test, and any that fails is recorded and the search rerun.
         chain is None when no path lies within the bound.
@@ -105,20 +106,20 @@ class VisibilityGraph:
             score = np.full(n + 2, np.inf)
             parent = np.full(n + 2, -1, dtype=np.int64)
             closed = np.zeros(n + 2, dtype=np.bool_)
-            heap_keys = np.empty(64, dtype=np.float64)
-            heap_ids = np.empty(64, dtype=np.int64)
-            count = np.zeros(1, dtype=np.int64)
+            heap = (np.empty(64, dtype=np.float64), np.empty(64, dtype=np.int64))
+            entries = (np.empty(64, dtype=np.int64), np.empty(64, dtype=np.int64), np.empty(64, dtype=np.float64))
+            count = np.zeros(2, dtype=np.int64)  # heap size, entries made
             counts = np.zeros(3, dtype=np.int64)  # expansions, tests, visible edges
             stamp = np.full(len(grid.vertices), -1, dtype=np.int64)
             mark = np.zeros(1, dtype=np.int64)
             state = 0
             while state == 0:
                 budget.check()
-                state, heap_keys, heap_ids = _astar(
+                state, heap, entries = _astar(
                     *grid.arrays(), stamp, mark, self.nodes, self.node_ring, self.node_pinch,
                     np.ascontiguousarray(inside, dtype=np.int64), float(s[0]), float(s[1]), float(g[0]), float(g[1]),
                     float(bound), self._cache, keys[:, 0].copy(), keys[:, 1].copy(), values, score, parent, closed,
-                    heap_keys, heap_ids, count, counts, _ROUND_POPS)
+                    heap, entries, count, counts, _ROUND_POPS)
             self.segment_tests += int(counts[1])
             if state == _NO_PATH:
                 return None, counts
@@ -168,44 +169,35 @@ def _tangent(verts, nxt, prv, node_ring, node_pinch, k, nodes, wx, wy):
 @njit(cache=True, nogil=True)
 def _astar(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, cell_edges, stamp, mark,
            nodes, node_ring, node_pinch, inside, sx, sy, gx, gy, bound, cache, doubt_u, doubt_v, doubt_free,
-           score, parent, closed, heap_keys, heap_ids, count, counts, pops):
-    """Up to `pops` expansions of A* (heuristic: the straight distance to g); state in the arrays.
+           score, parent, closed, heap, entries, count, counts, pops):
+    """Up to `pops` pops of lazy A* (heuristic: the straight distance to g); state in the arrays.
 
-    Node ids: 0 .. N-1 the graph's nodes, N the start, N + 1 the goal. Only nodes in `inside`
-    are candidates, and only edges whose f = score + length + distance to g stays within
-    `bound`. Returns (state, heap keys, heap ids): the heap may have been grown.
+    Node ids: 0 .. N-1 the graph's nodes, N the start, N + 1 the goal. An entry (node, from,
+    cost) is pushed for every bitangent candidate edge among the nodes in `inside` whose
+    f = cost + distance to g stays within `bound`, untested; a popped entry whose node is still
+    open has its edge tested then (cache first), and closes the node if it is visible.
+    Returns (state, heap, entries): they may have been grown. counts: expansions, tests, edges.
     """
+    heap_keys, heap_ids = heap
+    ent_node, ent_from, ent_cost = entries
     n = len(nodes)
     start, goal = n, n + 1
     ends_free = n >= 0  # a typed bool, not a literal (one specialisation of segment_status)
-    if score[start] == np.inf and count[0] == 0 and counts[0] == 0:
-        score[start] = 0.0
-        heap_keys[0], heap_ids[0], count[0] = np.hypot(gx - sx, gy - sy), start, 1
+    if count[1] == 0:
+        ent_node[0], ent_from[0], ent_cost[0] = start, -1, 0.0
+        heap_keys[0], heap_ids[0] = np.hypot(gx - sx, gy - sy), 0
+        count[0], count[1] = 1, 1
     for _ in range(pops):
         if count[0] == 0:
-            return _NO_PATH, heap_keys, heap_ids
-        f, u = heap_pop(heap_keys, heap_ids, count)
-        if closed[u]:
+            return _NO_PATH, (heap_keys, heap_ids), (ent_node, ent_from, ent_cost)
+        f, e = heap_pop(heap_keys, heap_ids, count)
+        v = ent_node[e]
+        if closed[v]:
             continue
-        closed[u] = True
-        if u == goal:
-            return _FOUND, heap_keys, heap_ids
-        counts[0] += 1
-        ux, uy = (sx, sy) if u == start else (nodes[u, 0], nodes[u, 1])
-        base = score[u]
-        for m in range(len(inside) + 1):
-            v = inside[m] if m < len(inside) else goal
-            if closed[v] or v == u:
-                continue
-            vx, vy = (gx, gy) if v == goal else (nodes[v, 0], nodes[v, 1])
-            step = np.hypot(vx - ux, vy - uy)
-            cand = base + step
-            if cand >= score[v] or cand + np.hypot(gx - vx, gy - vy) > bound:
-                continue
-            if u != start and not _tangent(verts, nxt, prv, node_ring, node_pinch, u, nodes, vx, vy):
-                continue
-            if v != goal and not _tangent(verts, nxt, prv, node_ring, node_pinch, v, nodes, ux, uy):
-                continue
+        u = ent_from[e]
+        vx, vy = (sx, sy) if v == start else (gx, gy) if v == goal else (nodes[v, 0], nodes[v, 1])
+        if u >= 0:
+            ux, uy = (sx, sy) if u == start else (nodes[u, 0], nodes[u, 1])
             lo, hi = min(u, v), max(u, v)
             state = _UNKNOWN
             if hi < n and len(cache):
@@ -224,13 +216,41 @@ def _astar(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, c
             if state == _BLOCKED:
                 continue
             counts[2] += 1
-            score[v] = cand
-            parent[v] = u
+        closed[v] = True
+        score[v] = ent_cost[e]
+        parent[v] = u
+        if v == goal:
+            return _FOUND, (heap_keys, heap_ids), (ent_node, ent_from, ent_cost)
+        counts[0] += 1
+        base = score[v]
+        for m in range(len(inside) + 1):
+            w = inside[m] if m < len(inside) else goal
+            if closed[w] or w == v:
+                continue
+            wx, wy = (gx, gy) if w == goal else (nodes[w, 0], nodes[w, 1])
+            cand = base + np.hypot(wx - vx, wy - vy)
+            f_w = cand + np.hypot(gx - wx, gy - wy)
+            if f_w > bound:
+                continue
+            if v != start and not _tangent(verts, nxt, prv, node_ring, node_pinch, v, nodes, wx, wy):
+                continue
+            if w != goal and not _tangent(verts, nxt, prv, node_ring, node_pinch, w, nodes, vx, vy):
+                continue
+            if count[1] == len(ent_node):
+                ent_node, ent_from, ent_cost = _grown(ent_node), _grown(ent_from), _grown(ent_cost)
             if count[0] == len(heap_keys):
-                grown_keys = np.empty(2 * len(heap_keys), dtype=np.float64)
-                grown_ids = np.empty(2 * len(heap_ids), dtype=np.int64)
-                for k in range(count[0]):  # loops, not slices: they compile much faster
-                    grown_keys[k], grown_ids[k] = heap_keys[k], heap_ids[k]
-                heap_keys, heap_ids = grown_keys, grown_ids
-            heap_push(heap_keys, heap_ids, count, cand + np.hypot(gx - vx, gy - vy), v)
-    return _SEARCHING, heap_keys, heap_ids
+                heap_keys, heap_ids = _grown(heap_keys), _grown(heap_ids)
+            k = count[1]
+            ent_node[k], ent_from[k], ent_cost[k] = w, v, cand
+            count[1] = k + 1
+            heap_push(heap_keys, heap_ids, count, f_w, k)
+    return _SEARCHING, (heap_keys, heap_ids), (ent_node, ent_from, ent_cost)
+
+
+@njit(cache=True, nogil=True)
+def _grown(values):
+    """A copy of `values` in an array twice as long (loops, not slices: they compile faster)."""
+    out = np.empty(2 * len(values), dtype=values.dtype)
+    for k in range(len(values)):
+        out[k] = values[k]
+    return out

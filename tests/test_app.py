@@ -6,6 +6,8 @@ import numpy as np
 import pytest
 from shapely.geometry import Polygon
 
+from dapf_core.planners import BY_NAME
+
 from .conftest import STATIC, assert_path_valid, served_in_browser
 
 pytestmark = pytest.mark.browser
@@ -38,7 +40,7 @@ def test_page_connects_plans_and_replans_on_moves(served):
     app, session, page = served
     plans = session.last_plans
     assert plans is not None and plans.vg.found and plans.dapf.found
-    assert "| visibility graph | yes |" in app.tab_of(session).panel.stats.content
+    assert f"| {BY_NAME['vg'].label} | yes |" in app.tab_of(session).panel.stats.content
     first = plans.vg.length
 
     assert session.move_endpoint("start", (120.0, 300.0))
