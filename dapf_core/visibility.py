@@ -83,7 +83,7 @@ class VisibilityGraph:
             if chain is not None:
                 path = np.vstack([s, self.nodes[chain], g]) if len(chain) else np.array([s, g])
                 return found_path(path, time.perf_counter() - t0, nodes=int(len(inside)), edges=int(counts[2]),
-                                  expanded=int(counts[0]))
+                                  tests=int(counts[1]))
             if last:
                 return not_found("no path in the visibility graph", time.perf_counter() - t0)
             bound = min(direct + 2.0 * (bound - direct), longest * (1 + 1e-9))
