@@ -11,21 +11,20 @@ its position. The path is the chain of nodes by which each one was first reached
 
 from __future__ import annotations
 
-import heapq
 import time
+from functools import partial
 
 import numpy as np
-from scipy import ndimage
+from numba import njit
 
 from .budget import UNLIMITED, Budget
-from .field import Field, FieldParams, compute_field, make_grid, rule_dh
+from .field import Field, FieldParams, Grid, GridMemo, compute_field, goal_start_terms, make_grid, rule_dh
 from .freespace import FreeSpace
+from .heap import heap_pop, heap_push
 from .portals import grid_portals, route_passages
 from .result import PlanResult, found_path, not_found
 from .scenario import Scenario
 from .visibility import VisibilityGraph
-
-_NODES_BEFORE_ROW = 24  # nodes of a row evaluated one by one before the row is computed whole
 
 
 def attach_node(field: Field, free_space: FreeSpace, point) -> tuple[int, int] | None:
@@ -55,83 +54,125 @@ def descend(
 ):
     """Best-first descent with memory; returns (node path or None, minima positions, visited).
 
-    `portals` ((node a, node b, via points), see portals.py) are extra neighbour pairs.
+    `portals` ((node a, node b, via points), see portals.py) are extra neighbour pairs. The
+    walk is compiled (`_walk`) and runs in slices of _SLICE pops with the budget checked
+    between them; potentials are computed node by node as the walk first sees them.
     """
     ny, nx = field.shape
     width = nx + 2  # a blocked border of one node removes all bounds checks
-    across: dict[int, list[int]] = {}
-    for (ai, aj), (bi, bj), _ in portals:
-        a, b = (ai + 1) * width + aj + 1, (bi + 1) * width + bj + 1
-        across.setdefault(a, []).append(b)
-        across.setdefault(b, []).append(a)
-    inf = float("inf")
-    border = [inf] * width
-    # Potentials by node while a row is touched a few times, then the whole row as a list:
-    # a walk across the grid costs a few nodes per row, a basin filled costs its rows.
-    rows: list[list[float] | None] = [border] + [None] * ny + [border]
-    touched = [0] * (ny + 2)
-    at_node = field.node_value()
-
-    def value(node: int) -> float:
-        i = node // width
-        row = rows[i]
-        if row is not None:
-            return row[node - i * width]
-        touched[i] += 1
-        if touched[i] > _NODES_BEFORE_ROW:
-            row = rows[i] = [inf, *field.rows(i - 1, i)[0].tolist(), inf]
-            return row[node - i * width]
-        j = node - i * width - 1
-        return at_node(i - 1, j) if 0 <= j < nx else inf
-
+    size = (ny + 2) * width
+    pairs = [((ai + 1) * width + aj + 1, (bi + 1) * width + bj + 1) for (ai, aj), (bi, bj), _ in portals]
+    ends = np.array(pairs + [(b, a) for a, b in pairs], dtype=np.int64).reshape(-1, 2)
+    ends = ends[np.argsort(ends[:, 0], kind="stable")]
+    term = field.obstacle_term if field.obstacle_term is not None else np.zeros((0, 0))
+    grid = (np.ascontiguousarray(field.blocked), np.ascontiguousarray(term, dtype=np.float64), field.obstacle_term is not None,
+            np.ascontiguousarray(field.xs, dtype=np.float64), np.ascontiguousarray(field.ys, dtype=np.float64),
+            *field.attractor, *field.repeller)
     s = (start[0] + 1) * width + start[1] + 1
     g = (goal[0] + 1) * width + goal[1] + 1
-    if value(s) == inf or value(g) == inf:
-        return None, [], 0
-    offsets = (1, -1, width, -width, width + 1, width - 1, -width + 1, -width - 1)
-    parent = {s: -1}  # every node seen: pushed once (free) or never (blocked)
-    heap = [(value(s), s)]
-    minima: list[int] = []
-    last_value = heap[0][0]
-    last_node = s
-    descending = True
-    visited = 0
-    while heap:
-        here, u = heapq.heappop(heap)
-        visited += 1
-        if not visited & 4095:
-            budget.check()
-        if here > last_value and descending:
-            minima.append(last_node)  # stuck: no lower neighbour left, climb out
-            descending = False
-        elif here < last_value:
-            descending = True
-        last_value, last_node = here, u
-        if u == g:
+    heap_v = np.empty(size, dtype=np.float64)  # every node is pushed at most once
+    heap_n = np.empty(size, dtype=np.int64)
+    parent = np.full(size, -2, dtype=np.int32 if size < 2**31 else np.int64)  # -2: not seen yet, -1: the start
+    minima = np.empty(size, dtype=np.int64)
+    state = np.zeros(_STATE_SIZE, dtype=np.int64)
+    last = np.zeros(1, dtype=np.float64)
+    while True:
+        budget.check()
+        _walk(*grid, width, s, g, np.ascontiguousarray(ends[:, 0]), np.ascontiguousarray(ends[:, 1]),
+              heap_v, heap_n, parent, minima, state, last, _SLICE)
+        if state[_DONE]:
             break
+    visited = int(state[_VISITED])
+    if state[_DONE] != _REACHED:
+        return None, [], visited
+    chain = [g]
+    while parent[chain[-1]] >= 0:
+        chain.append(int(parent[chain[-1]]))
+    chain.reverse()
+    chain_arr = np.array(chain, dtype=np.int64)
+    nodes = np.column_stack([chain_arr // width - 1, chain_arr % width - 1])
+    found = minima[: state[_MINIMA]]
+    minima_nodes = np.column_stack([found // width - 1, found % width - 1]).reshape(-1, 2)
+    return nodes, minima_nodes, visited
+
+
+_SLICE = 1 << 18  # pops between budget checks (a few ms compiled)
+_STATE_SIZE = 7
+_HEAP, _VISITED, _MINIMA, _LAST_NODE, _DESCENDING, _DONE, _STARTED = range(_STATE_SIZE)  # heap size first (heap.py)
+_REACHED, _EXHAUSTED = 1, 2
+_goal_start_terms = njit(cache=True, nogil=True)(goal_start_terms)
+
+
+@njit(cache=True, nogil=True)
+def _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, node):
+    """V_total at padded node `node`, +inf off the grid or where blocked (the Field's formula)."""
+    i = node // width - 1
+    j = node - (i + 1) * width - 1
+    if i < 0 or i >= blocked.shape[0] or j < 0 or j >= blocked.shape[1] or blocked[i, j]:
+        return np.inf
+    v = _goal_start_terms(xs[j], ys[i], k_g, gx, gy, k_r, sx, sy, clamp)
+    return v + term[i, j] if has_term else v
+
+
+@njit(cache=True, nogil=True)
+def _walk(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, s, g, port_from, port_to,
+          heap_v, heap_n, parent, minima, state, last, pops):
+    """Up to `pops` steps of Fig. 2 with memory; all of its state lives in the arrays passed.
+
+    Pops the lowest (value, node) seen; a pop above the previous one after descending marks
+    that previous node a local minimum. state[_DONE] becomes _REACHED or _EXHAUSTED.
+    """
+    if not state[_STARTED]:
+        state[_STARTED] = 1
+        vs = _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, s)
+        vg = _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, g)
+        if vs == np.inf or vg == np.inf:
+            state[_DONE] = _EXHAUSTED
+            return
+        parent[s] = -1
+        heap_push(heap_v, heap_n, state, vs, s)
+        last[0] = vs
+        state[_LAST_NODE] = s
+        state[_DESCENDING] = 1
+    offsets = (1, -1, width, -width, width + 1, width - 1, -width + 1, -width - 1)
+    for _ in range(pops):
+        if state[_HEAP] == 0:
+            state[_DONE] = _EXHAUSTED
+            return
+        here, u = heap_pop(heap_v, heap_n, state)
+        state[_VISITED] += 1
+        if here > last[0] and state[_DESCENDING]:
+            minima[state[_MINIMA]] = state[_LAST_NODE]  # stuck: no lower neighbour left, climb out
+            state[_MINIMA] += 1
+            state[_DESCENDING] = 0
+        elif here < last[0]:
+            state[_DESCENDING] = 1
+        last[0] = here
+        state[_LAST_NODE] = u
+        if u == g:
+            state[_DONE] = _REACHED
+            return
         for off in offsets:
             w = u + off
-            if w not in parent:
+            if parent[w] == -2:
                 parent[w] = u
-                v = value(w)
-                if v != inf:
-                    heapq.heappush(heap, (v, w))
-        if across and u in across:
-            for w in across[u]:
-                if w not in parent:
-                    parent[w] = u
-                    heapq.heappush(heap, (value(w), w))
-    else:
-        return None, [], visited
-    chain = []
-    u = g
-    while u != -1:
-        chain.append(u)
-        u = parent[u]
-    chain.reverse()
-    nodes = np.array([(c // width - 1, c % width - 1) for c in chain], dtype=np.int64)
-    minima_nodes = np.array([(c // width - 1, c % width - 1) for c in minima], dtype=np.int64).reshape(-1, 2)
-    return nodes, minima_nodes, visited
+                v = _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, w)
+                if v != np.inf:
+                    heap_push(heap_v, heap_n, state, v, w)
+        k, hi = 0, len(port_from)  # the first portal from u (sorted), by bisection
+        while k < hi:
+            mid = (k + hi) // 2
+            if port_from[mid] < u:
+                k = mid + 1
+            else:
+                hi = mid
+        while k < len(port_from) and port_from[k] == u:
+            w = port_to[k]
+            if parent[w] == -2:
+                parent[w] = u
+                heap_push(heap_v, heap_n, state, _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp,
+                                                    width, w), w)
+            k += 1
 
 
 def _through_passages(points: np.ndarray, nodes: np.ndarray, passages) -> np.ndarray:
@@ -150,8 +191,71 @@ def _through_passages(points: np.ndarray, nodes: np.ndarray, passages) -> np.nda
     return np.array(out, dtype=float)
 
 
+def _labelled_grid(scenario: Scenario, free_space: FreeSpace, dh: float) -> Grid:
+    """The grid for spacing dh with its free nodes' 8-connected component labels."""
+    xs, ys, blocked = make_grid(scenario, free_space, dh)
+    labels = np.zeros(blocked.shape, dtype=np.int32)
+    _label_free(np.ascontiguousarray(blocked), labels)
+    return xs, ys, blocked, labels
+
+
+@njit(cache=True, nogil=True)
+def _label_free(blocked, labels):
+    """Label the 8-connected parts of the free nodes 1, 2, ... in raster order (0: blocked).
+
+    One raster pass joins each node to its already-seen neighbours (union-find over nodes),
+    a second numbers the parts by their first node, as scipy.ndimage.label does.
+    """
+    ny, nx = blocked.shape
+    root = np.empty(ny * nx, dtype=np.int32)
+    for i in range(ny):
+        for j in range(nx):
+            if blocked[i, j]:
+                continue
+            here = i * nx + j
+            up = i > 0 and not blocked[i - 1, j]
+            up_left = i > 0 and j > 0 and not blocked[i - 1, j - 1]
+            up_right = i > 0 and j + 1 < nx and not blocked[i - 1, j + 1]
+            left = j > 0 and not blocked[i, j - 1]
+            # Seen neighbours that touch each other are already one part: join only the others.
+            if up:
+                root[here] = here - nx
+            elif up_right:
+                root[here] = here - nx + 1
+                other = here - nx - 1 if up_left else here - 1 if left else -1
+                if other >= 0:
+                    r1, r2 = _find(root, here - nx + 1), _find(root, other)
+                    if r1 != r2:
+                        root[max(r1, r2)] = min(r1, r2)
+            elif up_left:
+                root[here] = here - nx - 1
+            elif left:
+                root[here] = here - 1
+            else:
+                root[here] = here
+    number = np.zeros(ny * nx, dtype=np.int32)
+    count = 0
+    for i in range(ny):
+        for j in range(nx):
+            if blocked[i, j]:
+                continue
+            r = _find(root, i * nx + j)
+            if number[r] == 0:
+                count += 1
+                number[r] = count
+            labels[i, j] = number[r]
+
+
+@njit(cache=True, nogil=True)
+def _find(root, k):
+    while root[k] != k:
+        root[k] = root[root[k]]
+        k = root[k]
+    return k
+
+
 def dapf_plan(
-    scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: dict | None = None,
+    scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: GridMemo | None = None,
     budget: Budget = UNLIMITED,
 ) -> tuple[PlanResult, Field | None]:
     """Field + descent on one grid, with passages (portals.py) where it does not resolve a neck.
@@ -159,8 +263,8 @@ def dapf_plan(
     Neck portals join the two sides of every neck; if start and goal are still apart (or one
     has no node in sight), passages along the free space's own shortest
     route join the grid parts it visits, so DAPF finds a path whenever the free space connects
-    start and goal. `memo` (a dict kept while the obstacles stay the same) reuses grids,
-    portals, obstacle terms and the route's visibility graph.
+    start and goal. `memo` (kept while the obstacles stay the same) reuses grids, portals,
+    obstacle terms and the route's visibility graph.
     """
     t0 = time.perf_counter()
     start, goal = scenario.start, scenario.goal
@@ -168,23 +272,15 @@ def dapf_plan(
         return not_found("goal is not reachable from start", time.perf_counter() - t0, local_minima=0), None
     if tuple(start) == tuple(goal):  # already there: no grid, no walk
         return found_path(np.array([start, goal], dtype=float), time.perf_counter() - t0, local_minima=0, minima=[]), None
-    memo = memo if memo is not None else {}
-    dh_key = ("dh", params.dh, params.max_cells)
-    dh, why = memo[dh_key] if dh_key in memo else rule_dh(scenario, free_space, params)
-    memo[dh_key] = (dh, why)
+    memo = memo if memo is not None else GridMemo()
+    dh, why = memo.spacing_of(params, lambda: rule_dh(scenario, free_space, params))
     budget.check()
-    grid = memo.get(("grid", dh))
-    if grid is None:
-        grid = make_grid(scenario, free_space, dh)
-        labels, _ = ndimage.label(~grid[2], structure=np.ones((3, 3)))
-        grid = memo[("grid", dh)] = (*grid, labels)
-    xs, ys, blocked, labels = grid
+    xs, ys, blocked, labels = memo.grid_of(dh, partial(_labelled_grid, scenario, free_space, dh))
     probe = Field(xs, ys, blocked, {})
     s_node = attach_node(probe, free_space, start)
     g_node = attach_node(probe, free_space, goal)
-    if ("portals", dh) not in memo:  # every neck: the descent may take one where it likes
-        memo[("portals", dh)] = grid_portals(xs, ys, blocked, labels, free_space, budget.check)
-    passages, labels = memo[("portals", dh)]
+    # Every neck: the descent may take one where it likes.
+    passages, labels = memo.portals_of(dh, partial(grid_portals, xs, ys, blocked, labels, free_space, budget.check))
     lead_in = lead_out = np.zeros((0, 2))
     routed = bool(s_node is None or g_node is None or labels[s_node] != labels[g_node])
     if routed:  # still apart: follow the free space's own route through whatever necks it takes
@@ -220,19 +316,18 @@ def dapf_plan(
     return found_path(path, time.perf_counter() - t0, **stats), field
 
 
-def _route(free_space: FreeSpace, memo: dict, start, goal, budget: Budget) -> np.ndarray:
+def _route(free_space: FreeSpace, memo: GridMemo, start, goal, budget: Budget) -> np.ndarray:
     """The exact shortest free path start -> goal (the visibility graph and the last route
     kept in `memo`: the descent from the goal reuses the start's, reversed)."""
     key = (tuple(map(float, start)), tuple(map(float, goal)))
-    if memo.get("route", (None,))[0] == key:
-        return memo["route"][1]
-    if memo.get("route", (None,))[0] == key[::-1]:
-        return memo["route"][1][::-1].copy()
-    graph = memo.get("route_graph")
-    if graph is None:
-        graph = memo["route_graph"] = VisibilityGraph(free_space)
-    result = graph.shortest_path(start, goal, budget)
+    if memo.route is not None and memo.route[0] == key:
+        return memo.route[1]
+    if memo.route is not None and memo.route[0] == key[::-1]:
+        return memo.route[1][::-1].copy()
+    if memo.route_graph is None:
+        memo.route_graph = VisibilityGraph(free_space)
+    result = memo.route_graph.shortest_path(start, goal, budget)
     if not result.found:  # the free space connects them (checked): the VG is exact
         raise RuntimeError(f"no visibility route between connected points: {result.reason}")
-    memo["route"] = (key, result.path)
+    memo.route = (key, result.path)
     return result.path

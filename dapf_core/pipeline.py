@@ -7,13 +7,13 @@ from dataclasses import replace
 
 from .budget import Budget
 from .dapf import dapf_plan
-from .field import Field, FieldParams
+from .field import Field, FieldParams, GridMemo
 from .freespace import FreeSpace
 from .geometry import polyline_length
 from .join import shortest_union
 from .params import Pruning
 from .portals import NECK_CELLS
-from .prune import neck_waypoints, prune, pull_through, tighten
+from .prune import TautMemo, neck_waypoints, prune, pull_through, tighten
 from .result import PlanResult, found_path, not_found
 from .scenario import Scenario
 
@@ -21,7 +21,7 @@ _LINK_NECKS = 10.0  # neck points up to this many neck widths apart may be joine
 
 
 def dapf_pipeline(
-    scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: dict, pruning: Pruning, budget: Budget,
+    scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: GridMemo, pruning: Pruning, budget: Budget,
 ) -> tuple[PlanResult, Field | None, PlanResult, PlanResult]:
     """DAPF (one or two descents) with its pruning and tightening, all within one budget.
 
@@ -61,18 +61,18 @@ def dapf_pipeline(
     raw_length = polyline_length(dapf.path) + 1e-9
     candidates = [c for i, c in enumerate(candidates) if i == 0 or polyline_length(c[1]) <= raw_length]
     t2 = time.perf_counter()
-    known: dict = {}
-    tight_paths = [tighten(path, free_space, budget=budget, known=known) for _, path in candidates]
+    worked = TautMemo()
+    tight_paths = [tighten(path, free_space, budget=budget, memo=worked) for _, path in candidates]
     k = min(range(len(tight_paths)), key=lambda i: polyline_length(tight_paths[i]))
     source = candidates[k][0]
     best = tight_paths[k]
     if field is not None:  # change sides at a neck the descent went around, when shorter
         width = NECK_CELLS * max(field.spacing)
-        if ("necks", width) not in memo:
-            memo[("necks", width)] = neck_waypoints(free_space, width, _LINK_NECKS * width)
-        pulled = pull_through(best, free_space, memo[("necks", width)], _LINK_NECKS * width, budget)
+        if width not in memo.necks:
+            memo.necks[width] = neck_waypoints(free_space, width, _LINK_NECKS * width)
+        pulled = pull_through(best, free_space, memo.necks[width], _LINK_NECKS * width, budget)
         if pulled is not best:
-            pulled = tighten(pulled, free_space, budget=budget, known=known)
+            pulled = tighten(pulled, free_space, budget=budget, memo=worked)
             best = pulled if polyline_length(pulled) < polyline_length(best) else best
     tight_seconds = time.perf_counter() - t2
     pruned = found_path(candidates[k][1], prune_seconds, descent_from=source)

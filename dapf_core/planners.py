@@ -17,7 +17,7 @@ from typing import Any, Literal
 
 from .budget import Budget, TimeLimitReached
 from .classic import classic_plan
-from .field import FieldParams
+from .field import FieldParams, GridMemo
 from .freespace import FreeSpace
 from .params import Pruning
 from .pipeline import dapf_pipeline
@@ -38,7 +38,7 @@ class PlanContext:
     params: FieldParams
     pruning: Pruning
     time_limit: float | None
-    memo: dict
+    memo: GridMemo
     graph: VisibilityGraph | None
     build_seconds: float
     earlier: Mapping[str, RunOutput] = dataclass_field(default_factory=dict)

@@ -14,11 +14,13 @@ shortest way over the path's own segments and free segments to and between neck 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from .budget import UNLIMITED, Budget
+from .edgegrid import _orient
 from .freespace import FreeSpace
 from .geometry import orient, orient_points, polyline_length
 
@@ -38,7 +40,7 @@ def prune(path: np.ndarray, free_space: FreeSpace, budget: Budget = UNLIMITED) -
         while nxt < n - 1:
             hi = min(n, nxt + 1 + batch)
             cand = np.arange(nxt + 1, hi)
-            ok = free_space.segments_free(np.repeat(path[anchor][None], len(cand), axis=0), path[cand])
+            ok = free_space.segments_free(np.repeat(path[anchor][None], len(cand), axis=0), path[cand], ends_free=True)
             if ok.all():
                 nxt = hi - 1
                 batch *= 2
@@ -51,33 +53,52 @@ def prune(path: np.ndarray, free_space: FreeSpace, budget: Budget = UNLIMITED) -
     return path[keep]
 
 
+class TautMemo:
+    """Waypoint triples (a, b, c) already worked out in one free space, and what replaces b:
+    the corners of the taut way from a to c (possibly none), or None when b stays. Shared by
+    the tightenings of one plan, so later passes and paths redo only triples not seen."""
+
+    def __init__(self) -> None:
+        self._done: dict[bytes, list[np.ndarray] | None] = {}
+
+    def knows(self, triple: np.ndarray) -> bool:
+        return triple.tobytes() in self._done
+
+    def replacement(self, triple: np.ndarray) -> list[np.ndarray] | None:
+        return self._done[triple.tobytes()]
+
+    def record(self, triple: np.ndarray, corners: list[np.ndarray] | None) -> None:
+        self._done[triple.tobytes()] = corners
+
+
 def tighten(
-    path: np.ndarray, free_space: FreeSpace, max_passes: int = 20, budget: Budget = UNLIMITED, known: dict | None = None,
+    path: np.ndarray, free_space: FreeSpace, max_passes: int = 20, budget: Budget = UNLIMITED,
+    memo: TautMemo | None = None,
 ) -> np.ndarray:
     """Pull the path taut around the obstacle corners it already wraps (repeat until stable).
 
     Red-black passes: first every odd waypoint is replaced between its two (fixed) neighbours,
     then every even one. The replacements of a half-pass are independent, so all their
-    candidate chains are checked against the free space in one batched call. `known` (triple
-    -> replacement, None: keep b) may be shared by tightenings in the same free space.
+    candidate chains are checked against the free space in one batched call. `memo` may be
+    shared by tightenings in the same free space.
     """
     path = np.asarray(path, dtype=float)
     corners = free_space.vertices[free_space.reflex]
-    known = {} if known is None else known  # later passes (and paths) redo only triples not seen
+    memo = TautMemo() if memo is None else memo
     still = 0  # consecutive half-passes that changed nothing
     for half in range(2 * max_passes):
         if len(path) <= 2 or still == 2:
             break
         budget.check()
-        todo = {}
+        todo: dict[bytes, tuple[np.ndarray, np.ndarray | None]] = {}
         for k in range(1 + half % 2, len(path) - 1, 2):
-            key = path[k - 1 : k + 2].tobytes()
-            if key not in known and key not in todo:
-                todo[key] = _taut_candidate(path[k - 1], path[k], path[k + 1], corners)
-        _settle(todo, known, free_space)
+            triple = path[k - 1 : k + 2]
+            if not memo.knows(triple) and triple.tobytes() not in todo:
+                todo[triple.tobytes()] = (triple, _taut_candidate(path[k - 1], path[k], path[k + 1], corners))
+        _settle(list(todo.values()), memo, free_space)
         out, changed = [path[0]], False
         for k in range(1, len(path) - 1):
-            chain = known[path[k - 1 : k + 2].tobytes()] if k % 2 == (1 + half % 2) % 2 else None
+            chain = memo.replacement(path[k - 1 : k + 2]) if k % 2 == (1 + half % 2) % 2 else None
             if chain is None:
                 out.append(path[k])
             else:
@@ -93,26 +114,121 @@ def tighten(
     return path
 
 
-def _settle(todo: dict, known: dict, free_space: FreeSpace) -> None:
-    """Check each candidate's way a -> chain -> c in one free-space call; keep b where it fails."""
-    checks = [(key, way) for key, way in todo.items() if way is not None]
-    for key, way in todo.items():
+def _settle(todo: list[tuple[np.ndarray, np.ndarray | None]], memo: TautMemo, free_space: FreeSpace) -> None:
+    """Check each (triple, candidate way a -> corners -> c) in one free-space call and record it:
+    its corners where the way is free, None (keep b) where it is not or there is no candidate."""
+    checks = [(triple, way) for triple, way in todo if way is not None]
+    for triple, way in todo:
         if way is None:
-            known[key] = None
+            memo.record(triple, None)
     if not checks:
         return
     starts = np.vstack([way[:-1] for _, way in checks])
     ends = np.vstack([way[1:] for _, way in checks])
-    free = free_space.segments_free(starts, ends)
+    free = free_space.segments_free(starts, ends, ends_free=True)  # path points and corners are free
     first = np.cumsum([0] + [len(way) - 1 for _, way in checks[:-1]])
     ok = np.logical_and.reduceat(free, first)
-    for (key, way), good in zip(checks, ok.tolist()):
-        known[key] = list(way[1:-1]) if good else None
+    for (triple, way), good in zip(checks, ok.tolist()):
+        memo.record(triple, list(way[1:-1]) if good else None)
 
 
 def _taut_candidate(a: np.ndarray, b: np.ndarray, c: np.ndarray, corners: np.ndarray) -> np.ndarray | None:
     """The shortest a -> c way inside triangle abc around the corners in it, as (k, 2) points
-    from a to c, not yet checked free; None when it is b itself (nothing to gain)."""
+    from a to c, not yet checked free; None when it is b itself (nothing to gain).
+
+    Compiled (`_taut_way`) with float-filtered orientations; where the filter cannot decide
+    a sign, the exact version below (`_taut_candidate_exact`) answers.
+    """
+    out = np.empty((len(corners) + 1, 2))
+    k = _taut_way(float(a[0]), float(a[1]), float(b[0]), float(b[1]), float(c[0]), float(c[1]), corners, out)
+    if k == _UNSURE_WAY:
+        return _taut_candidate_exact(a, b, c, corners)
+    if k == _KEEP_B:
+        return None
+    return np.vstack([a, out[:k], c])
+
+
+_KEEP_B, _UNSURE_WAY = -1, -2
+
+
+@njit(cache=True, nogil=True)
+def _taut_way(ax, ay, bx, by, cx, cy, corners, out):
+    """_taut_candidate_exact in compiled form: writes the way's inner points to `out` and returns
+    their count, or _KEEP_B, or _UNSURE_WAY when an orientation sign is in doubt."""
+    side = _orient(ax, ay, cx, cy, bx, by)
+    if side == 2:
+        return _UNSURE_WAY
+    if side == 0:
+        return 0  # a, b, c collinear: b is dropped when a sees c
+    lox, hix = min(ax, bx, cx), max(ax, bx, cx)
+    loy, hiy = min(ay, by, cy), max(ay, by, cy)
+    inner = np.empty(len(corners), dtype=np.int64)
+    m = 0
+    for k in range(len(corners)):
+        px, py = corners[k, 0], corners[k, 1]
+        if px < lox or px > hix or py < loy or py > hiy:
+            continue
+        s_ac = _orient(ax, ay, cx, cy, px, py)
+        s_cb = _orient(cx, cy, bx, by, px, py)
+        s_ba = _orient(bx, by, ax, ay, px, py)
+        if s_ac == 2 or s_cb == 2 or s_ba == 2:
+            return _UNSURE_WAY
+        if s_ac * side > 0 and s_cb * side >= 0 and s_ba * side >= 0:
+            inner[m] = k
+            m += 1
+    if m == 0:
+        return 0
+    # Andrew's monotone chain over a, c and the inner corners (sorted by x, then y).
+    pts = np.empty((m + 2, 2))
+    pts[0, 0], pts[0, 1], pts[1, 0], pts[1, 1] = ax, ay, cx, cy
+    for k in range(m):
+        pts[k + 2, 0], pts[k + 2, 1] = corners[inner[k], 0], corners[inner[k], 1]
+    order = np.arange(m + 2)
+    for i in range(1, m + 2):  # insertion sort: a handful of points, stable like np.lexsort
+        j = i
+        while j > 0 and (pts[order[j - 1], 0] > pts[order[j], 0] or
+                         (pts[order[j - 1], 0] == pts[order[j], 0] and pts[order[j - 1], 1] > pts[order[j], 1])):
+            order[j - 1], order[j] = order[j], order[j - 1]
+            j -= 1
+    hull = np.empty(2 * (m + 2), dtype=np.int64)
+    size = 0
+    for sweep in range(2):
+        base = size
+        for t in range(m + 2):
+            k = order[t] if sweep == 0 else order[m + 1 - t]
+            while size - base >= 2:
+                p, q = hull[size - 2], hull[size - 1]
+                o = _orient(pts[p, 0], pts[p, 1], pts[q, 0], pts[q, 1], pts[k, 0], pts[k, 1])
+                if o == 2:
+                    return _UNSURE_WAY
+                if o <= 0:
+                    size -= 1
+                else:
+                    break
+            hull[size] = k
+            size += 1
+        size -= 1  # each half's last point starts the other half
+    ia, ic = -1, -1
+    for i in range(size):
+        if hull[i] == 0:
+            ia = i
+        elif hull[i] == 1:
+            ic = i
+    if ia < 0 or ic < 0:
+        return _UNSURE_WAY
+    count = 0
+    steps = (ic - ia) % size if side < 0 else (ia - ic) % size  # right of a->c: counter-clockwise
+    for t in range(1, steps):
+        k = hull[(ia + t) % size] if side < 0 else hull[(ia - t) % size]
+        out[count, 0], out[count, 1] = pts[k, 0], pts[k, 1]
+        count += 1
+    if count == 1 and out[0, 0] == bx and out[0, 1] == by:
+        return _KEEP_B  # b is the only corner that matters: already taut here
+    return count
+
+
+def _taut_candidate_exact(a: np.ndarray, b: np.ndarray, c: np.ndarray, corners: np.ndarray) -> np.ndarray | None:
+    """_taut_candidate with exact orientation signs (rational fallback)."""
     side = orient_points(a, c, b)
     if side == 0:
         # a, b, c collinear: b is dropped when a sees c (it does if b lies between them).

@@ -101,7 +101,7 @@ def surface_shown(session, page, timeout: float = 90.0, share: float = 0.01) -> 
     the page (or the timeout). Returns the last share seen; never a fixed sleep."""
     import time
 
-    from app.screenshot import wait_planned
+    from dapf.screenshot import wait_planned
 
     deadline = time.time() + timeout
     wait_planned(session, timeout)
@@ -112,3 +112,11 @@ def surface_shown(session, page, timeout: float = 90.0, share: float = 0.01) -> 
             break
         time.sleep(0.25)
     return seen
+
+
+def pytest_sessionstart(session):
+    """Compile (or load) the numba kernels once, before any test: the CLI tests start `dapf`
+    in fresh processes, which then load the cache instead of compiling and saying so on stderr."""
+    from dapf_core.compiled import prepare
+
+    prepare()
