@@ -23,6 +23,7 @@ class Playback:
         self.seconds = seconds
         self._token = 0
         self._lock = threading.Lock()
+        self._play_lock = threading.Lock()
         self._thread: threading.Thread | None = None
         self.plays = 0  # animations started
 
@@ -32,16 +33,17 @@ class Playback:
         return thread is not None and thread.is_alive()
 
     def play(self, points: np.ndarray) -> None:
-        """Animate along (k, 3) points; any running animation stops first."""
-        with self._lock:
-            self._token += 1
-            token = self._token
-            previous, self._thread = self._thread, threading.Thread(
-                target=self._run, args=(token, np.asarray(points, dtype=float)), daemon=True, name="dapf-play")
-            self.plays += 1
-        if previous is not None:
-            previous.join(timeout=2.0)  # one robot at a time: the old one is removed before the new one shows
-        self._thread.start()
+        """Animate along (k, 3) points; any running animation stops first (one robot at a time)."""
+        with self._play_lock:  # two Play clicks at once: one after the other
+            with self._lock:
+                self._token += 1
+                thread = threading.Thread(target=self._run, args=(self._token, np.asarray(points, dtype=float)),
+                                          daemon=True, name="dapf-play")
+                previous, self._thread = self._thread, thread
+                self.plays += 1
+            if previous is not None and previous.ident is not None:
+                previous.join(timeout=5.0)  # it sees the new token within a frame and removes its robot
+            thread.start()
 
     def stop(self) -> None:
         with self._lock:

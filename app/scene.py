@@ -135,6 +135,7 @@ class Scene:
         self.scenario = scenario
         self.drawn = None
         self.grid = None
+        self.potential_range = None  # the legend's range is the new plan's, once it comes
         self._hide_plan()
         scene = self.client.scene
         w, h = scene_size(scenario.bounds)

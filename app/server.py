@@ -38,6 +38,7 @@ class App:
         self.server.on_client_disconnect(self._disconnect)
 
     def _connect(self, client: viser.ClientHandle) -> None:
+        session = None
         try:
             session = Session(self.scenario, self.time_limit, label=f"tab {client.client_id}")
             tab = VisualTab(client, session, self.scenario_names)
@@ -45,6 +46,10 @@ class App:
             session.attach(tab)
         except Exception:  # one tab's failure must not take the server down
             log.exception("could not start a session for client %s", client.client_id)
+            self.sessions.pop(client.client_id, None)
+            self.tabs.pop(client.client_id, None)
+            if session is not None:
+                session.close()  # its worker thread ends too
 
     def _disconnect(self, client: viser.ClientHandle) -> None:
         session = self.sessions.pop(client.client_id, None)

@@ -14,10 +14,7 @@ import logging
 import os
 import threading
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
-from typing import Any, Protocol
-
-import numpy as np
+from typing import Any
 
 from dapf_core import edit
 from dapf_core.bundled import bundled_scenario
@@ -28,6 +25,7 @@ from dapf_core.scenario import Scenario, ScenarioError, dump_scenario, parse_sce
 
 from .playback import Playback
 from .replanner import Replanner
+from .tabview import PlanRequest, TabView
 
 log = logging.getLogger("dapf.app")
 DEFAULT_TIME_LIMIT = 10.0  # seconds per planner per re-plan (`dapf serve --time-limit`)
@@ -35,36 +33,6 @@ DEFAULT_TIME_LIMIT = 10.0  # seconds per planner per re-plan (`dapf serve --time
 # Planning is CPU-bound and holds the GIL much of the time: with many tabs, more planner
 # threads than cores would starve the event loop that receives everyone's drags.
 PLANNING_SLOTS = threading.BoundedSemaphore(max(1, os.cpu_count() or 1))
-
-
-@dataclass(frozen=True)
-class PlanRequest:
-    """One re-plan: everything the worker needs, taken under the session's lock."""
-
-    scenario: Scenario
-    params: FieldParams
-    pruning: Pruning
-    serial: int
-
-
-class TabView(Protocol):
-    """What a session asks of its tab's views (the panel and the scene together)."""
-
-    def show_scenario(self, scenario: Scenario, selected: int | None, frame_camera: bool) -> None: ...
-    def show_origin(self, label: str) -> None: ...
-    def show_obstacles(self, scenario: Scenario, selected: int | None) -> None: ...
-    def show_selection(self, scenario: Scenario, old: int | None, new: int | None) -> None: ...
-    def show_endpoint(self, which: str, xy: tuple[float, float], move_handle: bool) -> None: ...
-    def show_obstacle_offset(self, index: int, dx: float, dy: float) -> None: ...
-    def show_settings(self, values: Mapping[str, Any], pruning: Pruning) -> None: ...
-    def show_planning(self) -> None: ...
-    def show_plans(self, scenario: Scenario, plans: Plans, current: bool) -> None: ...
-    def show_error(self, text: str | None) -> None: ...
-    def show_notice(self, text: str) -> None: ...
-    def grey_paths(self) -> None: ...
-    def path_points(self, key: str, path: np.ndarray) -> np.ndarray: ...
-    def show_robot(self, position: tuple[float, float, float] | None) -> None: ...
-    def send_file(self, name: str, content: bytes) -> None: ...
 
 
 class Session:
@@ -90,6 +58,8 @@ class Session:
         self.shown_scenario: Scenario | None = None
         self.last_plans: Plans | None = None
         self.error: str | None = None  # the message of the last refused change, until a valid state
+        self.error_from_plan = False  # the error is a planning failure (the next good plan clears it)
+        self.generation = 0  # bumped by every scenario loaded
         self.errors: list[str] = []  # planner failures, as "Type: message"
         self.replans = 0
         self.drag_events = 0
@@ -131,6 +101,8 @@ class Session:
 
     def _set_scenario(self, scenario: Scenario, frame_camera: bool) -> None:
         self.scenario = scenario
+        self.generation += 1
+        self.last_plans = None  # the old scenario's paths are not this one's (Play, figures)
         self.selected = None
         self._drag_ring = None
         self.playback.stop()
@@ -155,9 +127,11 @@ class Session:
         try:
             scenario = load()
         except KeyError as exc:
-            return self._refuse(str(exc.args[0]))
+            with self._lock:
+                return self._refuse(str(exc.args[0]))
         except (ScenarioError, ValueError, OverflowError, OSError) as exc:
-            return self._refuse(str(exc))
+            with self._lock:
+                return self._refuse(str(exc))
         self.set_scenario(scenario, origin=origin)
         return True
 
@@ -225,9 +199,12 @@ class Session:
             return True
 
     def drag_endpoint(self, which: str, xy: Sequence[float]) -> bool:
-        """A drag event of start's or goal's handle: validated here (cheap), planned by the worker."""
-        self.drag_events += 1
-        return self.move_endpoint(which, xy, move_handle=False)
+        """A drag event of start's or goal's handle: validated here (cheap), planned by the worker.
+        `drag_events` counts the events handled (a waiter seeing the count has seen their effect)."""
+        with self._lock:
+            moved = self.move_endpoint(which, xy, move_handle=False)
+            self.drag_events += 1
+            return moved
 
     def move_obstacle(self, index: int, dx: float, dy: float, original: Any = None, dragging: bool = False) -> bool:
         """Translate one obstacle by (dx, dy) from `original` (its ring when a drag began; default now)."""
@@ -235,8 +212,9 @@ class Session:
             scenario = self._edit(lambda: edit.translate_obstacle(self.scenario, index, dx, dy, original), dragging)
             if scenario is None:
                 return False
-            self.scenario = scenario
-            self._edited()
+            if scenario.obstacles != self.scenario.obstacles:  # a drag's end repeats its last move: nothing new
+                self.scenario = scenario
+                self._edited()
             return True
 
     def drag_obstacle(self, index: int, phase: str, dx: float = 0.0, dy: float = 0.0) -> bool:
@@ -251,6 +229,8 @@ class Session:
             if self._drag_ring is None or self._drag_ring[0] != index:
                 return False
             moved = self.move_obstacle(index, dx, dy, self._drag_ring[1], dragging=True)
+            if phase == "end" and not moved:
+                self._clear_error()  # dropped where it may not go: back at its last valid place, nothing invalid shown
             if self.view is not None:
                 if phase == "end":
                     self._drag_ring = None
@@ -315,6 +295,7 @@ class Session:
 
     # ---- the re-plan cycle -----------------------------------------------------------------
     def _clear_error(self) -> None:
+        self.error_from_plan = False
         if self.error is not None:
             self.error = None
             if self.view is not None:
@@ -345,7 +326,7 @@ class Session:
         with self._lock:
             if self.closed or self.serial == self.shown_serial:
                 return None
-            return PlanRequest(self.scenario, self.params, self.pruning, self.serial)
+            return PlanRequest(self.scenario, self.params, self.pruning, self.serial, self.generation)
 
     def _plan(self, request: PlanRequest) -> Plans:
         with PLANNING_SLOTS:
@@ -354,16 +335,24 @@ class Session:
 
     def _show(self, request: PlanRequest, plans: Plans) -> None:
         with self._lock:
-            if self.closed:
+            if self.closed or request.generation != self.generation:  # the tab has moved on to another scenario
                 return
             self.replans += 1
             self.last_plans, self.shown_scenario, self.shown_serial = plans, request.scenario, request.serial
+            current = request.serial == self.serial
+            if current and self.error_from_plan:
+                self._clear_error()  # the failure was of an earlier state
             if self.view is not None:
-                self.view.show_plans(request.scenario, plans, current=request.serial == self.serial)
-                if self.error is not None:
-                    self.view.grey_paths()  # a refused change is still on screen
+                try:
+                    self.view.show_plans(request.scenario, plans, current=current)
+                    if self.error is not None:
+                        self.view.grey_paths()  # a refused change is still on screen
+                except Exception:  # a drawing problem is not a planning failure: log it, keep the tab
+                    log.exception("drawing the plan failed in %s", self.label)
         if not self.replanner.pending and self.cache.graph is not None:
-            self.cache.graph.warm()  # idle: make the next drag's VG queries cheap
+            with PLANNING_SLOTS:  # the bitangent table is planning work too
+                if not self.replanner.pending:
+                    self.cache.graph.warm()  # idle: make the next drag's VG queries cheap
 
     def _failed(self, request: PlanRequest | None, exc: BaseException) -> None:
         """A planner raised: log it with the scenario that did it, tell this tab, keep the last paths."""
@@ -375,8 +364,11 @@ class Session:
                   text[:20_000], " [truncated]" if len(text) > 20_000 else "")
         with self._lock:
             if request is not None:
-                self.shown_serial = request.serial  # that state is answered (by a failure), not pending
+                self.shown_serial = max(self.shown_serial, request.serial)  # answered (by a failure), not pending
+            if request is not None and (request.serial != self.serial or request.generation != self.generation):
+                return  # an earlier state failed; the newer one is planned next
             self._refuse(f"planning failed ({type(exc).__name__}: {exc}); the last paths are kept", persistent=True)
+            self.error_from_plan = True
 
     # ---- playback --------------------------------------------------------------------------
     def play(self, key: str) -> bool:

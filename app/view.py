@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import functools
 import html
+import threading
 from collections.abc import Mapping, Sequence
 from typing import Any, Protocol
 
@@ -18,6 +20,17 @@ from .scene import PANEL_PIXELS, Scene, SceneEvents
 from .style import COLORS, LABELS, legend_html, swatch_svg
 
 PRESENTATION_SCALE = 1.6
+
+
+def _locked(method):
+    """Run a view method under the tab's lock: the session's worker draws plans while viser's
+    threads handle the view-only controls (layers, camera, presentation); never both at once.
+    The session calls its views holding its own lock, so the order is always session, then view."""
+    @functools.wraps(method)
+    def run(self, *args, **kwargs):
+        with self._lock:
+            return method(self, *args, **kwargs)
+    return run
 
 
 class TabEvents(PanelEvents, SceneEvents, Protocol):
@@ -48,6 +61,7 @@ class VisualTab:
 
     def __init__(self, client: viser.ClientHandle, events: TabEvents, scenario_names: Sequence[str]):
         self.client = client
+        self._lock = threading.RLock()
         self.scene = Scene(client, events)
         self.panel = Panel(client.gui, events, scenario_names, on_layers=self.show_layers,
                            on_camera=self.frame, on_presentation=self.present)
@@ -61,10 +75,12 @@ class VisualTab:
         self._frame_when_planned = False  # a new tab's canvas size arrives late: frame again once planned
 
     # ---- view-only controls ----------------------------------------------------------------
+    @_locked
     def frame(self, preset: str) -> None:
         """A camera button: a preset, or "fit" (the current preset, framed again)."""
         self.scene.frame_camera(None if preset == "fit" else preset)
 
+    @_locked
     def present(self, on: bool) -> None:
         """Presentation mode: large text in the panel and the overlay."""
         scale = PRESENTATION_SCALE if on else 1.0
@@ -75,6 +91,7 @@ class VisualTab:
         self._refresh_text()
         self.scene.frame_camera()
 
+    @_locked
     def show_layers(self, names: Sequence[str]) -> None:
         """Show only the named layers, and tick the panel's boxes to match."""
         self.scene.show_layers(names)
@@ -89,6 +106,7 @@ class VisualTab:
             self.panel.show_stats(self.plans, self.scene.potential_range)
 
     # ---- TabView ---------------------------------------------------------------------------
+    @_locked
     def show_scenario(self, scenario: Scenario, selected: int | None, frame_camera: bool) -> None:
         self.scenario, self.plans = scenario, None
         with self.client.atomic():
@@ -101,32 +119,40 @@ class VisualTab:
             self.scene.frame_camera()
             self._frame_when_planned = True
 
+    @_locked
     def show_origin(self, label: str) -> None:
         self.panel.show_origin(label)
 
+    @_locked
     def show_obstacles(self, scenario: Scenario, selected: int | None) -> None:
         self.scenario = scenario
         self.scene.show_obstacles(scenario, selected)
         self.panel.show_selection(selected)
 
+    @_locked
     def show_selection(self, scenario: Scenario, old: int | None, new: int | None) -> None:
         self.scene.show_selection(scenario, old, new)
         self.panel.show_selection(new)
 
+    @_locked
     def show_endpoint(self, which: str, xy: tuple[float, float], move_handle: bool) -> None:
         self.scene.show_endpoint(which, xy, move_handle)
         self.panel.show_endpoint(which, xy)
 
+    @_locked
     def show_obstacle_offset(self, index: int, dx: float, dy: float) -> None:
         self.scene.show_obstacle_offset(index, dx, dy)
 
+    @_locked
     def show_settings(self, values: Mapping[str, Any], pruning: Pruning) -> None:
         self.panel.show_settings(values, pruning)
 
+    @_locked
     def show_planning(self) -> None:
         if self.notification is None and self.panel.status.content != "planning...":  # once per burst of drags
             self.panel.show_status("planning...")
 
+    @_locked
     def show_plans(self, scenario: Scenario, plans: Plans, current: bool) -> None:
         self.scenario, self.plans = scenario, plans
         self.scene.show_plans(scenario, plans)
@@ -137,6 +163,7 @@ class VisualTab:
         if current and self.notification is None:
             self.panel.show_status(f"**{html.escape(scenario.name)}**: planned")
 
+    @_locked
     def show_error(self, text: str | None) -> None:
         """An error stays on screen (in the panel and as a notification) until the next valid state."""
         if self.notification is not None:
@@ -150,20 +177,25 @@ class VisualTab:
         self.notification = self.client.add_notification("Not applied", text, color="red", with_close_button=True,
                                                          auto_close_seconds=None)
 
+    @_locked
     def show_notice(self, text: str) -> None:
         """A refused change that left nothing invalid on screen: said in the panel and briefly in a notification."""
         if self.notification is None:
             self.panel.show_status(f"**not applied:** {html.escape(text)}")
         self.client.add_notification("Not applied", text, color="yellow", with_close_button=True, auto_close_seconds=8.0)
 
+    @_locked
     def grey_paths(self) -> None:
         self.scene.grey_paths()
 
+    @_locked
     def path_points(self, key: str, path: np.ndarray) -> np.ndarray:
         return self.scene.path_points(key, path)
 
+    @_locked
     def show_robot(self, position: tuple[float, float, float] | None) -> None:
         self.scene.show_robot(position)
 
+    @_locked
     def send_file(self, name: str, content: bytes) -> None:
         self.client.send_file_download(name, content)

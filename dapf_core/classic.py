@@ -20,9 +20,10 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from numba import njit
 
 from .budget import UNLIMITED, Budget
-from .dapf import attach_node
+from .dapf import _value, attach_node
 from .field import Field
 from .freespace import FreeSpace
 from .result import PlanResult, found_path, not_found
@@ -94,6 +95,45 @@ def steepest_walk(
     return np.column_stack([nodes // nx, nodes % nx]), chain[-1] == g
 
 
+@njit(cache=True, nogil=True)
+def _steepest(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, s, g, out):
+    """The walk of `steepest_walk`, compiled, on the descent's padded grid (dapf.descend): nodes go
+    into `out`; returns how many. Neighbours in _OFFSETS' order, a move only when strictly lower."""
+    offsets = (1, -1, width, -width, width + 1, width - 1, -width + 1, -width - 1)
+    u = s
+    here = _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, u)
+    out[0] = u
+    n = 1
+    while u != g and n < len(out):
+        best, low = u, here
+        for off in offsets:
+            v = _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, u + off)
+            if v < low:
+                best, low = u + off, v
+        if best == u:
+            break
+        u, here = best, low
+        out[n] = u
+        n += 1
+    return n
+
+
+def compiled_walk(field: Field, start: tuple[int, int], goal: tuple[int, int]) -> tuple[np.ndarray, bool]:
+    """`steepest_walk`, compiled: the same nodes in the same order (tested), for the app's drags.
+    The potential falls at every step, so the walk ends within the grid's node count."""
+    ny, nx = field.shape
+    width = nx + 2
+    term = field.obstacle_term if field.obstacle_term is not None else np.zeros((0, 0))
+    out = np.empty(ny * nx + 1, dtype=np.int64)
+    n = _steepest(np.ascontiguousarray(field.blocked), np.ascontiguousarray(term, dtype=np.float64),
+                  field.obstacle_term is not None, np.ascontiguousarray(field.xs, dtype=np.float64),
+                  np.ascontiguousarray(field.ys, dtype=np.float64), *field.attractor, *field.repeller, width,
+                  (start[0] + 1) * width + start[1] + 1, (goal[0] + 1) * width + goal[1] + 1, out)
+    chain = out[:n]
+    nodes = np.column_stack([chain // width - 1, chain % width - 1])
+    return nodes, bool(nodes[-1, 0] == goal[0] and nodes[-1, 1] == goal[1])
+
+
 def classic_plan(scenario: Scenario, free_space: FreeSpace, field: Field | None, budget: Budget = UNLIMITED) -> PlanResult:
     """Steepest descent on `field` (DAPF's grid and potential for `scenario`) from start to goal.
 
@@ -112,7 +152,8 @@ def classic_plan(scenario: Scenario, free_space: FreeSpace, field: Field | None,
     g_node = attach_node(field, free_space, goal)
     if s_node is None or g_node is None:
         return not_found("no free grid node is visible from the start or goal", time.perf_counter() - t0, steps=0)
-    nodes, reached = steepest_walk(field, s_node, g_node, budget)
+    budget.check()
+    nodes, reached = compiled_walk(field, s_node, g_node)
     points = field.node_xy(nodes)
     steps = len(nodes) - 1
     if reached:

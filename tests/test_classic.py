@@ -174,3 +174,18 @@ def test_the_walk_checks_its_budget():
         steepest_walk(field, (1, 0), (1, 2999), Budget(1.0, deadline=0.0))
     nodes, reached = steepest_walk(field, (1, 0), (1, 2999))
     assert reached and len(nodes) == 3000
+
+
+def test_the_compiled_walk_is_the_tiled_walk_step_for_step():
+    from dapf_core.classic import compiled_walk
+    from dapf_core.dapf import attach_node, dapf_plan
+    from dapf_core.freespace import build_free_space
+
+    for n, seed in ((20, 1), (60, 2), (120, 3), (200, 4)):
+        s = random_scenario(n, seed)
+        fs = build_free_space(s)
+        field = dapf_plan(s, fs, FieldParams())[1]
+        a, b = attach_node(field, fs, s.start), attach_node(field, fs, s.goal)
+        tiled, reached = steepest_walk(field, a, b)
+        fast, fast_reached = compiled_walk(field, a, b)
+        assert fast.tolist() == tiled.tolist() and fast_reached == reached
