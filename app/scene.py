@@ -311,6 +311,7 @@ class Scene:
     # ---- results ---------------------------------------------------------------------------
     def show_plans(self, scenario: Scenario, plans: Plans) -> None:
         """The potential surface, every path and the escaped minima of one plan."""
+        first = self.drawn is None  # the first plan of this scenario: its handles go up to the sheet's height
         self.drawn = (scenario, plans)
         self.greyed = False
         if plans.field is not None:
@@ -320,6 +321,9 @@ class Scene:
         else:
             self.grid = None
         self._redraw()
+        if first:
+            for which, handle in self.handles.items():
+                handle.position = self._handle_position(which)
 
     def _hide_plan(self) -> None:
         """Hide the old plan's nodes until a new plan replaces them."""
@@ -340,9 +344,9 @@ class Scene:
 
     def _draw_plan(self) -> None:
         if self.scenario is not None:
+            # The markers follow the plan; the drag handles are left alone (moving one here would
+            # pull it back from under the pointer: a drag's events report the handle's state).
             self._place_markers()
-            for which, handle in self.handles.items():
-                handle.position = self._handle_position(which)
         if self.drawn is None:
             return
         scenario, plans = self.drawn
@@ -433,9 +437,11 @@ class Scene:
             self._apply_layers()
 
     def _restack(self) -> None:
-        """Heights changed (flat or not): obstacles, markers and the plan drawn again."""
+        """Heights changed (flat or not): obstacles, markers, drag handles and the plan drawn again."""
         if self.scenario is not None:
             self.show_obstacles(self.scenario, self.selected)
+            for which, handle in self.handles.items():
+                handle.position = self._handle_position(which)
         self._redraw()
 
     def _apply_layers(self) -> None:

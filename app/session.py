@@ -181,20 +181,23 @@ class Session:
         stays where the pointer left it); an invalid place is refused and the widget and the
         marker go back to the last valid place."""
         with self._lock:
+            # A drag's marker and typed coordinates follow the plans shown (show_plans), not each
+            # of its events: at hundreds of events a second the event side only validates.
+            shown = self.view if move_handle else None
             target = (float(xy[0]), float(xy[1]))
             if target == tuple(getattr(self.scenario, which)):  # unchanged: nothing to plan, no error to keep
                 self._clear_error()
-                if self.view is not None:
-                    self.view.show_endpoint(which, target, move_handle)
+                if shown is not None:
+                    shown.show_endpoint(which, target, move_handle)
                 return True
             scenario = self._edit(lambda: self.scenario.with_endpoint(which, target), persistent=not move_handle)
             if scenario is None:
-                if self.view is not None:
-                    self.view.show_endpoint(which, getattr(self.scenario, which), move_handle)
+                if shown is not None:
+                    shown.show_endpoint(which, getattr(self.scenario, which), move_handle)
                 return False
             self.scenario = scenario
-            if self.view is not None:
-                self.view.show_endpoint(which, target, move_handle)
+            if shown is not None:
+                shown.show_endpoint(which, target, move_handle)
             self._edited()
             return True
 

@@ -155,6 +155,10 @@ class VisualTab:
     @_locked
     def show_plans(self, scenario: Scenario, plans: Plans, current: bool) -> None:
         self.scenario, self.plans = scenario, plans
+        for which in ("start", "goal"):  # the markers and coordinates of the state these paths are of
+            xy = (float(getattr(scenario, which)[0]), float(getattr(scenario, which)[1]))
+            self.scene.endpoints[which] = xy
+            self.panel.show_endpoint(which, xy)
         self.scene.show_plans(scenario, plans)
         if self._frame_when_planned:
             self._frame_when_planned = False

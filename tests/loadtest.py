@@ -149,8 +149,13 @@ def run_load(scenario, sessions: int = 20, seconds: float = 10.0, rate: float = 
             t.join()
         # Every drag a client sent reaches its session (under load the last ones may still be on
         # their way), then every session finishes planning: wait for that state, not the clock.
-        deadline = time.time() + 120
+        deadline, handled, still = time.time() + 120, -1, time.time()
         while time.time() < deadline and any(app.sessions[cid].drag_events < c.sent for cid, c in by_client.items()):
+            now = sum(app.sessions[cid].drag_events for cid in by_client)
+            if now != handled:
+                handled, still = now, time.time()
+            elif time.time() - still > 5:  # nothing more arrives: what was not handled never will be
+                break
             time.sleep(0.05)
         for session in app.sessions.values():
             session.replanner.idle(120)

@@ -93,7 +93,7 @@ def test_a_drag_into_an_obstacle_greys_until_a_valid_or_unchanged_place(session)
     before, serial = s.scenario, s.serial
     assert not s.drag_endpoint("start", (415.0, 375.0))
     assert "inside obstacle" in view.error and view.greyed == 1 and s.scenario is before and s.serial == serial
-    assert view.endpoints["start"] == before.start  # the marker stays at the last valid place
+    assert "start" not in view.endpoints  # a drag's marker follows the plans shown, not each event
     # Dragged back onto the old place: nothing to plan, but the error goes (the stuck-error bug).
     assert s.drag_endpoint("start", before.start)
     assert view.error is None and s.error is None and s.serial == serial
