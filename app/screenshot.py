@@ -21,6 +21,7 @@ from .browser import Browser, free_port
 from .scene import PANEL_PIXELS
 from .server import App
 from .style import COLORS, LABELS, check_camera, legend_html, swatch_svg
+from .world import project
 
 SETTLE_TIMEOUT = 90.0
 
@@ -183,20 +184,4 @@ def project_to_pixels(camera, points, width: int, height: int):
     `camera` is a viser CameraHandle (position, look_at, up_direction, fov = vertical field of
     view in radians); the canvas fills the page. Points behind the camera come back as NaN.
     """
-    import numpy as np
-
-    pos = np.asarray(camera.position, float)
-    forward = np.asarray(camera.look_at, float) - pos
-    forward /= np.linalg.norm(forward)
-    right = np.cross(forward, np.asarray(camera.up_direction, float))
-    right /= np.linalg.norm(right)
-    up = np.cross(right, forward)
-    d = np.asarray(points, float).reshape(-1, 3) - pos
-    z = d @ forward
-    t = np.tan(float(camera.fov) / 2)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        nx = (d @ right) / (z * t * width / height)
-        ny = (d @ up) / (z * t)
-    px = np.column_stack([(nx + 1) / 2 * width, (1 - ny) / 2 * height])
-    px[z <= 0] = np.nan
-    return px
+    return project(points, camera.position, camera.look_at, camera.up_direction, float(camera.fov), width, height)
