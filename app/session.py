@@ -345,13 +345,17 @@ class Session:
             current = request.serial == self.serial
             if current and self.error_from_plan:
                 self._clear_error()  # the failure was of an earlier state
-            if self.view is not None:
-                try:
-                    self.view.show_plans(request.scenario, plans, current=current)
-                    if self.error is not None:
-                        self.view.grey_paths()  # a refused change is still on screen
-                except Exception:  # a drawing problem is not a planning failure: log it, keep the tab
-                    log.exception("drawing the plan failed in %s", self.label)
+            greyed = self.error is not None
+            view = self.view
+        # Drawn outside the session's lock (under the view's own): building a surface and paths
+        # takes milliseconds, and the drag events of this tab must not wait for it.
+        if view is not None:
+            try:
+                view.show_plans(request.scenario, plans, current=current)
+                if greyed:
+                    view.grey_paths()  # a refused change is still on screen
+            except Exception:  # a drawing problem is not a planning failure: log it, keep the tab
+                log.exception("drawing the plan failed in %s", self.label)
         if not self.replanner.pending and self.cache.graph is not None:
             with PLANNING_SLOTS:  # the bitangent table is planning work too
                 if not self.replanner.pending:

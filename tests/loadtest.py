@@ -119,13 +119,19 @@ def run_load(scenario, sessions: int = 20, seconds: float = 10.0, rate: float = 
     clients = [Client(k, url) for k in range(sessions)]
     probes: list[float] = []
     try:
-        for c in clients:
-            c.open()
+        # One at a time, so each client is known to own the session that appeared when it joined:
+        # its drags must name that tab's scene (viser drops a message naming another tab's).
+        by_client = {}
         deadline = time.time() + 120
-        while len(app.sessions) < sessions and time.time() < deadline:
-            time.sleep(0.05)
+        for c in clients:
+            known = set(app.sessions)
+            c.open()
+            while time.time() < deadline and not set(app.sessions) - known:
+                time.sleep(0.02)
+            new = set(app.sessions) - known
+            if new:
+                by_client[new.pop()] = c
         held = len(app.sessions)
-        by_client = dict(zip(sorted(app.sessions), clients))
         for session in app.sessions.values():
             session.replanner.idle(120)
         connected = rss_mb()
@@ -154,7 +160,7 @@ def run_load(scenario, sessions: int = 20, seconds: float = 10.0, rate: float = 
             now = sum(app.sessions[cid].drag_events for cid in by_client)
             if now != handled:
                 handled, still = now, time.time()
-            elif time.time() - still > 5:  # nothing more arrives: what was not handled never will be
+            elif time.time() - still > 20:  # nothing handled for 20 s: what is left never will be
                 break
             time.sleep(0.05)
         for session in app.sessions.values():
