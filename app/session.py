@@ -3,8 +3,9 @@
 Events (a drag, a click, a widget) arrive from the tab's views on viser's threads; the session
 decides what they mean under one lock: a valid edit becomes the new scenario and pokes the
 re-planner, an invalid one keeps the last valid scenario and says why (greying the paths while
-the screen shows an invalid place: a handle dragged into an obstacle). The worker takes an immutable `PlanRequest` of the newest state, plans it and the session hands
-the result to the views. The views are anything with `TabView`'s methods (the viser views in
+the screen shows an invalid place: a handle dragged into an obstacle). The worker takes an
+immutable `PlanRequest` of the newest state, plans it and the session hands the result to the
+views. The views are anything with `TabView`'s methods (the viser views in
 view.py, fakes in the tests).
 """
 
