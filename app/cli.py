@@ -15,8 +15,9 @@ import os
 import sys
 from collections.abc import Sequence
 
+from dapf_core.params import FIELD_PRESETS  # stdlib only: cheap before parsing
+
 EXIT_INVALID = 2
-FIELD_PRESETS = ("short", "paper")  # checked against dapf_core.params.FIELD_PRESETS by the tests
 EXTRAS = {  # extra -> the modules it brings, for the one-line "install this" error
     "bench": ("matplotlib", "tqdm"),
     "shot": ("playwright", "PIL"),

@@ -17,7 +17,7 @@ from scipy import ndimage
 from dapf_core.field import Field
 
 from .viridis import VIRIDIS
-from .world import world_scale
+from .world import bilinear, world_scale
 
 MAX_SIDE = 160  # display nodes per side: smooth to drag, light to send
 
@@ -64,17 +64,7 @@ class SurfaceGrid:
 
     def height_at(self, points) -> np.ndarray:
         """Bilinear surface height under scenario points (clamped to the grid)."""
-        points = np.asarray(points, dtype=float).reshape(-1, 2)
-        xs, ys, z = self.xs, self.ys, self.z
-        if len(xs) < 2 or len(ys) < 2:
-            return np.full(len(points), float(z.flat[0]) if z.size else 0.0)
-        j = np.clip(np.searchsorted(xs, points[:, 0]) - 1, 0, len(xs) - 2)
-        i = np.clip(np.searchsorted(ys, points[:, 1]) - 1, 0, len(ys) - 2)
-        fx = np.clip((points[:, 0] - xs[j]) / (xs[j + 1] - xs[j]), 0, 1)
-        fy = np.clip((points[:, 1] - ys[i]) / (ys[i + 1] - ys[i]), 0, 1)
-        top = z[i, j] * (1 - fx) + z[i, j + 1] * fx
-        bottom = z[i + 1, j] * (1 - fx) + z[i + 1, j + 1] * fx
-        return top * (1 - fy) + bottom * fy
+        return bilinear(self.xs, self.ys, self.z, points)
 
     @property
     def spacing(self) -> float:

@@ -41,6 +41,21 @@ def ray_plane(origin, direction, z: float) -> np.ndarray | None:
     return origin + t * direction if t > 0 else None
 
 
+def bilinear(xs: np.ndarray, ys: np.ndarray, z: np.ndarray, points) -> np.ndarray:
+    """Heights z[i, j] over nodes (xs[j], ys[i]) interpolated bilinearly at (n, 2) points, clamped to
+    the grid; one node along an axis (or none) gives its single height (0 without any)."""
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    if len(xs) < 2 or len(ys) < 2:
+        return np.full(len(points), float(z.flat[0]) if z.size else 0.0)
+    j = np.clip(np.searchsorted(xs, points[:, 0]) - 1, 0, len(xs) - 2)
+    i = np.clip(np.searchsorted(ys, points[:, 1]) - 1, 0, len(ys) - 2)
+    fx = np.clip((points[:, 0] - xs[j]) / (xs[j + 1] - xs[j]), 0, 1)
+    fy = np.clip((points[:, 1] - ys[i]) / (ys[i + 1] - ys[i]), 0, 1)
+    top = z[i, j] * (1 - fx) + z[i, j + 1] * fx
+    bottom = z[i + 1, j] * (1 - fx) + z[i + 1, j + 1] * fx
+    return top * (1 - fy) + bottom * fy
+
+
 def ray_heightfield(origin, direction, xs: np.ndarray, ys: np.ndarray, z: np.ndarray) -> np.ndarray | None:
     """The first point where a ray meets the height field z[i, j] over scene (xs[j], ys[i]) (bilinear
     between nodes), or None when it misses. The ray is marched at a quarter of the grid spacing and
@@ -68,12 +83,7 @@ def ray_heightfield(origin, direction, xs: np.ndarray, ys: np.ndarray, z: np.nda
 
     def height(t: np.ndarray) -> np.ndarray:
         p = origin[None, :] + np.asarray(t, dtype=float).reshape(-1)[:, None] * direction[None, :]
-        j = np.clip(np.searchsorted(xs, p[:, 0]) - 1, 0, len(xs) - 2)
-        i = np.clip(np.searchsorted(ys, p[:, 1]) - 1, 0, len(ys) - 2)
-        fx = np.clip((p[:, 0] - xs[j]) / (xs[j + 1] - xs[j]), 0, 1)
-        fy = np.clip((p[:, 1] - ys[i]) / (ys[i + 1] - ys[i]), 0, 1)
-        under = (z[i, j] * (1 - fx) + z[i, j + 1] * fx) * (1 - fy) + (z[i + 1, j] * (1 - fx) + z[i + 1, j + 1] * fx) * fy
-        return p[:, 2] - under  # > 0: the ray is above the surface
+        return p[:, 2] - bilinear(xs, ys, z, p[:, :2])  # > 0: the ray is above the surface
 
     step = min(float(np.diff(xs).min()), float(np.diff(ys).min())) / 4
     ts = np.arange(t0, t1 + step, step)
