@@ -142,3 +142,27 @@ def test_commands_name_the_extra_they_need_before_doing_any_work(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert out.returncode == 2 and "pip install 'dapf[shot]'" in out.stderr
 
+
+def test_prepare_says_so_only_when_numba_compiles():
+    """`dapf plan` prepares the kernels first; the notice comes only with a real compilation."""
+    from numba import njit
+
+    from dapf_core.compiled import NOTICE, prepare
+
+    heard = []
+    prepare(heard.append)  # the session already compiled everything: loads only
+    assert heard == []
+
+    @njit
+    def fresh(x):  # not cached: compiling it is what a first run after install does
+        return x + 1
+
+    from numba.core import event
+
+    from dapf_core.compiled import _FirstCompile
+
+    listener = _FirstCompile(heard.append)
+    with event.install_listener("numba:compile", listener):
+        assert fresh(1) == 2
+        assert fresh(2.0) == 3.0
+    assert heard == [NOTICE]
