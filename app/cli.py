@@ -76,7 +76,7 @@ def _plan(args: argparse.Namespace) -> int:
             else:
                 scenario = load_scenario(path)
             params = FieldParams.from_scenario(scenario, field=args.field, dh=args.dh, p=args.p)
-            plans = plan(scenario, params, time_limit=args.time_limit)
+            plans = plan(scenario, params, time_limit=args.time_limit, trace=args.trace)
         except (ScenarioError, ParameterError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             status = EXIT_INVALID
@@ -105,6 +105,13 @@ def _print_table(path: str, name: str, plans) -> None:
             notes = (f"local minima {r.stats['local_minima']}, grid {used['grid'][0]}x{used['grid'][1]}, "
                      f"dh {used['dh']:.3g} ({used['dh_rule']})")
         print(f"  {key:<8} {str(r.found).lower():<6} {length} {ratio} {r.seconds:9.4f}  {notes}", flush=True)
+    for trace in plans.dapf.traces:  # --trace: the descents' story, one line per escaped minimum
+        print(f"  descent from the {trace.source}: {trace.steps} nodes taken, {len(trace.escapes)} local minima")
+        for n, e in enumerate(trace.escapes, 1):
+            x, y = trace.point(e.at)
+            spill = "reached the goal before spilling over" if e.spill_at is None else \
+                "spilled over at ({:.2f}, {:.2f}) at step {}".format(*trace.point(e.spill_at), e.spill_step)
+            print(f"    local minimum {n} at ({x:.2f}, {y:.2f}), step {e.step}: filled the basin, {spill}")
 
 
 # ---- dapf serve ------------------------------------------------------------------------------
@@ -229,6 +236,8 @@ def build_parser() -> argparse.ArgumentParser:
     plan_cmd.add_argument("--dh", type=float, default=None, help="grid spacing (default: the paper's rule)")
     plan_cmd.add_argument("--p", type=int, default=None, help="perimeter points per obstacle (default: by perimeter)")
     plan_cmd.add_argument("--time-limit", type=float, default=None, help="seconds each planner may take (default: none)")
+    plan_cmd.add_argument("--trace", action="store_true",
+                          help="record DAPF's descents step by step (with --json: dapf.trace, dapf.trace_from_goal)")
     plan_cmd.set_defaults(run=_plan)
 
     serve_cmd = sub.add_parser("serve", help="start the browser visualiser", formatter_class=fmt,

@@ -12,6 +12,7 @@ its position. The path is the chain of nodes by which each one was first reached
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from functools import partial
 
 import numpy as np
@@ -24,6 +25,7 @@ from .heap import heap_pop, heap_push
 from .portals import grid_portals, route_passages
 from .result import PlanResult, found_path, not_found
 from .scenario import Scenario
+from .trace import DescentFrom, DescentTrace, Escape
 from .visibility import VisibilityGraph
 
 
@@ -51,12 +53,14 @@ def attach_node(field: Field, free_space: FreeSpace, point) -> tuple[int, int] |
 
 def descend(
     field: Field, start: tuple[int, int], goal: tuple[int, int], budget: Budget = UNLIMITED, portals=(),
+    trace: DescentFrom | None = None,
 ):
-    """Best-first descent with memory; returns (node path or None, minima positions, visited).
+    """Best-first descent with memory; returns (node path or None, minima positions, visited, trace).
 
     `portals` ((node a, node b, via points), see portals.py) are extra neighbour pairs. The
     walk is compiled (`_walk`) and runs in slices of _SLICE pops with the budget checked
-    between them; potentials are computed node by node as the walk first sees them.
+    between them; potentials are computed node by node as the walk first sees them. With
+    `trace` (which end this descent starts from) it also returns its DescentTrace, else None.
     """
     ny, nx = field.shape
     width = nx + 2  # a blocked border of one node removes all bounds checks
@@ -76,15 +80,22 @@ def descend(
     minima = np.empty(size, dtype=np.int64)
     state = np.zeros(_STATE_SIZE, dtype=np.int64)
     last = np.zeros(1, dtype=np.float64)
+    order = np.empty(size if trace else 0, dtype=np.int64)
+    escapes = np.empty((size if trace else 0, 3), dtype=np.int64)
+    escape_values = np.empty((size if trace else 0, 2), dtype=np.float64)
     while True:
         budget.check()
         _walk(*grid, width, s, g, np.ascontiguousarray(ends[:, 0]), np.ascontiguousarray(ends[:, 1]),
-              heap_v, heap_n, parent, minima, state, last, _SLICE)
+              heap_v, heap_n, parent, minima, state, last, _SLICE, order, escapes, escape_values)
         if state[_DONE]:
             break
     visited = int(state[_VISITED])
+    recorded = None
+    if trace:
+        recorded = _recorded(field, trace, width, parent, order[:visited], escapes[: state[_MINIMA]],
+                             escape_values[: state[_MINIMA]], minima[: state[_MINIMA]], state[_DONE] == _REACHED)
     if state[_DONE] != _REACHED:
-        return None, [], visited
+        return None, [], visited, recorded
     chain = [g]
     while parent[chain[-1]] >= 0:
         chain.append(int(parent[chain[-1]]))
@@ -93,12 +104,41 @@ def descend(
     nodes = np.column_stack([chain_arr // width - 1, chain_arr % width - 1])
     found = minima[: state[_MINIMA]]
     minima_nodes = np.column_stack([found // width - 1, found % width - 1]).reshape(-1, 2)
-    return nodes, minima_nodes, visited
+    return nodes, minima_nodes, visited, recorded
+
+
+def _recorded(field: Field, source: DescentFrom, width: int, parent, order, escapes, escape_values, minima,
+              reached: bool) -> DescentTrace:
+    """The walk's arrays (padded node numbers) as a DescentTrace in (ix, iy) grid indices."""
+    def ij(padded):
+        padded = np.asarray(padded, dtype=np.int64)
+        return np.column_stack([padded % width - 1, padded // width - 1]).reshape(-1, 2)
+
+    dx, dy = field.spacing
+    step_of = np.full(len(parent), -1, dtype=np.int64)
+    step_of[order] = np.arange(len(order))
+    parents = np.where(parent[order] >= 0, step_of[np.maximum(parent[order], 0)], -1)
+    # Seen, never taken: a parent, not itself taken, and not blocked (blocked nodes get a parent too).
+    padded_blocked = np.ones((field.shape[0] + 2, width), dtype=bool)
+    padded_blocked[1:-1, 1:-1] = field.blocked
+    waiting = np.flatnonzero((parent >= 0) & (step_of < 0) & ~padded_blocked.reshape(-1))
+    out = []
+    for m in range(len(minima)):
+        spilled = escapes[m, 1] >= 0
+        out.append(Escape(
+            at=tuple(ij(minima[m])[0].tolist()), basin_potential=float(escape_values[m, 0]), step=int(escapes[m, 0]),
+            spill_at=tuple(ij(escapes[m, 1])[0].tolist()) if spilled else None,
+            spill_potential=float(escape_values[m, 1]) if spilled else None,
+            spill_step=int(escapes[m, 2]) if spilled else None))
+    return DescentTrace(
+        source=source, origin=(float(field.xs[0]), float(field.ys[0])), spacing=(float(dx), float(dy)),
+        shape=(len(field.xs), len(field.ys)), visits=ij(order), parents=parents.astype(np.int64),
+        seen=ij(waiting), seen_at=step_of[parent[waiting]], escapes=tuple(out), reached=bool(reached))
 
 
 _SLICE = 1 << 18  # pops between budget checks (a few ms compiled)
-_STATE_SIZE = 7
-_HEAP, _VISITED, _MINIMA, _LAST_NODE, _DESCENDING, _DONE, _STARTED = range(_STATE_SIZE)  # heap size first (heap.py)
+_STATE_SIZE = 8
+_HEAP, _VISITED, _MINIMA, _LAST_NODE, _DESCENDING, _DONE, _STARTED, _SPILLING = range(_STATE_SIZE)  # heap size first (heap.py)
 _REACHED, _EXHAUSTED = 1, 2
 _goal_start_terms = njit(cache=True, nogil=True)(goal_start_terms)
 
@@ -116,12 +156,16 @@ def _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, wid
 
 @njit(cache=True, nogil=True)
 def _walk(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, s, g, port_from, port_to,
-          heap_v, heap_n, parent, minima, state, last, pops):
+          heap_v, heap_n, parent, minima, state, last, pops, order, escapes, escape_values):
     """Up to `pops` steps of Fig. 2 with memory; all of its state lives in the arrays passed.
 
     Pops the lowest (value, node) seen; a pop above the previous one after descending marks
-    that previous node a local minimum. state[_DONE] becomes _REACHED or _EXHAUSTED.
+    that previous node a local minimum. state[_DONE] becomes _REACHED or _EXHAUSTED. When
+    `order` is not empty (a trace is asked for), it records the nodes in the order taken, and
+    `escapes`/`escape_values` each minimum's (stuck step, rim node, rim step) and (basin, rim)
+    potentials; the rim is the last node taken before the walk first goes downhill again.
     """
+    tracing = len(order) > 0
     if not state[_STARTED]:
         state[_STARTED] = 1
         vs = _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, s)
@@ -140,12 +184,24 @@ def _walk(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, widt
             state[_DONE] = _EXHAUSTED
             return
         here, u = heap_pop(heap_v, heap_n, state)
+        if tracing:
+            order[state[_VISITED]] = u
         state[_VISITED] += 1
         if here > last[0] and state[_DESCENDING]:
             minima[state[_MINIMA]] = state[_LAST_NODE]  # stuck: no lower neighbour left, climb out
+            if tracing:
+                m = state[_MINIMA]
+                escapes[m, 0], escapes[m, 1], escapes[m, 2] = state[_VISITED] - 1, -1, -1
+                escape_values[m, 0], escape_values[m, 1] = last[0], np.nan
+                state[_SPILLING] = 1
             state[_MINIMA] += 1
             state[_DESCENDING] = 0
         elif here < last[0]:
+            if tracing and state[_SPILLING]:  # over the rim: the previous node taken
+                m = state[_MINIMA] - 1
+                escapes[m, 1], escapes[m, 2] = state[_LAST_NODE], state[_VISITED] - 2
+                escape_values[m, 1] = last[0]
+                state[_SPILLING] = 0
             state[_DESCENDING] = 1
         last[0] = here
         state[_LAST_NODE] = u
@@ -256,7 +312,7 @@ def _find(root, k):
 
 def dapf_plan(
     scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: GridMemo | None = None,
-    budget: Budget = UNLIMITED,
+    budget: Budget = UNLIMITED, trace: DescentFrom | None = None,
 ) -> tuple[PlanResult, Field | None]:
     """Field + descent on one grid, with passages (portals.py) where it does not resolve a neck.
 
@@ -264,7 +320,8 @@ def dapf_plan(
     has no node in sight), passages along the free space's own shortest
     route join the grid parts it visits, so DAPF finds a path whenever the free space connects
     start and goal. `memo` (kept while the obstacles stay the same) reuses grids, portals,
-    obstacle terms and the route's visibility graph.
+    obstacle terms and the route's visibility graph. With `trace` (which end `scenario.start`
+    is: "start", or "goal" for the descent from the goal) the result carries its DescentTrace.
     """
     t0 = time.perf_counter()
     start, goal = scenario.start, scenario.goal
@@ -300,7 +357,7 @@ def dapf_plan(
         memo=memo,
     )
     budget.check()
-    nodes, minima, visited = descend(field, s_node, g_node, budget, passages)
+    nodes, minima, visited, recorded = descend(field, s_node, g_node, budget, passages, trace)
     if nodes is None:  # cannot happen: the labels say the passages join them
         return not_found("the grid and its passages do not join start and goal", time.perf_counter() - t0,
                          local_minima=0, params=field.used), field
@@ -313,7 +370,8 @@ def dapf_plan(
         "params": field.used,
         "routed": routed,
     }
-    return found_path(path, time.perf_counter() - t0, **stats), field
+    result = found_path(path, time.perf_counter() - t0, **stats)
+    return (replace(result, traces=(recorded,)) if recorded is not None else result), field
 
 
 def _route(free_space: FreeSpace, memo: GridMemo, start, goal, budget: Budget) -> np.ndarray:

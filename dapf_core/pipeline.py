@@ -22,6 +22,7 @@ _LINK_NECKS = 10.0  # neck points up to this many neck widths apart may be joine
 
 def dapf_pipeline(
     scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: GridMemo, pruning: Pruning, budget: Budget,
+    trace: bool = False,
 ) -> tuple[PlanResult, Field | None, PlanResult, PlanResult]:
     """DAPF (one or two descents) with its pruning and tightening, all within one budget.
 
@@ -30,18 +31,21 @@ def dapf_pipeline(
     All are tightened (sharing their worked-out triples) and the candidate with the shortest
     tight path supplies both `pruned` and `tight` (among those whose pruned path is no longer
     than the start's raw path); `tight` may then change sides at a neck (`pull_through`).
+    With `trace`, the DAPF result carries each descent's DescentTrace (`traces`).
     """
-    dapf, field = dapf_plan(scenario, free_space, params, memo, budget)
+    dapf, field = dapf_plan(scenario, free_space, params, memo, budget, trace="start" if trace else None)
     if not dapf.found:
         return dapf, field, not_found("no DAPF path to prune"), not_found("no DAPF path to tighten")
     raws = [("start", dapf.path)]
     if params.descents_used == 2:
         # The same field with the roles swapped: a descent from the goal often wraps the
         # obstacles on better sides.
-        back, _ = dapf_plan(replace(scenario, start=scenario.goal, goal=scenario.start), free_space, params, memo, budget)
+        back, _ = dapf_plan(replace(scenario, start=scenario.goal, goal=scenario.start), free_space, params, memo, budget,
+                            trace="goal" if trace else None)
         if back.found:
             raws.append(("goal", back.path[::-1].copy()))
-        dapf = replace(dapf, seconds=dapf.seconds + back.seconds, stats={**dapf.stats, "descents": 2})
+        dapf = replace(dapf, seconds=dapf.seconds + back.seconds, stats={**dapf.stats, "descents": 2},
+                       traces=dapf.traces + back.traces)
     if pruning == "none":
         return dapf, field, not_found("pruning is off"), not_found("tightening is off")
     t1 = time.perf_counter()

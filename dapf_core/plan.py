@@ -74,6 +74,7 @@ def plan(
     pruning: Pruning = "tight",
     time_limit: float | None = None,
     cache: PlanCache | None = None,
+    trace: bool = False,
 ) -> Plans:
     """Run every planner of the registry on `scenario`; returns their `Plans`.
 
@@ -81,7 +82,8 @@ def plan(
     post-processing of DAPF: "tight" (pruning then tightening), "pruned" (the paper's pruning
     only) or "none". With `time_limit` (seconds), each planner run stops when its own budget is
     spent and answers found: false, "stopped at the time limit of ... s". A `cache` (one per
-    caller, e.g. per app tab) reuses what does not depend on start and goal.
+    caller, e.g. per app tab) reuses what does not depend on start and goal. With `trace`,
+    `plans.dapf.traces` records each DAPF descent step by step (trace.py).
 
     Each result's `seconds` is that planner's own time: DAPF and VG each include building the
     free space (each needs it alone); pruning excludes the DAPF run it prunes, tightening
@@ -95,7 +97,8 @@ def plan(
     else:
         free_space, graph, memo = build_free_space(scenario), None, GridMemo()  # the second descent reuses the grid
     done: dict[str, RunOutput] = {}  # each run sees the runs before it (classic descends DAPF's field)
-    ctx = PlanContext(scenario, free_space, params, pruning, time_limit, memo, graph, time.perf_counter() - t0, done)
+    ctx = PlanContext(scenario, free_space, params, pruning, time_limit, memo, graph, time.perf_counter() - t0, done,
+                      trace)
     results: dict[str, PlanResult] = {}
     extras: dict[str, Any] = {}
     for run_name in dict.fromkeys(p.run for p in PLANNERS):

@@ -30,8 +30,9 @@ from .visibility import VisibilityGraph
 class PlanContext:
     """What one plan gives every planner run: the scenario and its free space, the parameters,
     the pruning option, the time limit, what may be reused across plans (`memo`, `graph`), the
-    time spent building the free space (each planner counts it in its own time), and the outputs
-    of the runs already done in this plan, by run key (`earlier`, filled in as they finish)."""
+    time spent building the free space (each planner counts it in its own time), the outputs
+    of the runs already done in this plan, by run key (`earlier`, filled in as they finish), and
+    whether to record DAPF's descents (`trace`)."""
 
     scenario: Scenario
     free_space: FreeSpace
@@ -42,6 +43,7 @@ class PlanContext:
     graph: VisibilityGraph | None
     build_seconds: float
     earlier: Mapping[str, RunOutput] = dataclass_field(default_factory=dict)
+    trace: bool = False  # record DAPF's descents step by step (DescentTrace)
 
 
 @dataclass(frozen=True)
@@ -73,7 +75,7 @@ def run_dapf(ctx: PlanContext) -> RunOutput:
     t0 = time.perf_counter()
     try:
         dapf, field, pruned, tight = dapf_pipeline(ctx.scenario, ctx.free_space, ctx.params, ctx.memo, ctx.pruning,
-                                                   Budget.start(ctx.time_limit))
+                                                   Budget.start(ctx.time_limit), ctx.trace)
     except TimeLimitReached as stop:
         seconds = ctx.build_seconds + time.perf_counter() - t0
         return RunOutput({"dapf": not_found(str(stop), seconds, local_minima=0), "pruned": not_found(str(stop)),

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .geometry import polyline_length
+
+if TYPE_CHECKING:
+    from .trace import DescentTrace
 
 
 @dataclass(frozen=True, eq=False)
@@ -15,7 +18,8 @@ class PlanResult:
     """A planner's answer: `path` is (k, 2) from the exact start to the exact goal when found.
 
     `seconds` is this planner's own wall time; `stats` holds planner-specific figures
-    (local minima, grid size, parameters used); `reason` says why nothing was found.
+    (local minima, grid size, parameters used); `reason` says why nothing was found; `traces`
+    DAPF's descents step by step, when a trace was asked for.
     """
 
     found: bool
@@ -23,6 +27,7 @@ class PlanResult:
     seconds: float
     stats: dict[str, Any] = field(default_factory=dict)
     reason: str = ""
+    traces: tuple[DescentTrace, ...] = ()  # DAPF's descents, recorded when asked (trace.py)
 
     @property
     def length(self) -> float | None:
@@ -43,6 +48,8 @@ class PlanResult:
             "path": self.path.tolist() if self.found else [],
         }
         doc.update(self.stats)
+        for trace in self.traces:
+            doc["trace" if trace.source == "start" else "trace_from_goal"] = trace.to_json()
         if not self.found and self.reason:
             doc["reason"] = self.reason
         return doc
