@@ -130,6 +130,9 @@ def _shot(args: argparse.Namespace) -> int:
     problem = missing_extra("shot")
     if problem:
         return _error(problem)
+    animated = args.replay
+    args.width = args.width or (960 if animated else 1280)  # an animation renders every frame: smaller by default
+    args.height = args.height or (600 if animated else 800)
     if not (16 <= args.width <= 8192 and 16 <= args.height <= 8192):
         return _error(f"--width/--height: each between 16 and 8192, got {args.width} x {args.height}")
     if args.browser:
@@ -137,14 +140,17 @@ def _shot(args: argparse.Namespace) -> int:
     from dapf_core.scenario import ScenarioError, load_scenario
 
     from .browser import BrowserMissing, browser_problem
-    from .screenshot import plan_shots, render
+    from .screenshot import Replay, plan_shots, render
     from .style import check_layers
 
+    replay, problem = _replay_options(args)
+    if problem:
+        return _error(problem)
     try:
         layers = check_layers([x.strip() for x in args.layers.split(",") if x.strip()]) if args.layers else None
         cameras = [c.strip() for c in args.camera.split(",") if c.strip()]
         scenarios = [load_scenario(path) for path in args.scenarios]
-        shots = plan_shots(scenarios, cameras, args.output)
+        shots = plan_shots(scenarios, cameras, args.output, Replay(**replay) if replay is not None else None)
     except ScenarioError as exc:
         return _error(str(exc))
     except ValueError as exc:  # an option: "layers: ..." or "--camera: ..."
@@ -164,6 +170,32 @@ def _shot(args: argparse.Namespace) -> int:
     for path in written:
         print(path, flush=True)
     return 0
+
+
+def _replay_options(args: argparse.Namespace) -> tuple[dict | None, str | None]:
+    """The replay options as Replay's fields (None: a still shot), or the problem with them."""
+    if args.replay and args.step is not None:
+        return None, "--step: renders one step as a PNG; leave out --replay"
+    if not args.replay:
+        for flag, value in (("--frames", args.frames), ("--fps", args.fps)):
+            if value is not None:
+                return None, f"{flag}: only with --replay"
+        if args.step is None:
+            return None, None
+        if args.step < 0:
+            return None, f"--step: a step of the replay, 0 or more, got {args.step}"
+        return {"step": args.step}, None
+    frames, fps = args.frames if args.frames is not None else 24, args.fps if args.fps is not None else 6.0
+    suffix = os.path.splitext(args.output)[1].lower()
+    if not (2 <= frames <= 2000):
+        return None, f"--frames: between 2 and 2000, got {frames}"
+    if not (0.5 <= fps <= 60):
+        return None, f"--fps: between 0.5 and 60, got {fps}"
+    if suffix not in (".gif", ".mp4") and not args.output.endswith("/") and "{" not in args.output:
+        return None, f"-o: --replay writes an animation: name it .gif or .mp4, got {args.output!r}"
+    if suffix == ".mp4" and not (importlib.util.find_spec("imageio") and importlib.util.find_spec("imageio_ffmpeg")):
+        return None, "-o: an .mp4 needs imageio and imageio-ffmpeg (pip install imageio-ffmpeg); .gif needs nothing more"
+    return {"frames": frames, "fps": fps}, None
 
 
 # ---- dapf bench ------------------------------------------------------------------------------
@@ -253,14 +285,20 @@ def build_parser() -> argparse.ArgumentParser:
     shot_cmd.add_argument("scenarios", nargs="+", metavar="SCENARIO", help="scenario JSON files")
     shot_cmd.add_argument("-o", "--output", required=True,
                           help="PNG path; with several shots a directory or a {name}/{camera} pattern")
-    shot_cmd.add_argument("--width", type=int, default=1280, help="page width in pixels")
-    shot_cmd.add_argument("--height", type=int, default=800, help="page height in pixels")
+    shot_cmd.add_argument("--width", type=int, default=None, help="page width in pixels (default: 1280; 960 with --replay)")
+    shot_cmd.add_argument("--height", type=int, default=None, help="page height in pixels (default: 800; 600 with --replay)")
     shot_cmd.add_argument("--camera", default="oblique", help="camera preset(s), comma-separated: oblique, plan (or top), side")
     shot_cmd.add_argument("--layers", default=None,
                           help="comma-separated layers to show: surface,dapf,pruned,tight,vg,classic (default: all)")
     shot_cmd.add_argument("--panel", action="store_true", help="include the GUI panel and drag handles")
     shot_cmd.add_argument("--browser", default=None,
                           help="Chromium executable (default: $DAPF_CHROMIUM, /usr/bin/chromium, Playwright's own)")
+    shot_cmd.add_argument("--replay", action="store_true",
+                          help="record the replay of the method (descents, escapes, pruning, tightening) as a .gif or .mp4")
+    shot_cmd.add_argument("--frames", type=int, default=None, help="frames of a --replay animation (default: 24)")
+    shot_cmd.add_argument("--fps", type=float, default=None, help="frames per second of a --replay animation (default: 6)")
+    shot_cmd.add_argument("--step", type=int, default=None,
+                          help="render the replay after K steps as a PNG (the app's replay slider at K)")
     shot_cmd.set_defaults(run=_shot)
 
     bench_cmd = sub.add_parser("bench", help="the paper's experiment: tables, CSV and plots", formatter_class=fmt,

@@ -44,7 +44,19 @@ class PanelEvents(Protocol):
     def clear_obstacles(self) -> bool: ...
     def change_settings(self, values: Mapping[str, Any], pruning: str) -> bool: ...
     def play(self, key: str) -> bool: ...
+    def replay(self) -> bool: ...
     def reload(self) -> None: ...
+
+
+class ReplayControls(Protocol):
+    """The replay's own controls (the tab's view): they act on what is shown, not on the session."""
+
+    def replay_pause(self) -> None: ...
+    def replay_resume(self) -> None: ...
+    def replay_step(self, events: int) -> None: ...
+    def replay_seek(self, done: int) -> None: ...
+    def replay_speed(self, speed: float) -> None: ...
+    def replay_end(self) -> None: ...
 
 
 def _set(widget: Any, value: Any) -> None:
@@ -74,7 +86,7 @@ class Panel:
 
     def __init__(self, gui: viser.GuiApi, events: PanelEvents, scenario_names: Sequence[str],
                  on_layers: Callable[[list[str]], None], on_camera: Callable[[str], None],
-                 on_presentation: Callable[[bool], None]):
+                 on_presentation: Callable[[bool], None], replay: ReplayControls):
         self._events = events
         self._on_layers = on_layers
         self.names = list(scenario_names) or ["(none)"]
@@ -86,6 +98,16 @@ class Panel:
         self.presentation.on_update(_click(lambda: on_presentation(bool(self.presentation.value))))
         self.stats = gui.add_html("")
         self.legend = gui.add_html(legend_html())
+        with gui.add_folder("Watch the method"):
+            gui.add_button("Replay the descent", hint="replay DAPF step by step: the cells it takes, the minima it "
+                           "escapes, then the pruning and the tightening").on_click(_click(events.replay))
+            self.replay_buttons = gui.add_button_group("Replay", ["Play", "Pause", "Step", "End"])
+            self.replay_buttons.on_click(lambda event: self._replay_button(replay, str(event.target.value)))
+            self.replay_slider = gui.add_slider("Step", 0, 1, 1, 0, disabled=True)
+            self.replay_slider.on_update(_by_user(lambda: replay.replay_seek(int(self.replay_slider.value))))
+            self.replay_rate = gui.add_slider("Speed", 0.25, 8.0, 0.25, 1.0, hint="1: a descent from the start takes about 10 s")
+            self.replay_rate.on_update(_by_user(lambda: replay.replay_speed(float(self.replay_rate.value))))
+            self.narration = gui.add_html("")
         with gui.add_folder("Scenario"):
             self.scenario_choice = gui.add_dropdown("Scenario", self.names, initial_value=self.names[0])
             self.scenario_choice.on_update(_by_user(self._scenario_chosen))
@@ -124,6 +146,11 @@ class Panel:
         with gui.add_folder("Play", expand_by_default=False):
             self.play_path = gui.add_dropdown("Robot follows", [LABELS[k] for k in COLORS], initial_value=LABELS["tight"])
             gui.add_button("Play").on_click(_click(lambda: events.play(self._play_key())))
+
+    @staticmethod
+    def _replay_button(replay: ReplayControls, which: str) -> None:
+        {"Play": replay.replay_resume, "Pause": replay.replay_pause, "Step": lambda: replay.replay_step(1),
+         "End": replay.replay_end}[which]()
 
     # ---- from the widgets ------------------------------------------------------------------
     def settings(self) -> tuple[dict[str, Any], str]:
@@ -190,6 +217,23 @@ class Panel:
     def show_layers(self, names: Sequence[str]) -> None:
         for key, box in self.layers.items():
             _set(box, key in names)
+
+    def show_replay(self, total: int | None) -> None:
+        """Replay controls for a timeline of `total` events (None: no replay, the controls disabled)."""
+        self.replay_slider.disabled = total is None
+        if total is not None:
+            self.replay_slider.max = max(total, 1)
+            _set(self.replay_slider, 0)
+        else:
+            self.narration.content = ""
+
+    def show_replay_frame(self, done: int, text: str) -> None:
+        if int(self.replay_slider.value) != done:
+            _set(self.replay_slider, done)
+        # The step number rides along as an attribute: `dapf shot` waits for it (the scene's
+        # messages of this step were sent before it, on the same connection).
+        self.narration.content = (f"<div data-dapf-replay='{done}' style='font-size:{0.9 * self.scale:.2f}em'>"
+                                  f"{html.escape(text)}</div>")
 
     def show_status(self, text: str) -> None:
         self.status.content = text

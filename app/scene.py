@@ -103,11 +103,12 @@ class Scene:
         self.camera_preset = "oblique"
         self.panel_pixels = PANEL_PIXELS  # how much of the canvas the panel covers (0: hidden)
         self.handles_visible = True
+        self.replaying = False  # a replay of the method is on screen: the plan's paths are hidden
         self._drag_grab: tuple[int, np.ndarray] | None = None  # obstacle and the scene point grabbed
         self._pointer_lock = threading.Lock()
         client.scene.on_click(modifier="shift")(self._shift_click)
 
-    def _unique(self, name: str) -> str:
+    def unique(self, name: str) -> str:
         """A fresh node name: drawings are replaced by new nodes under new names, the old removed."""
         self._serial += 1
         return f"{name}-{self._serial}"
@@ -125,6 +126,16 @@ class Scene:
             return np.zeros(len(points))
         return self.grid.height_at(points)
 
+    def surface_xyz(self, points, lift: float) -> np.ndarray:
+        """Scene points `lift` above the surface (or the ground, when flat) at scenario points."""
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        return self._scene_xyz(np.column_stack([points, self.height_at(points) + lift]))
+
+    @property
+    def scale(self) -> float:
+        """Scene units per scenario unit."""
+        return world_scale(self.scenario.bounds) if self.scenario is not None else 1.0
+
     def _scene_xyz(self, xy_z: np.ndarray) -> np.ndarray:
         assert self.scenario is not None
         return np.column_stack([to_scene(self.scenario.bounds, xy_z[:, :2]), xy_z[:, 2]])
@@ -141,7 +152,7 @@ class Scene:
         w, h = scene_size(scenario.bounds)
         frame = np.array([[0, 0, 0], [w, 0, 0], [w, h, 0], [0, h, 0]], dtype=float)
         old_frame = self.bounds_frame
-        self.bounds_frame = scene.add_line_segments(self._unique("/bounds"), np.stack([frame, np.roll(frame, -1, axis=0)], axis=1),
+        self.bounds_frame = scene.add_line_segments(self.unique("/bounds"), np.stack([frame, np.roll(frame, -1, axis=0)], axis=1),
                                                     (60, 60, 60), thickness=0.03)
         if old_frame is not None:
             old_frame.remove()
@@ -172,12 +183,12 @@ class Scene:
         for which, color in (("start", START_COLOR), ("goal", GOAL_COLOR)):
             base = self._marker_base(which)
             old = [self.markers.get(which), *self.marker_parts.get(which, ())]
-            self.markers[which] = scene.add_icosphere(self._unique(f"/markers/{which}"), radius=MARKER_RADIUS, color=color,
+            self.markers[which] = scene.add_icosphere(self.unique(f"/markers/{which}"), radius=MARKER_RADIUS, color=color,
                                                       position=tuple(base))
-            stem = scene.add_line_segments(self._unique(f"/markers/{which}-stem"),
+            stem = scene.add_line_segments(self.unique(f"/markers/{which}-stem"),
                                            np.array([[[0.0, 0.0, 0.0], [0.0, 0.0, LABEL_HEIGHT]]]), color, thickness=0.025,
                                            position=tuple(base))
-            label = scene.add_label(self._unique(f"/markers/{which}-label"), which,
+            label = scene.add_label(self.unique(f"/markers/{which}-label"), which,
                                     position=tuple(base + [0.0, 0.0, LABEL_HEIGHT + 0.12]), anchor="bottom-center",
                                     font_screen_scale=1.3)
             self.marker_parts[which] = (stem, label)
@@ -233,7 +244,7 @@ class Scene:
             solid = trimesh.creation.extrude_polygon(hull if hull.geom_type == "Polygon" and hull.area > 0
                                                      else ring.buffer(1e-3), top)
         handle = self.client.scene.add_mesh_simple(
-            self._unique(f"/obstacles/{k}"), np.asarray(solid.vertices, dtype=np.float32),
+            self.unique(f"/obstacles/{k}"), np.asarray(solid.vertices, dtype=np.float32),
             np.asarray(solid.faces, dtype=np.uint32), color=SELECTED_COLOR if selected else OBSTACLE_COLOR,
             flat_shading=True, side="double",
         )
@@ -352,7 +363,7 @@ class Scene:
         scenario, plans = self.drawn
         scene = self.client.scene
         if self.grid is not None:
-            self.surface = scene.add_mesh_trimesh(self._unique("/surface"), surface_mesh(self.grid, scenario.bounds, flat=self.flat))
+            self.surface = scene.add_mesh_trimesh(self.unique("/surface"), surface_mesh(self.grid, scenario.bounds, flat=self.flat))
         for key, color in COLORS.items():
             r = plans.results.get(key)
             if r is None:
@@ -363,31 +374,31 @@ class Scene:
                 continue
             pts = self.path_points(key, path)
             self.path_xyz[key] = pts
-            self.paths[key] = self._draw_line(key, pts, GREY if self.greyed else color)
+            self.paths[key] = self.draw_line(key, pts, GREY if self.greyed else color)
             stuck = r.stats.get("stuck_at") if not r.found else None
             if stuck is not None:
                 p = pts[-1]
-                self.paths[key].append(scene.add_icosphere(self._unique(f"/paths/{key}-stuck"), radius=0.11, color=color,
+                self.paths[key].append(scene.add_icosphere(self.unique(f"/paths/{key}-stuck"), radius=0.11, color=color,
                                                            position=tuple(p)))
-                self.paths[key].append(scene.add_label(self._unique(f"/paths/{key}-stuck-label"), "stuck",
+                self.paths[key].append(scene.add_label(self.unique(f"/paths/{key}-stuck-label"), "stuck",
                                                        position=tuple(p + [0.0, 0.0, 0.25]), anchor="bottom-center"))
         minima = plans.dapf.stats.get("minima", []) if plans.dapf.found else []
         for k, m in enumerate(minima[:MAX_MINIMA_SHOWN]):
             p = self._scene_xyz(np.array([[*m, self.height_at(m)[0]]]))[0]
-            self.minima.append(scene.add_icosphere(self._unique(f"/minima/{k}"), radius=0.09, color=MINIMUM_COLOR,
+            self.minima.append(scene.add_icosphere(self.unique(f"/minima/{k}"), radius=0.09, color=MINIMUM_COLOR,
                                                    position=tuple(p)))
         self._apply_layers()
 
-    def _draw_line(self, key: str, pts: np.ndarray, color: tuple[int, int, int]) -> list[Any]:
+    def draw_line(self, key: str, pts: np.ndarray, color: tuple[int, int, int]) -> list[Any]:
         scene = self.client.scene
         style = LINES.get(key, "solid")
         thickness = PATH_THICKNESS.get(key, 0.05)
         segs = dashes(pts, *DASH[style]) if style in DASH else np.stack([pts[:-1], pts[1:]], axis=1)
         drawn = []
         if style == "outlined":
-            drawn.append(scene.add_line_segments(self._unique(f"/paths/{key}-outline"), segs - [0.0, 0.0, 0.03], OUTLINE,
+            drawn.append(scene.add_line_segments(self.unique(f"/paths/{key}-outline"), segs - [0.0, 0.0, 0.03], OUTLINE,
                                                  thickness=thickness * 1.9))
-        drawn.append(scene.add_line_segments(self._unique(f"/paths/{key}"), segs, color, thickness=thickness))
+        drawn.append(scene.add_line_segments(self.unique(f"/paths/{key}"), segs, color, thickness=thickness))
         return drawn
 
     def path_points(self, key: str, path: np.ndarray, scenario: Scenario | None = None) -> np.ndarray:
@@ -422,7 +433,7 @@ class Scene:
             return
         where = (position[0], position[1], position[2] + 0.15)
         if self.robot is None:
-            self.robot = self.client.scene.add_icosphere(self._unique("/robot"), radius=0.15, color=ROBOT_COLOR, position=where)
+            self.robot = self.client.scene.add_icosphere(self.unique("/robot"), radius=0.15, color=ROBOT_COLOR, position=where)
         else:
             self.robot.position = where
 
@@ -449,7 +460,15 @@ class Scene:
             self.surface.visible = "surface" in self.layers
         for key, handles in self.paths.items():
             for handle in handles:
-                handle.visible = key in self.layers
+                handle.visible = key in self.layers and not self.replaying
+        for handle in self.minima:
+            handle.visible = not self.replaying
+
+    def show_replaying(self, on: bool) -> None:
+        """While the method is replayed, the plan's own paths and minima step aside (the replay draws its own)."""
+        if self.replaying != on:
+            self.replaying = on
+            self._apply_layers()
 
     def show_handles(self, visible: bool) -> None:
         """Show or hide the drag handles of start and goal (figures hide them; markers stay)."""

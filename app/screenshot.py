@@ -4,7 +4,9 @@ One app on a free loopback port and one headless Chromium serve every shot of a 
 scenario is loaded into the same tab, each camera preset framed in turn. A shot is taken
 when the tab has planned and two consecutive frames are identical (never a blind sleep). A
 legend (colour ramp, path colours, lengths) is overlaid on the page; the GUI panel is
-hidden unless asked for. Everything is shut down on return, on error and on Ctrl-C.
+hidden unless asked for. A replay shot (`--replay`, `--step`) replays the method in the same tab
+and records its frames as an animation, or one step as a PNG. Everything is shut down on
+return, on error and on Ctrl-C.
 """
 
 from __future__ import annotations
@@ -27,15 +29,28 @@ SETTLE_TIMEOUT = 90.0
 
 
 @dataclass(frozen=True)
+class Replay:
+    """A shot of the method's replay: `frames` frames at `fps` (an animation), or, with `step`,
+    the still after that many replay events."""
+
+    frames: int = 24
+    fps: float = 6.0
+    step: int | None = None
+
+
+@dataclass(frozen=True)
 class Shot:
     scenario: Scenario
     camera: str
     output: Path
+    replay: Replay | None = None
 
 
-def plan_shots(scenarios: Sequence[Scenario], cameras: Sequence[str], output: str) -> list[Shot]:
+def plan_shots(scenarios: Sequence[Scenario], cameras: Sequence[str], output: str, replay: Replay | None = None) -> list[Shot]:
     """Output names: OUT itself for one shot; for several, OUT as a directory (ends with /
-    or exists as one), a pattern with {name} and {camera}, or OUT-<name>-<camera>.png."""
+    or exists as one), a pattern with {name} and {camera}, or OUT-<name>-<camera>.png (.gif
+    for a replay animation)."""
+    suffix = ".gif" if replay is not None and replay.step is None else ".png"
     for camera in cameras:
         try:
             check_camera(camera)
@@ -44,17 +59,17 @@ def plan_shots(scenarios: Sequence[Scenario], cameras: Sequence[str], output: st
     pairs = [(s, c) for s in scenarios for c in cameras]
     out = Path(output)
     if len(pairs) == 1 and not output.endswith("/") and not out.is_dir():
-        return [Shot(pairs[0][0], pairs[0][1], out)]
+        return [Shot(pairs[0][0], pairs[0][1], out, replay)]
     shots = []
     for k, (s, c) in enumerate(pairs):
         name = s.name or f"scenario{k}"
         if output.endswith("/") or out.is_dir():
-            path = out / f"{name}-{c}.png"
+            path = out / f"{name}-{c}{suffix}"
         elif "{name}" in output or "{camera}" in output:
             path = Path(output.format(name=name, camera=c))
         else:
-            path = out.with_name(f"{out.stem}-{name}-{c}{out.suffix or '.png'}")
-        shots.append(Shot(s, c, path))
+            path = out.with_name(f"{out.stem}-{name}-{c}{out.suffix or suffix}")
+        shots.append(Shot(s, c, path, replay))
     if len({s.output for s in shots}) != len(shots):
         raise ValueError(f"-o: {output!r} gives several shots the same file name; use {{name}} and {{camera}}")
     return shots
@@ -84,17 +99,73 @@ def render(
                 if layers is not None:
                     tab.show_layers(layers)
                 tab.scene.show_handles(panel)  # drag handles only with the panel, i.e. for UI pictures
-                tab.scene.panel_pixels = PANEL_PIXELS if panel else 0  # frame the scene beside the panel, if shown
+                # Frame the scene beside what covers the canvas on the right: the panel if shown, else the legend.
+                tab.scene.panel_pixels = PANEL_PIXELS if panel else LEGEND_PIXELS
                 tab.scene.frame_camera(shot.camera)
                 wait_planned(session)
-                decorate(page, session, tab, panel)
-                png = settled_screenshot(page)
                 shot.output.parent.mkdir(parents=True, exist_ok=True)
-                shot.output.write_bytes(png)
+                if shot.replay is None:
+                    decorate(page, session, tab, panel)
+                    shot.output.write_bytes(settled_screenshot(page))
+                else:
+                    pngs = replay_frames(page, session, tab, shot.replay, panel, progress)
+                    if shot.replay.step is not None:
+                        shot.output.write_bytes(pngs[0])
+                    else:
+                        write_animation(pngs, shot.output, shot.replay.fps)
+                    tab.end_replay()
                 written.append(shot.output)
     finally:
         app.stop()
     return written
+
+
+def replay_frames(page, session, tab, replay: Replay, panel: bool, progress: Callable[[str], None]) -> list[bytes]:
+    """The replay of the tab's plan in the real client: one settled PNG per frame (or the one step).
+
+    Each frame is seeked on the replay clock; the shot waits until the page holds that step's
+    marker (sent after the step's scene messages, on the same connection), then for two
+    identical frames."""
+    name = session.scenario.name
+    plans = session.last_plans
+    if plans is None or not plans.dapf.found:
+        raise ValueError(f"{name}: nothing to replay: {plans.dapf.reason if plans is not None else 'not planned'}")
+    if not session.replay() or tab.timeline is None:
+        raise ValueError(f"{name}: nothing to replay (DAPF needed no grid for this path)")
+    tab.replay_clock.pause()
+    total = tab.timeline.total
+    if replay.step is not None and replay.step > total:
+        progress(f"{name}: --step {replay.step} is past the replay's end ({total} steps); the end is shown")
+    picks = [min(replay.step, total)] if replay.step is not None else tab.timeline.frames(replay.frames)
+    pngs = []
+    for i, done in enumerate(picks):
+        tab.replay_clock.seek(done)
+        decorate(page, session, tab, panel)
+        page.wait_for_selector(f"[data-dapf-replay='{done}']", state="attached", timeout=SETTLE_TIMEOUT * 1000)
+        pngs.append(settled_screenshot(page, interval=0.0))  # the marker says the step is there: no pause
+        if len(picks) > 1:
+            progress(f"  frame {i + 1}/{len(picks)} (step {done} of {total})")
+    return pngs
+
+
+def write_animation(pngs: Sequence[bytes], output: Path, fps: float) -> None:
+    """Frames to a looping GIF (Pillow), or an MP4 (imageio with its ffmpeg plugin)."""
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    frames = [Image.open(io.BytesIO(png)).convert("RGB") for png in pngs]
+    if output.suffix.lower() == ".mp4":
+        import imageio.v2 as imageio
+
+        with imageio.get_writer(output, fps=fps, macro_block_size=1) as writer:
+            for frame in frames:
+                writer.append_data(np.asarray(frame))  # type: ignore[attr-defined]
+        return
+    palette = [f.quantize(colors=255, method=Image.Quantize.MEDIANCUT) for f in frames]
+    palette[0].save(output, save_all=True, append_images=palette[1:], duration=round(1000 / fps), loop=0,
+                    disposal=1)
 
 
 def wait_planned(session, timeout: float = SETTLE_TIMEOUT) -> None:
@@ -129,16 +200,21 @@ def _colourful(png: bytes) -> bool:
     return float(((rgb.max(axis=2) - rgb.min(axis=2)) > 60).mean()) > 0.002
 
 
+LEGEND_PIXELS = 350  # the legend's width with its margin, at the right of the canvas when the panel is hidden
+
 _OVERLAY_SCRIPT = """
 ([legend, hidePanel]) => {
   let box = document.getElementById('dapf-overlay');
   if (!box) {
     box = document.createElement('div');
     box.id = 'dapf-overlay';
-    box.style.cssText = 'position:fixed;left:12px;top:12px;z-index:1000;max-width:340px;padding:8px 10px;' +
+    box.style.cssText = 'position:fixed;top:12px;z-index:1000;width:316px;padding:8px 10px;' +
       'background:rgba(255,255,255,0.88);border-radius:6px;font:13px sans-serif;color:#222;pointer-events:none';
     document.body.appendChild(box);
   }
+  // Beside the scene, not over it: on the right where the hidden panel would be, else on the left.
+  box.style.left = hidePanel ? '' : '12px';
+  box.style.right = hidePanel ? '12px' : '';
   box.innerHTML = legend;
   if (!document.getElementById('dapf-panel-style')) {
     // A rule, not an inline style: React may re-mount the panel after a re-plan.
@@ -167,6 +243,9 @@ def decorate(page, session, tab, panel: bool) -> None:
         ratio = f" ({r.length / vg:.3f}x)" if vg else ""
         rows.append(f"{swatch_svg(key)} {html.escape(LABELS[key])}: {r.length:.1f}{ratio}")
     minima = plans.dapf.stats.get("local_minima", 0) if plans is not None and plans.dapf.found else 0
+    if tab.narration:  # a replay: what the method is doing in this frame
+        rows.insert(0, f"<div style='margin:2px 0 6px;padding:4px 6px;background:#fff3d6;border-radius:4px'>"
+                       f"{html.escape(tab.narration)}</div>")
     low, high = tab.scene.potential_range or (None, None)
     n = len(session.scenario.obstacles)
     title = f"<b>{html.escape(session.scenario.name)}</b> &middot; {n} obstacle{'' if n == 1 else 's'}"

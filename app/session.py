@@ -65,6 +65,7 @@ class Session:
         self.replans = 0
         self.drag_events = 0
         self.closed = False
+        self.replaying = False  # the view replays a traced plan of the state on screen
         self.view: TabView | None = None
         self.cache = PlanCache()  # the worker's own
         self._planner = planner
@@ -314,9 +315,13 @@ class Session:
         self._changed()
 
     def _changed(self) -> None:
-        """The state changed validly: the error goes, a re-plan of the newest state is due."""
+        """The state changed validly: the error goes, a replay ends, a re-plan of the newest state is due."""
         self._clear_error()
         self.serial += 1
+        if self.replaying:
+            self.replaying = False
+            if self.view is not None:
+                self.view.end_replay()
         if self.view is not None:
             self.view.show_planning()
         self.replanner.poke()
@@ -388,6 +393,30 @@ class Session:
                 return self._refuse(f"no {key} path to follow")
             points = self.view.path_points(key, result.path)
         self.playback.play(points)
+        return True
+
+    # ---- replaying the method --------------------------------------------------------------
+    def replay(self) -> bool:
+        """Plan the state on screen again with its descents traced, and replay it step by step.
+
+        The traced plan runs here, not on the worker (whose cache is its own); a change of the
+        state meanwhile drops it, and any later change ends the replay (`_changed`).
+        """
+        with self._lock:
+            scenario, params, pruning, serial = self.shown_scenario, self.params, self.pruning, self.serial
+            if scenario is None or self.view is None or self.shown_serial != serial or self.error is not None:
+                return self._refuse("nothing planned to replay yet: wait for the paths, then replay")
+        with PLANNING_SLOTS:
+            plans = self._planner(scenario, params, pruning=pruning, time_limit=self.time_limit, trace=True)
+        with self._lock:
+            if self.closed or self.serial != serial or self.view is None:
+                return False
+            if not plans.dapf.found or not plans.dapf.traces:
+                return self._refuse(f"no descent to replay ({plans.dapf.reason or 'the path needs no grid'})")
+            self.replaying = True
+            self.playback.stop()
+            view = self.view
+        view.show_replay(scenario, plans)
         return True
 
     def _show_robot(self, position: tuple[float, float, float] | None) -> None:

@@ -32,6 +32,11 @@ START_COLOR, GOAL_COLOR = (0, 114, 178), (0, 158, 115)
 OBSTACLE_COLOR, SELECTED_COLOR = (150, 150, 160), (230, 159, 0)
 MINIMUM_COLOR = (255, 255, 255)
 ROBOT_COLOR = (25, 25, 25)
+# The replay: cells taken by the descent from the start (orange) and from the goal (sky blue
+# mixed lighter, apart from the VG's dashes), the frontier (white), the rim a basin spills over.
+DESCENT_TINTS: dict[str, tuple[int, int, int]] = {"start": (230, 159, 0), "goal": (150, 205, 240)}
+FRONTIER_COLOR = (255, 255, 255)
+SPILL_COLOR = (213, 94, 0)
 PRUNING_LABELS: dict[Pruning, str] = {
     "tight": "prune + tighten", "pruned": "prune (paper, Fig. 4)", "none": "none (raw only)",
 }

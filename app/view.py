@@ -16,8 +16,10 @@ from dapf_core.plan import Plans
 from dapf_core.scenario import Scenario
 
 from .panel import Panel, PanelEvents
+from .replay import ReplayClock, ReplayLayer
 from .scene import PANEL_PIXELS, Scene, SceneEvents
 from .style import COLORS, LABELS, legend_html, swatch_svg
+from .timeline import Frame, Timeline
 
 PRESENTATION_SCALE = 1.6
 
@@ -37,11 +39,15 @@ class TabEvents(PanelEvents, SceneEvents, Protocol):
     """Everything a tab's views report (a session has all these methods)."""
 
 
-def overlay_html(scenario: Scenario, plans: Plans | None, visible: set[str], potential_range, scale: float) -> str:
+def overlay_html(scenario: Scenario, plans: Plans | None, visible: set[str], potential_range, scale: float,
+                 narration: str | None = None) -> str:
     """The live overlay: the scenario's name, each shown path's length and ratio to the optimum,
-    the minima escaped and the colour ramp, large enough to read from the back of a room."""
+    the minima escaped and the colour ramp, large enough to read from the back of a room; during
+    a replay, what the method is doing now."""
     n = len(scenario.obstacles)
     rows = [f"<div style='font-size:1.15em'><b>{html.escape(scenario.name)}</b> &middot; {n} obstacle{'' if n == 1 else 's'}</div>"]
+    if narration:
+        rows.append(f"<div style='margin:4px 0;padding:4px 6px;background:#fff3d6;border-radius:4px'>{html.escape(narration)}</div>")
     if plans is not None:
         vg = plans.vg.length if plans.vg.found else None
         for key in COLORS:
@@ -64,7 +70,7 @@ class VisualTab:
         self._lock = threading.RLock()
         self.scene = Scene(client, events)
         self.panel = Panel(client.gui, events, scenario_names, on_layers=self.show_layers,
-                           on_camera=self.frame, on_presentation=self.present)
+                           on_camera=self.frame, on_presentation=self.present, replay=self)
         self.overlay = client.gui.add_panel()
         with self.overlay.add_tab("Overview"):
             self.overlay_text = client.gui.add_html("")
@@ -72,6 +78,11 @@ class VisualTab:
         self.scenario: Scenario | None = None
         self.plans: Plans | None = None
         self.notification: Any = None  # the error notification on screen, if any
+        self.replay_layer = ReplayLayer(client, self.scene)
+        self.replay_clock = ReplayClock(self._replay_frame)
+        self.timeline: Timeline | None = None
+        self.frame_shown: Frame | None = None  # the replay's state on screen (tests and shots wait for it)
+        self.narration: str | None = None
         self._frame_when_planned = False  # a new tab's canvas size arrives late: frame again once planned
 
     # ---- view-only controls ----------------------------------------------------------------
@@ -101,9 +112,64 @@ class VisualTab:
     def _refresh_text(self) -> None:
         if self.scenario is not None:
             self.overlay_text.content = overlay_html(self.scenario, self.plans, self.scene.layers,
-                                                     self.scene.potential_range, self.panel.scale)
+                                                     self.scene.potential_range, self.panel.scale, self.narration)
         if self.plans is not None:
             self.panel.show_stats(self.plans, self.scene.potential_range)
+
+    # ---- the replay (its clock calls back from its own thread: no view lock held around it) --
+    def show_replay(self, scenario: Scenario, plans: Plans) -> None:
+        """Replay a traced plan of the state on screen, from its first step, playing."""
+        timeline = Timeline(plans)
+        self.replay_clock.load(None)
+        with self._lock:
+            self.timeline = timeline
+            self.replay_layer.load(scenario, timeline)
+            self.scene.show_replaying(True)
+            self.panel.show_replay(timeline.total)
+        self.replay_clock.load(timeline)
+        self.replay_clock.seek(0)
+        self.replay_clock.play()
+
+    def end_replay(self) -> None:
+        """Back to the plan's own drawing."""
+        self.replay_clock.load(None)
+        with self._lock:
+            self.timeline = self.frame_shown = None
+            self.narration = None
+            self.replay_layer.clear()
+            self.scene.show_replaying(False)
+            self.panel.show_replay(None)
+            self._refresh_text()
+
+    def replay_pause(self) -> None:
+        self.replay_clock.pause()
+
+    def replay_resume(self) -> None:
+        self.replay_clock.play()
+
+    def replay_step(self, events: int) -> None:
+        self.replay_clock.step(events)
+
+    def replay_seek(self, done: int) -> None:
+        self.replay_clock.seek(done)
+
+    def replay_speed(self, speed: float) -> None:
+        self.replay_clock.speed = max(0.05, float(speed))
+
+    def replay_end(self) -> None:
+        self.end_replay()
+
+    @_locked
+    def _replay_frame(self, done: int) -> None:
+        if self.timeline is None:
+            return
+        frame = self.timeline.at(done)
+        self.replay_layer.show(frame)
+        self.scene.show_replaying(not frame.final)
+        self.narration = frame.text
+        self.panel.show_replay_frame(done, frame.text)
+        self._refresh_text()
+        self.frame_shown = frame
 
     # ---- TabView ---------------------------------------------------------------------------
     @_locked

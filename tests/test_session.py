@@ -57,6 +57,9 @@ class FakeView:
     def send_file(self, name, content):
         self.calls.append(("send_file", (name, content)))
 
+    def end_replay(self):
+        self.calls.append(("end_replay", ()))
+
 
 @pytest.fixture
 def session():

@@ -1,0 +1,315 @@
+"""Replaying the method: a clock over a Timeline, and the scene layer that draws its frames.
+
+`ReplayClock` plays, pauses, steps and seeks over a timeline's events on its own thread (like
+Playback), calling `show(done)` after each change. `ReplayLayer` draws a `Frame`: the cells each
+descent has taken tinted on the surface, the frontier, the current node, each escaped minimum and
+the rim it spilled over, then the raw paths, the pruning's sight lines and the tight path. Cells
+go out in blocks of point clouds: a step changes one small block, never one node per cell, and
+never the whole set.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections.abc import Callable
+from typing import Any, Protocol
+
+import numpy as np
+import viser
+
+from dapf_core.scenario import Scenario
+
+from .style import COLORS, DESCENT_TINTS, FRONTIER_COLOR, MINIMUM_COLOR, ROBOT_COLOR, SPILL_COLOR
+from .timeline import Frame, Timeline
+
+FPS = 15
+CELL_LIFT = 0.02  # scene units above the sheet: the tint lies on it
+BLOCKS = 48  # a trace's cells go out in about this many point clouds (at least MIN_BLOCK cells each)
+MIN_BLOCK = 64
+
+
+def _xyz(p) -> tuple[float, float, float]:
+    return float(p[0]), float(p[1]), float(p[2])
+
+
+class ReplayGeometry(Protocol):
+    """What the layer needs of the scene it draws on (Scene has these)."""
+
+    def surface_xyz(self, points: np.ndarray, lift: float) -> np.ndarray: ...
+    def path_points(self, key: str, path: np.ndarray) -> np.ndarray: ...
+    def draw_line(self, key: str, pts: np.ndarray, color: tuple[int, int, int]) -> list[Any]: ...
+    def unique(self, name: str) -> str: ...
+    @property
+    def scale(self) -> float: ...
+
+
+class ReplayClock:
+    """Plays a timeline's events at `speed` (1: the timeline's own pace); `show(done)` draws one state.
+
+    All calls are safe from any thread; `show` is called by whichever thread changed the state
+    (the clock's own while playing), never by two at once.
+    """
+
+    def __init__(self, show: Callable[[int], None], on_stop: Callable[[], None] = lambda: None):
+        self._show = show
+        self._on_stop = on_stop
+        self.timeline: Timeline | None = None
+        self.done = 0
+        self.speed = 1.0
+        self._token = 0
+        self._lock = threading.RLock()
+        self._thread: threading.Thread | None = None
+
+    @property
+    def playing(self) -> bool:
+        thread = self._thread
+        return thread is not None and thread.is_alive()
+
+    def load(self, timeline: Timeline | None) -> None:
+        """A new timeline (None: none), at its beginning, paused."""
+        self.pause()
+        with self._lock:
+            self.timeline, self.done = timeline, 0
+
+    def play(self) -> None:
+        with self._lock:
+            if self.timeline is None or self.playing:
+                return
+            if self.done >= self.timeline.total:
+                self.done = 0  # from the beginning again
+            self._token += 1
+            self._thread = threading.Thread(target=self._run, args=(self._token,), daemon=True, name="dapf-replay")
+            self._thread.start()
+
+    def pause(self) -> None:
+        with self._lock:
+            self._token += 1
+            thread = self._thread
+        if thread is not None and thread is not threading.current_thread():
+            thread.join(timeout=5.0)
+
+    def seek(self, done: int) -> None:
+        """Show the state after `done` events (pausing a running replay)."""
+        self.pause()
+        with self._lock:
+            if self.timeline is None:
+                return
+            self.done = int(max(0, min(done, self.timeline.total)))
+            self._show(self.done)
+
+    def step(self, events: int = 1) -> None:
+        self.seek(self.done + events)
+
+    def wait(self, timeout: float | None = None) -> bool:
+        """Wait for a running replay to end (for tests and shots); True if it has."""
+        thread = self._thread
+        if thread is not None:
+            thread.join(timeout)
+        return not self.playing
+
+    def _run(self, token: int) -> None:
+        owed = 0.0  # seconds of replay not yet turned into events
+        last = time.perf_counter()
+        try:
+            while True:
+                time.sleep(1.0 / FPS)
+                with self._lock:
+                    if token != self._token or self.timeline is None:
+                        return
+                    now = time.perf_counter()
+                    owed += (now - last) * self.speed
+                    last = now
+                    before = self.done
+                    while self.done < self.timeline.total and owed >= self.timeline.seconds_per_event(self.done):
+                        owed -= self.timeline.seconds_per_event(self.done)
+                        self.done += 1
+                    if self.done != before:
+                        self._show(self.done)
+                    if self.done >= self.timeline.total:
+                        return
+        finally:
+            if token == self._token:
+                self._on_stop()
+
+
+class ReplayLayer:
+    """The replay's drawing on one client's scene (`geometry` places it on the surface)."""
+
+    def __init__(self, client: viser.ClientHandle, geometry: ReplayGeometry):
+        self.client = client
+        self.geometry = geometry
+        self.timeline: Timeline | None = None
+        self.scenario: Scenario | None = None
+        self.cells: dict[str, np.ndarray] = {}  # each descent's cells in the order taken (scene xyz)
+        self.block: dict[str, int] = {}  # cells per point cloud, per descent
+        self.blocks: dict[str, list[tuple[Any, int]]] = {}  # (point cloud, cells in it) per descent
+        self.frontier: Any = None
+        self.current: Any = None
+        self.anchor: Any = None  # the pruning's current waypoint
+        self.marks: dict[tuple[str, int, str], list[Any]] = {}  # (descent, minimum, "at"/"spill") -> nodes
+        self.lines: dict[str, tuple[Any, list[Any]]] = {}  # what a line shows -> (its key, its nodes)
+        self.sent_points = 0  # cell and frontier points sent (the benchmark reads it)
+
+    def load(self, scenario: Scenario, timeline: Timeline) -> None:
+        """Prepare a timeline's drawing (nothing shown until `show`)."""
+        self.clear()
+        self.scenario, self.timeline = scenario, timeline
+        for source, trace in timeline.traces.items():
+            self.cells[source] = self.geometry.surface_xyz(trace.points(), CELL_LIFT).astype(np.float32)
+            self.block[source] = max(MIN_BLOCK, math.ceil(trace.steps / BLOCKS))
+            self.blocks[source] = []
+
+    def clear(self) -> None:
+        with self.client.atomic():
+            for blocks in self.blocks.values():
+                for handle, _ in blocks:
+                    handle.remove()
+            for handle in [self.frontier, self.current, self.anchor]:
+                if handle is not None:
+                    handle.remove()
+            for nodes in [*self.marks.values(), *(n for _, n in self.lines.values())]:
+                for handle in nodes:
+                    handle.remove()
+        self.blocks, self.cells, self.block, self.marks, self.lines = {}, {}, {}, {}, {}
+        self.frontier = self.current = self.anchor = None
+        self.timeline = None
+
+    # ---- one frame ---------------------------------------------------------------------------
+    def show(self, frame: Frame) -> None:
+        timeline = self.timeline
+        if timeline is None:
+            return
+        with self.client.atomic():
+            for source, steps in frame.steps.items():
+                self._tint(source, steps)
+                self._escapes(source, steps)
+                finished = steps >= timeline.traces[source].steps
+                self._line(f"raw-{source}", "dapf" if source == "start" else "dapf-goal",
+                           self._raw_path(source) if finished and not frame.final else None)
+            self._frontier_and_current(frame)
+            pruned = timeline.pruned
+            shown = pruned[: frame.pruned_segments + 1] if frame.pruned_segments >= 1 and not frame.final else None
+            self._line("pruned", "pruned", shown)
+            self._anchor(pruned[frame.pruned_segments - 1] if shown is not None and frame.phase == "prune" else None)
+            self._line("tight", "tight", timeline.tight_path if frame.tight and not frame.final else None)
+
+    def _tint(self, source: str, steps: int) -> None:
+        """The first `steps` cells of a descent, in blocks: only the block that changed is sent."""
+        cells, size, blocks = self.cells[source], self.block[source], self.blocks[source]
+        want = math.ceil(steps / size)
+        while len(blocks) > want:
+            blocks.pop()[0].remove()
+        spacing = self.timeline.traces[source].spacing if self.timeline else (1.0, 1.0)
+        point_size = float(min(spacing)) * self.geometry.scale * 0.95
+        for b in range(want):
+            n = min(size, steps - b * size)
+            if b < len(blocks) and blocks[b][1] == n:
+                continue
+            pts = cells[b * size : b * size + n]
+            self.sent_points += n
+            if b < len(blocks):
+                blocks[b][0].points = pts
+                blocks[b] = (blocks[b][0], n)
+            else:
+                cloud = self.client.scene.add_point_cloud(
+                    self.geometry.unique(f"/replay/{source}-cells"), pts, DESCENT_TINTS[source], point_size=point_size,
+                    point_shape="square", point_shading="flat")
+                blocks.append((cloud, n))
+
+    def _frontier_and_current(self, frame: Frame) -> None:
+        timeline = self.timeline
+        assert timeline is not None
+        source = frame.current
+        if source is None:
+            for attr in ("frontier", "current"):
+                handle = getattr(self, attr)
+                if handle is not None:
+                    handle.remove()
+                    setattr(self, attr, None)
+            return
+        trace, steps = timeline.traces[source], frame.steps[source]
+        frontier = self.geometry.surface_xyz(trace.points(trace.frontier_at(steps)), CELL_LIFT * 2).astype(np.float32)
+        point_size = float(min(trace.spacing)) * self.geometry.scale * 0.45
+        self.sent_points += len(frontier)
+        if self.frontier is not None:
+            self.frontier.remove()
+        self.frontier = self.client.scene.add_point_cloud(self.geometry.unique("/replay/frontier"), frontier.reshape(-1, 3),
+                                                          FRONTIER_COLOR, point_size=point_size, point_shape="diamond",
+                                                          point_shading="flat")
+        here = self.cells[source][max(steps - 1, 0)] + np.array([0.0, 0.0, 0.08], dtype=np.float32)
+        if self.current is None:
+            self.current = self.client.scene.add_icosphere(self.geometry.unique("/replay/current"), radius=0.12,
+                                                           color=ROBOT_COLOR, position=_xyz(here))
+        else:
+            self.current.position = _xyz(here)
+
+    def _anchor(self, point: np.ndarray | None) -> None:
+        """The pruning's current waypoint: where the sight line being examined starts."""
+        if point is None:
+            if self.anchor is not None:
+                self.anchor.remove()
+                self.anchor = None
+            return
+        p = _xyz(self.geometry.surface_xyz(np.array([point]), 0.1)[0])
+        if self.anchor is None:
+            self.anchor = self.client.scene.add_icosphere(self.geometry.unique("/replay/anchor"), radius=0.12,
+                                                          color=COLORS["pruned"], position=p)
+        else:
+            self.anchor.position = p
+
+    def _escapes(self, source: str, steps: int) -> None:
+        """Each minimum marked once the walk is stuck in it, its rim once it spills over."""
+        trace = self.timeline.traces[source] if self.timeline else None
+        if trace is None:
+            return
+        scene = self.client.scene
+        for m, e in enumerate(trace.escapes, 1):
+            whose = "" if source == "start" else "goal's "
+            for kind, node, step, color, text in (
+                ("at", e.at, e.step, MINIMUM_COLOR, f"{whose}minimum {m}"),
+                ("spill", e.spill_at, e.spill_step, SPILL_COLOR, f"{whose}spill {m}"),
+            ):
+                key = (source, m, kind)
+                due = node is not None and step is not None and step < steps
+                if due and node is not None and key not in self.marks:
+                    p = self.geometry.surface_xyz(np.array([trace.point(node)]), 0.06)[0]
+                    self.marks[key] = [
+                        scene.add_icosphere(self.geometry.unique(f"/replay/{kind}"), radius=0.1, color=color,
+                                            position=_xyz(p)),
+                        scene.add_label(self.geometry.unique(f"/replay/{kind}-label"), text,
+                                        position=_xyz(p + [0.0, 0.0, 0.3]), anchor="bottom-center"),
+                    ]
+                elif not due and key in self.marks:
+                    for handle in self.marks.pop(key):
+                        handle.remove()
+
+    def _raw_path(self, source: str) -> np.ndarray:
+        """A descent's raw path from its own end: the start's is DAPF's result; the goal's its
+        chain of nodes between the exact endpoints (drawn from start to goal)."""
+        assert self.timeline is not None and self.scenario is not None
+        if source == "start" and self.timeline.plans.dapf.found:
+            return self.timeline.plans.dapf.path
+        trace = self.timeline.traces[source]
+        chain = trace.points(trace.visits[trace.chain_to(trace.steps - 1)])
+        return np.vstack([self.scenario.goal, chain, self.scenario.start])[::-1]
+
+    def _line(self, name: str, key: str, path: np.ndarray | None) -> None:
+        """Show `path` as line `name` in planner `key`'s style (None removes it); redrawn only on change."""
+        old = self.lines.get(name)
+        if path is None or len(path) < 2:
+            if old is not None:
+                for handle in self.lines.pop(name)[1]:
+                    handle.remove()
+            return
+        if old is not None and old[0] is path or (old is not None and isinstance(old[0], np.ndarray)
+                                                  and old[0].shape == path.shape and np.array_equal(old[0], path)):
+            return
+        style_key = "dapf" if key == "dapf-goal" else key
+        color = DESCENT_TINTS["goal"] if key == "dapf-goal" else COLORS[style_key]
+        nodes = self.geometry.draw_line(style_key, self.geometry.path_points(style_key, path), color)
+        if old is not None:
+            for handle in old[1]:
+                handle.remove()
+        self.lines[name] = (path, nodes)

@@ -1,0 +1,158 @@
+"""The replay's timeline: a traced plan cut into events, and what the picture shows after any of them.
+
+Events, in order: each node taken by the descent from the start, then by the descent from the
+goal (when it ran), each sight line of the pruning (Fig. 4: from a kept waypoint to the farthest
+point of the raw path it sees), the tightening, and the end. `Timeline.at(k)` says what is on
+screen once k events are done. Pure: no viser, so it is tested on its own.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from dapf_core.plan import Plans
+from dapf_core.trace import DescentTrace
+
+#: Seconds per pruning or tightening event at speed 1 (a descent plays its nodes at `descent_rate`).
+SLOW_EVENT_SECONDS = 0.6
+DESCENT_SECONDS = 10.0  # a descent from the start takes about this long at speed 1
+MIN_RATE, MAX_RATE = 20.0, 5000.0  # nodes per second at speed 1
+
+
+@dataclass(frozen=True)
+class Frame:
+    """What the replay shows once `done` events are done.
+
+    `steps` is how many nodes each descent has taken (by source); `current` the descent being
+    played (None after them). `pruned_segments` is how many sight lines of the pruned path are
+    drawn: -1 before the pruning. `tight` says whether the
+    tight path is shown, `final` whether it is the end (the ordinary drawing of every path);
+    `text` is the narration.
+    """
+
+    done: int
+    phase: str  # "start", "goal", "prune", "tighten", "done"
+    steps: dict[str, int]
+    current: str | None
+    pruned_segments: int
+    tight: bool
+    final: bool
+    text: str
+
+
+class Timeline:
+    """The events of one traced plan (`plans.dapf.traces`; a plan without traces has none)."""
+
+    def __init__(self, plans: Plans):
+        self.plans = plans
+        self.traces: dict[str, DescentTrace] = {t.source: t for t in plans.dapf.traces}
+        self.pruned = plans.pruned.path if plans.pruned.found else np.zeros((0, 2))
+        self.tight_path = plans.tight.path if plans.tight.found else np.zeros((0, 2))
+        self.source = str(plans.pruned.stats.get("descent_from", "start")) if plans.pruned.found else "start"
+        self.phases: list[tuple[str, int]] = [(s, self.traces[s].steps) for s in ("start", "goal") if s in self.traces]
+        if len(self.pruned) >= 2:
+            self.phases.append(("prune", len(self.pruned) - 1))
+        if len(self.tight_path) >= 2:
+            self.phases.append(("tighten", 1))
+        self.phases.append(("done", 1))
+        self.total = sum(n for _, n in self.phases)
+        start = self.traces.get("start")
+        steps = start.steps if start is not None else 1
+        self.descent_rate = float(np.clip(steps / DESCENT_SECONDS, MIN_RATE, MAX_RATE))
+
+    def _event_phase(self, event: int) -> tuple[str, int]:
+        """The phase of event number `event` (0-based), and its index within that phase."""
+        for phase, n in self.phases:
+            if event < n:
+                return phase, event
+            event -= n
+        return self.phases[-1][0], self.phases[-1][1] - 1
+
+    def phase_of(self, done: int) -> tuple[str, int]:
+        """What a frame shows once `done` events are done: the phase of the last one, and how
+        many of that phase's events are done (at 0 events: the first phase, none done)."""
+        if done <= 0:
+            return self.phases[0][0], 0
+        phase, index = self._event_phase(min(done, self.total) - 1)
+        return phase, index + 1
+
+    def seconds_per_event(self, done: int) -> float:
+        """How long the next event lasts at speed 1: descents fast, pruning and tightening slow."""
+        phase, _ = self._event_phase(done)
+        return 1.0 / self.descent_rate if phase in self.traces else SLOW_EVENT_SECONDS
+
+    def frames(self, count: int) -> list[int]:
+        """`count` event counts spread evenly over the replay's time at speed 1 (an animation's
+        frames): from 0 to the end, strictly increasing, so the slow pruning gets frames of its own."""
+        count = max(2, min(int(count), self.total + 1))
+        durations = np.array([self.seconds_per_event(k) for k in range(self.total)])
+        clock = np.r_[0.0, np.cumsum(durations)]
+        picks = np.searchsorted(clock, np.linspace(0.0, clock[-1], count), side="left")
+        for i in range(1, count):  # strictly increasing ...
+            picks[i] = max(picks[i], picks[i - 1] + 1)
+        for i in range(count - 1, -1, -1):  # ... and within 0 .. total, ending at total
+            picks[i] = min(picks[i], self.total - (count - 1 - i))
+        return [int(k) for k in picks]
+
+    def at(self, done: int) -> Frame:
+        done = int(max(0, min(done, self.total)))
+        phase, within = self.phase_of(done)
+        steps: dict[str, int] = {}
+        left = done
+        for name, n in self.phases:
+            if name in self.traces:
+                steps[name] = min(left, n)
+            left = max(0, left - n)
+        pruned_segments, tight, final = -1, False, False
+        if phase == "prune":
+            pruned_segments = within  # the sight line just chosen is the last one drawn
+        elif phase in ("tighten", "done"):
+            pruned_segments = len(self.pruned) - 1
+            tight = True
+            final = phase == "done"
+        current = phase if phase in self.traces else None
+        return Frame(done, phase, steps, current, pruned_segments, tight, final, self._text(phase, within, steps))
+
+    # ---- narration ---------------------------------------------------------------------------
+    def _text(self, phase: str, within: int, steps: dict[str, int]) -> str:
+        plans = self.plans
+        if phase in self.traces:
+            return self._descent_text(self.traces[phase], steps[phase])
+        if phase == "prune":
+            kept = within
+            return (f"pruning (Fig. 4) the {self._source_name()} raw path: from waypoint {kept}, the farthest point "
+                    f"of the raw path in sight ({kept} of {len(self.pruned) - 1} sight lines)")
+        if phase == "tighten":
+            return (f"tightening: the pruned path ({plans.pruned.length:.1f}) pulled taut around the corners it wraps "
+                    f"({plans.tight.length:.1f})")
+        parts = [f"DAPF raw {plans.dapf.length:.1f}" if plans.dapf.found else "no DAPF path"]
+        if plans.pruned.found:
+            parts.append(f"pruned {plans.pruned.length:.1f}")
+        if plans.tight.found:
+            parts.append(f"tight {plans.tight.length:.1f} (from the {self._source_name()})")
+        if plans.vg.found:
+            parts.append(f"optimal {plans.vg.length:.1f}")
+        return "done: " + ", ".join(parts)
+
+    def _source_name(self) -> str:
+        return {"start": "start's", "goal": "goal's", "both": "joined"}.get(self.source, self.source) + " descent"
+
+    @staticmethod
+    def _descent_text(trace: DescentTrace, step: int) -> str:
+        """'local minimum 2 of 3: filling the basin, spilling over at (x, y)' while in a basin."""
+        who = f"descent from the {trace.source}"
+        total = len(trace.escapes)
+        for m, e in enumerate(trace.escapes, 1):
+            climbing = e.step < step and (e.spill_step is None or step <= e.spill_step + 1)
+            if climbing:
+                where = "" if e.spill_at is None else " spilling over at ({:.1f}, {:.1f})".format(*trace.point(e.spill_at))
+                x, y = trace.point(e.at)
+                return (f"{who}: local minimum {m} of {total} at ({x:.1f}, {y:.1f}): filling the basin,{where}"
+                        f" (step {step} of {trace.steps})")
+        escaped = sum(e.step < step for e in trace.escapes)
+        if step >= trace.steps:
+            end = "reached the goal" if trace.source == "start" else "reached the start"
+            return f"{who}: {end} after {trace.steps} steps, {total} local minim{'um' if total == 1 else 'a'} escaped"
+        return f"{who}: rolling downhill, step {step} of {trace.steps}, local minima escaped {escaped} of {total}"

@@ -1,0 +1,131 @@
+"""Replaying the method without a browser: the timeline's events and narration, the clock, and
+the session's replay (a traced plan of the state on screen, ended by the next change)."""
+
+import threading
+
+import numpy as np
+import pytest
+
+from dapf.replay import ReplayClock
+from dapf.session import Session
+from dapf.timeline import Timeline
+from dapf_core.plan import plan
+from dapf_core.scenario import load_scenario
+
+from .conftest import STATIC
+from .test_session import FakeView
+
+
+@pytest.fixture(scope="module")
+def u_trap():
+    scenario = load_scenario(STATIC / "u_trap.json")
+    return scenario, plan(scenario, trace=True)
+
+
+def test_the_timeline_is_the_descents_then_the_pruning_then_the_tightening(u_trap):
+    _, plans = u_trap
+    t = Timeline(plans)
+    start, goal = (next(x for x in plans.dapf.traces if x.source == s) for s in ("start", "goal"))
+    segments = len(plans.pruned.path) - 1
+    assert [p for p, _ in t.phases] == ["start", "goal", "prune", "tighten", "done"]
+    assert t.total == start.steps + goal.steps + segments + 2
+    first = t.at(0)
+    assert first.phase == "start" and first.steps == {"start": 0, "goal": 0} and first.pruned_segments == -1
+    assert t.at(start.steps).current == "start" and "reached the goal" in t.at(start.steps).text
+    mid = t.at(start.steps // 2)
+    assert mid.current == "start" and mid.steps["start"] == start.steps // 2 and not mid.tight
+    at_goal = t.at(start.steps + 5)
+    assert at_goal.current == "goal" and at_goal.steps == {"start": start.steps, "goal": 5}
+    assert "reached the start" in t.at(start.steps + goal.steps).text
+    pruning = t.at(start.steps + goal.steps + 1)
+    assert pruning.phase == "prune" and pruning.current is None and pruning.pruned_segments == 1
+    last_sight = t.at(start.steps + goal.steps + segments)
+    assert last_sight.pruned_segments == segments and not last_sight.tight
+    tightening = t.at(start.steps + goal.steps + segments + 1)
+    assert tightening.phase == "tighten" and tightening.tight and not tightening.final
+    end = t.at(t.total)
+    assert end.final and end.tight and end.pruned_segments == segments and end == t.at(t.total + 100)
+    # Descents play fast, the pruning slowly enough to follow one sight line at a time.
+    assert t.seconds_per_event(0) < 0.1 < t.seconds_per_event(start.steps + goal.steps)
+    assert t.seconds_per_event(start.steps + goal.steps - 1) < 0.1
+
+
+def test_the_narration_announces_each_minimum_while_the_basin_fills(u_trap):
+    _, plans = u_trap
+    t = Timeline(plans)
+    start = next(x for x in plans.dapf.traces if x.source == "start")
+    e = start.escapes[0]
+    before = t.at(e.step)  # the walk has not yet had to climb
+    assert "rolling downhill" in before.text and "escaped 0 of 1" in before.text
+    filling = t.at((e.step + e.spill_step) // 2)
+    x, y = start.point(e.spill_at)
+    assert "local minimum 1 of 1" in filling.text and f"spilling over at ({x:.1f}, {y:.1f})" in filling.text
+    after = t.at(e.spill_step + 5)
+    assert "escaped 1 of 1" in after.text
+    assert "reached the goal" in t.at(start.steps).text
+    assert t.at(t.total).text.startswith("done: DAPF raw")
+
+
+def test_the_replay_frames_follow_its_pace_and_end_on_the_result(u_trap):
+    _, plans = u_trap
+    t = Timeline(plans)
+    frames = t.frames(24)
+    assert len(frames) == 24 and frames[0] == 0 and frames[-1] == t.total
+    assert all(a < b for a, b in zip(frames[:-1], frames[1:]))
+    after_descents = t.phases[0][1] + t.phases[1][1]
+    assert sum(f > after_descents for f in frames) >= 3  # the slow pruning gets frames of its own
+
+
+def test_the_clock_plays_to_the_end_steps_and_seeks():
+    shown = []
+    seen = threading.Event()
+    scenario = load_scenario(STATIC / "l_shape.json")
+    timeline = Timeline(plan(scenario, trace=True))
+
+    def show(done):
+        shown.append(done)
+        if done == timeline.total:
+            seen.set()
+
+    clock = ReplayClock(show)
+    clock.load(timeline)
+    clock.speed = 50.0
+    clock.play()
+    assert seen.wait(60) and clock.wait(10)
+    assert shown == sorted(shown) and shown[-1] == timeline.total
+    clock.seek(3)
+    clock.step(2)
+    assert shown[-2:] == [3, 5] and clock.done == 5 and not clock.playing
+    clock.seek(-10)
+    assert clock.done == 0
+    clock.play()
+    clock.pause()
+    assert not clock.playing
+
+
+def test_a_session_replays_the_state_on_screen_and_a_change_ends_it():
+    s = Session(load_scenario(STATIC / "u_trap.json"))
+    view = FakeView()
+    s.attach(view)
+    try:
+        assert s.replanner.idle(60)
+        assert s.replay()
+        (name, (scenario, plans)), = [c for c in view.calls if c[0] == "show_replay"]
+        assert scenario is s.shown_scenario and {t.source for t in plans.dapf.traces} == {"start", "goal"}
+        np.testing.assert_array_equal(plans.dapf.path, s.last_plans.dapf.path)  # the same plan, traced
+        assert s.replaying
+        s.move_endpoint("start", (90.0, 380.0))
+        assert ("end_replay", ()) in view.calls and not s.replaying
+    finally:
+        s.close()
+
+
+def test_a_replay_before_anything_is_planned_is_refused():
+    s = Session(load_scenario(STATIC / "u_trap.json"))
+    view = FakeView()
+    try:
+        s.view = view  # attached without planning: nothing on screen yet
+        assert not s.replay()
+        assert view.notice and "nothing planned" in view.notice
+    finally:
+        s.close()
