@@ -289,7 +289,7 @@ def build_parser() -> argparse.ArgumentParser:
     shot_cmd.add_argument("--height", type=int, default=None, help="page height in pixels (default: 800; 600 with --replay)")
     shot_cmd.add_argument("--camera", default="oblique", help="camera preset(s), comma-separated: oblique, plan (or top), side")
     shot_cmd.add_argument("--layers", default=None,
-                          help="comma-separated layers to show: surface,dapf,pruned,tight,vg,classic (default: all)")
+                          help="comma-separated layers to show: surface,dapf,pruned,tight,vg,classic,graph (default: all but graph)")
     shot_cmd.add_argument("--panel", action="store_true", help="include the GUI panel and drag handles")
     shot_cmd.add_argument("--browser", default=None,
                           help="Chromium executable (default: $DAPF_CHROMIUM, /usr/bin/chromium, Playwright's own)")

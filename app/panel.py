@@ -17,7 +17,7 @@ import viser
 
 from dapf_core.params import FIELD_PRESETS, FieldParams, Pruning
 
-from .style import COLORS, LABELS, LAYERS, PRUNING_LABELS, legend_html, stats_html
+from .style import COLORS, DEFAULT_LAYERS, LABELS, LAYER_LABELS, LAYERS, PRUNING_LABELS, legend_html, stats_html
 
 _DEFAULTS = FieldParams()
 #: Number widgets of planner parameters: key -> (label, step, hint). 0 in a widget means "by the rule".
@@ -140,7 +140,7 @@ class Panel:
             for widget in widgets:
                 widget.on_update(_by_user(self.submit_settings))
         with gui.add_folder("Layers", expand_by_default=False):
-            self.layers = {name: gui.add_checkbox(LABELS.get(name, name), True) for name in LAYERS}
+            self.layers = {name: gui.add_checkbox(LAYER_LABELS.get(name, name), name in DEFAULT_LAYERS) for name in LAYERS}
             for box in self.layers.values():
                 box.on_update(_click(lambda: on_layers(self.visible_layers())))
         with gui.add_folder("Play", expand_by_default=False):

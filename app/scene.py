@@ -22,14 +22,16 @@ from shapely.geometry import Polygon
 
 from dapf_core.plan import Plans
 from dapf_core.scenario import Scenario
+from dapf_core.visibility import VisibilityGraph
 
 from .style import (
     CAMERA_PRESETS,
     COLORS,
+    DEFAULT_LAYERS,
     GOAL_COLOR,
+    GRAPH_COLOR,
     GREY,
     LABEL_HEIGHT,
-    LAYERS,
     LINES,
     MINIMUM_COLOR,
     OBSTACLE_COLOR,
@@ -53,6 +55,9 @@ MARKER_RADIUS = 0.13
 DASH = {"dashed": (0.22, 0.13), "dotted": (0.05, 0.09)}  # scene units on, off
 PANEL_PIXELS = 340  # the control panel's width on the right of the canvas, with its margin
 FLAT_OBSTACLE_TOP = 0.12  # obstacles in the plan view (and with the surface hidden): low slabs
+MAX_GRAPH_EDGES = 4000  # the graph layer draws at most this many edges (the shortest)
+GRAPH_PIECES = 6  # each graph edge is draped over the sheet in this many pieces
+GRAPH_LIFT = 0.2  # the graph layer floats this far above the sheet, over the paths
 
 
 class SceneEvents(Protocol):
@@ -99,7 +104,9 @@ class Scene:
         self.drawn: tuple[Scenario, Plans] | None = None  # the last plan shown (redrawn when heights change)
         self.greyed = False
         self.robot: viser.IcosphereHandle | None = None
-        self.layers: set[str] = set(LAYERS)
+        self.layers: set[str] = set(DEFAULT_LAYERS)
+        self.graph: list[Any] = []  # the visibility graph layer's nodes
+        self._graph_of: tuple[Plans, Any] | None = None  # the plan whose graph layer was worked out, and it
         self.camera_preset = "oblique"
         self.panel_pixels = PANEL_PIXELS  # how much of the canvas the panel covers (0: hidden)
         self.handles_visible = True
@@ -346,8 +353,8 @@ class Scene:
     def _redraw(self) -> None:
         """Draw the last plan at the current heights (after a plan, a layer or a camera change),
         as new nodes; the old ones are removed after, so the picture never flickers empty."""
-        old = [h for hs in self.paths.values() for h in hs] + self.minima + ([self.surface] if self.surface else [])
-        self.paths, self.path_xyz, self.minima, self.surface = {}, {}, [], None
+        old = [h for hs in self.paths.values() for h in hs] + self.minima + self.graph + ([self.surface] if self.surface else [])
+        self.paths, self.path_xyz, self.minima, self.surface, self.graph = {}, {}, [], None, []
         with self.client.atomic():
             self._draw_plan()
             for handle in old:
@@ -382,12 +389,43 @@ class Scene:
                                                            position=tuple(p)))
                 self.paths[key].append(scene.add_label(self.unique(f"/paths/{key}-stuck-label"), "stuck",
                                                        position=tuple(p + [0.0, 0.0, 0.25]), anchor="bottom-center"))
+        if "graph" in self.layers:
+            self._draw_graph(scenario, plans)
         minima = plans.dapf.stats.get("minima", []) if plans.dapf.found else []
         for k, m in enumerate(minima[:MAX_MINIMA_SHOWN]):
             p = self._scene_xyz(np.array([[*m, self.height_at(m)[0]]]))[0]
             self.minima.append(scene.add_icosphere(self.unique(f"/minima/{k}"), radius=0.09, color=MINIMUM_COLOR,
                                                    position=tuple(p)))
         self._apply_layers()
+
+    @property
+    def graph_layer(self) -> Any:
+        """The visibility graph layer drawn (a GraphLayer), or None."""
+        return self._graph_of[1] if self._graph_of is not None and "graph" in self.layers and self.graph else None
+
+    def _draw_graph(self, scenario: Scenario, plans: Plans) -> None:
+        """The VG's search: the nodes inside its final ellipse, their visible bitangent edges and the ellipse."""
+        vg = plans.vg
+        if not vg.found or "bound" not in vg.stats:
+            return
+        if self._graph_of is None or self._graph_of[0] is not plans:
+            layer = VisibilityGraph(plans.free_space).layer(scenario.start, scenario.goal, vg.stats["bound"],
+                                                            max_edges=MAX_GRAPH_EDGES)
+            self._graph_of = (plans, layer)
+        layer = self._graph_of[1]
+        scene = self.client.scene
+        if len(layer.nodes):
+            self.graph.append(scene.add_point_cloud(self.unique("/graph/nodes"), self.surface_xyz(layer.nodes, GRAPH_LIFT),
+                                                    GRAPH_COLOR, point_size=0.09, point_shape="circle", point_shading="flat"))
+        if len(layer.edges):
+            t = np.linspace(0.0, 1.0, GRAPH_PIECES + 1)
+            pts = layer.edges[:, :1, :] + t[None, :, None] * (layer.edges[:, 1:, :] - layer.edges[:, :1, :])
+            xyz = self.surface_xyz(pts.reshape(-1, 2), GRAPH_LIFT).reshape(len(pts), GRAPH_PIECES + 1, 3)
+            segs = np.stack([xyz[:, :-1], xyz[:, 1:]], axis=2).reshape(-1, 2, 3)
+            self.graph.append(scene.add_line_segments(self.unique("/graph/edges"), segs, GRAPH_COLOR, thickness=0.012))
+        outline = self.surface_xyz(drape(layer.ellipse(), self.grid, 0.0)[:, :2], GRAPH_LIFT)
+        self.graph.append(scene.add_line_segments(self.unique("/graph/ellipse"), dashes(outline, *DASH["dashed"]),
+                                                  GRAPH_COLOR, thickness=0.03))
 
     def draw_line(self, key: str, pts: np.ndarray, color: tuple[int, int, int]) -> list[Any]:
         scene = self.client.scene
@@ -440,10 +478,12 @@ class Scene:
     # ---- what is shown and from where ------------------------------------------------------
     def show_layers(self, names: Sequence[str]) -> None:
         """Show only the named layers (surface and the planners' names); heights follow the surface."""
-        was_flat = self.flat
+        was_flat, had_graph = self.flat, "graph" in self.layers
         self.layers = set(check_layers(list(names)))
         if self.flat != was_flat:
             self._restack()
+        elif ("graph" in self.layers) != had_graph:
+            self._redraw()
         else:
             self._apply_layers()
 
@@ -463,6 +503,8 @@ class Scene:
                 handle.visible = key in self.layers and not self.replaying
         for handle in self.minima:
             handle.visible = not self.replaying
+        for handle in self.graph:
+            handle.visible = "graph" in self.layers
 
     def show_replaying(self, on: bool) -> None:
         """While the method is replayed, the plan's own paths and minima step aside (the replay draws its own)."""

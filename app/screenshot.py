@@ -22,7 +22,7 @@ from dapf_core.scenario import Scenario
 from .browser import Browser, free_port
 from .scene import PANEL_PIXELS
 from .server import App
-from .style import COLORS, LABELS, check_camera, legend_html, swatch_svg
+from .style import COLORS, LABELS, check_camera, graph_text, legend_html, swatch_svg
 from .world import project
 
 SETTLE_TIMEOUT = 90.0
@@ -99,16 +99,18 @@ def render(
                 if layers is not None:
                     tab.show_layers(layers)
                 tab.scene.show_handles(panel)  # drag handles only with the panel, i.e. for UI pictures
-                # Frame the scene beside what covers the canvas on the right: the panel if shown, else the legend.
-                tab.scene.panel_pixels = PANEL_PIXELS if panel else LEGEND_PIXELS
+                # Frame the scene beside what covers the canvas on the right: the panel if shown, else the
+                # legend (on a page wide enough for both; on a narrow one the legend lies over its top left).
+                beside = not panel and width >= LEGEND_BESIDE_FROM
+                tab.scene.panel_pixels = PANEL_PIXELS if panel else LEGEND_PIXELS if beside else 0
                 tab.scene.frame_camera(shot.camera)
                 wait_planned(session)
                 shot.output.parent.mkdir(parents=True, exist_ok=True)
                 if shot.replay is None:
-                    decorate(page, session, tab, panel)
+                    decorate(page, session, tab, panel, beside)
                     shot.output.write_bytes(settled_screenshot(page))
                 else:
-                    pngs = replay_frames(page, session, tab, shot.replay, panel, progress)
+                    pngs = replay_frames(page, session, tab, shot.replay, panel, progress, beside)
                     if shot.replay.step is not None:
                         shot.output.write_bytes(pngs[0])
                     else:
@@ -120,7 +122,8 @@ def render(
     return written
 
 
-def replay_frames(page, session, tab, replay: Replay, panel: bool, progress: Callable[[str], None]) -> list[bytes]:
+def replay_frames(page, session, tab, replay: Replay, panel: bool, progress: Callable[[str], None],
+                  legend_beside: bool = True) -> list[bytes]:
     """The replay of the tab's plan in the real client: one settled PNG per frame (or the one step).
 
     Each frame is seeked on the replay clock; the shot waits until the page holds that step's
@@ -140,7 +143,7 @@ def replay_frames(page, session, tab, replay: Replay, panel: bool, progress: Cal
     pngs = []
     for i, done in enumerate(picks):
         tab.replay_clock.seek(done)
-        decorate(page, session, tab, panel)
+        decorate(page, session, tab, panel, legend_beside)
         page.wait_for_selector(f"[data-dapf-replay='{done}']", state="attached", timeout=SETTLE_TIMEOUT * 1000)
         pngs.append(settled_screenshot(page, interval=0.0))  # the marker says the step is there: no pause
         if len(picks) > 1:
@@ -201,9 +204,10 @@ def _colourful(png: bytes) -> bool:
 
 
 LEGEND_PIXELS = 350  # the legend's width with its margin, at the right of the canvas when the panel is hidden
+LEGEND_BESIDE_FROM = 900  # pages at least this wide put the legend beside the scene
 
 _OVERLAY_SCRIPT = """
-([legend, hidePanel]) => {
+([legend, hidePanel, right]) => {
   let box = document.getElementById('dapf-overlay');
   if (!box) {
     box = document.createElement('div');
@@ -213,8 +217,8 @@ _OVERLAY_SCRIPT = """
     document.body.appendChild(box);
   }
   // Beside the scene, not over it: on the right where the hidden panel would be, else on the left.
-  box.style.left = hidePanel ? '' : '12px';
-  box.style.right = hidePanel ? '12px' : '';
+  box.style.left = right ? '' : '12px';
+  box.style.right = right ? '12px' : '';
   box.innerHTML = legend;
   if (!document.getElementById('dapf-panel-style')) {
     // A rule, not an inline style: React may re-mount the panel after a re-plan.
@@ -229,9 +233,10 @@ _OVERLAY_SCRIPT = """
 """
 
 
-def decorate(page, session, tab, panel: bool) -> None:
+def decorate(page, session, tab, panel: bool, right: bool | None = None) -> None:
     """Overlay the legend and the scenario's path lengths (in place of the live overlay, which
-    floats over the canvas); hide the GUI panel unless wanted."""
+    floats over the canvas), on the right (default: when the panel is hidden) or the left; hide
+    the GUI panel unless wanted."""
     tab.overlay.visible = False
     plans = session.last_plans
     rows = []
@@ -243,6 +248,8 @@ def decorate(page, session, tab, panel: bool) -> None:
         ratio = f" ({r.length / vg:.3f}x)" if vg else ""
         rows.append(f"{swatch_svg(key)} {html.escape(LABELS[key])}: {r.length:.1f}{ratio}")
     minima = plans.dapf.stats.get("local_minima", 0) if plans is not None and plans.dapf.found else 0
+    if tab.scene.graph_layer is not None:
+        rows.append(f"{swatch_svg('vg')} {html.escape(graph_text(tab.scene.graph_layer))}")
     if tab.narration:  # a replay: what the method is doing in this frame
         rows.insert(0, f"<div style='margin:2px 0 6px;padding:4px 6px;background:#fff3d6;border-radius:4px'>"
                        f"{html.escape(tab.narration)}</div>")
@@ -254,7 +261,7 @@ def decorate(page, session, tab, panel: bool) -> None:
         f"<div style='font-size:0.9em'>local minima escaped: {minima}</div>"
         + legend_html(low, high, paths=False)
     )
-    page.evaluate(_OVERLAY_SCRIPT, [legend, not panel])
+    page.evaluate(_OVERLAY_SCRIPT, [legend, not panel, (not panel) if right is None else right])
 
 
 def project_to_pixels(camera, points, width: int, height: int):

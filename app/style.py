@@ -42,7 +42,12 @@ PRUNING_LABELS: dict[Pruning, str] = {
 }
 assert set(PRUNING_LABELS) == set(PRUNING_OPTIONS)
 DESCENT_LABELS = {"start": "the start's descent", "goal": "the goal's descent", "both": "both descents, joined"}
-LAYERS: tuple[str, ...] = ("surface", *COLORS)
+LAYERS: tuple[str, ...] = ("surface", *COLORS, "graph")
+#: Shown until the user says otherwise: all but the visibility graph's own graph (a teaching layer).
+DEFAULT_LAYERS: tuple[str, ...] = tuple(name for name in LAYERS if name != "graph")
+LAYER_LABELS: dict[str, str] = {**LABELS, "surface": "potential surface",
+                                "graph": "visibility graph: nodes, bitangent edges, search ellipse"}
+GRAPH_COLOR = (86, 180, 233)  # the VG's sky blue
 
 Vec3 = tuple[float, float, float]
 
@@ -148,3 +153,10 @@ def stats_html(plans, scale: float = 1.0) -> str:
         if r is not None and not r.found and r.reason:
             notes.append(f"{html.escape(LABELS[key])}: {html.escape(r.reason)}")
     return lines[0] + f"<div style='font-size:{0.8 * scale:.2f}em;line-height:1.45'>" + "<br>".join(notes) + "</div>"
+
+
+def graph_text(layer) -> str:
+    """One line on the visibility graph layer (a GraphLayer): what the search looked at."""
+    more = " (the shortest shown)" if layer.truncated else ""
+    return (f"VG search: {len(layer.nodes)} nodes inside its ellipse, {len(layer.edges)} visible bitangent "
+            f"edges{more}")

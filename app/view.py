@@ -18,7 +18,7 @@ from dapf_core.scenario import Scenario
 from .panel import Panel, PanelEvents
 from .replay import ReplayClock, ReplayLayer
 from .scene import PANEL_PIXELS, Scene, SceneEvents
-from .style import COLORS, LABELS, legend_html, swatch_svg
+from .style import COLORS, LABELS, graph_text, legend_html, swatch_svg
 from .timeline import Frame, Timeline
 
 PRESENTATION_SCALE = 1.6
@@ -40,10 +40,10 @@ class TabEvents(PanelEvents, SceneEvents, Protocol):
 
 
 def overlay_html(scenario: Scenario, plans: Plans | None, visible: set[str], potential_range, scale: float,
-                 narration: str | None = None) -> str:
+                 narration: str | None = None, graph: Any = None) -> str:
     """The live overlay: the scenario's name, each shown path's length and ratio to the optimum,
     the minima escaped and the colour ramp, large enough to read from the back of a room; during
-    a replay, what the method is doing now."""
+    a replay, what the method is doing now; with the graph layer, what the VG searched."""
     n = len(scenario.obstacles)
     rows = [f"<div style='font-size:1.15em'><b>{html.escape(scenario.name)}</b> &middot; {n} obstacle{'' if n == 1 else 's'}</div>"]
     if narration:
@@ -57,6 +57,8 @@ def overlay_html(scenario: Scenario, plans: Plans | None, visible: set[str], pot
             text = "not found" if r.length is None else f"{r.length:.1f}" + (f" ({r.length / vg:.3f}x)" if vg else "")
             rows.append(f"<div style='white-space:nowrap'>{swatch_svg(key)} {html.escape(LABELS[key])}: {text}</div>")
         rows.append(f"<div>local minima escaped: <b>{plans.dapf.stats.get('local_minima', 0)}</b></div>")
+    if graph is not None:
+        rows.append(f"<div>{swatch_svg('vg')} {html.escape(graph_text(graph))}</div>")
     low, high = potential_range or (None, None)
     return (f"<div style='font-size:{scale:.2f}em;line-height:1.4'>" + "".join(rows)
             + legend_html(low, high, paths=False) + "</div>")
@@ -112,7 +114,8 @@ class VisualTab:
     def _refresh_text(self) -> None:
         if self.scenario is not None:
             self.overlay_text.content = overlay_html(self.scenario, self.plans, self.scene.layers,
-                                                     self.scene.potential_range, self.panel.scale, self.narration)
+                                                     self.scene.potential_range, self.panel.scale, self.narration,
+                                                     self.scene.graph_layer)
         if self.plans is not None:
             self.panel.show_stats(self.plans, self.scene.potential_range)
 

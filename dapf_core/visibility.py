@@ -11,6 +11,7 @@ cached on the graph, so when only start or goal moves, a new query reuses it.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
@@ -83,10 +84,40 @@ class VisibilityGraph:
             if chain is not None:
                 path = np.vstack([s, self.nodes[chain], g]) if len(chain) else np.array([s, g])
                 return found_path(path, time.perf_counter() - t0, nodes=int(len(inside)), edges=int(counts[2]),
-                                  tests=int(counts[1]))
+                                  tests=int(counts[1]), bound=float(min(slack, longest * (1 + 1e-9))))
             if last:
                 return not_found("no path in the visibility graph", time.perf_counter() - t0)
             bound = min(direct + 2.0 * (bound - direct), longest * (1 + 1e-9))
+
+    def layer(self, start, goal, bound: float, max_edges: int = 4000) -> GraphLayer:
+        """What a search within `bound` works on, for drawing: the nodes inside the ellipse
+        |s v| + |v g| <= bound, and every visible edge among them (and start and goal) that is
+        tangent at both ends. Beyond `max_edges` only the shortest are kept (`truncated`)."""
+        s, g = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
+        to_s = np.hypot(*(self.nodes - s).T)
+        to_g = np.hypot(*(self.nodes - g).T)
+        inside = np.flatnonzero(to_s + to_g <= bound * (1 + 1e-9))
+        points = np.vstack([s, g, self.nodes[inside]])
+        ids = np.r_[-1, -1, inside].astype(np.int64)
+        i, j = np.triu_indices(len(points), k=1)
+        grid = self.free_space.edge_grid
+        keep = _bitangent(*grid.arrays()[:3], self.node_ring, self.node_pinch, self.nodes, points, ids, i, j)
+        i, j = i[keep], j[keep]
+        order = np.argsort(np.hypot(*(points[j] - points[i]).T), kind="stable")
+        visible, count, truncated = [], 0, False
+        chunk = 4 * max_edges
+        for first in range(0, len(order), chunk):  # shortest first, until max_edges are visible
+            part = order[first : first + chunk]
+            part = part[self.free_space.segments_free(points[i[part]], points[j[part]], ends_free=True)]
+            visible.append(part)
+            count += len(part)
+            if count >= max_edges:
+                truncated = count > max_edges or first + chunk < len(order)
+                break
+        picked = np.concatenate(visible)[:max_edges] if visible else np.zeros(0, dtype=np.int64)
+        kept_i, kept_j = i[picked], j[picked]
+        return GraphLayer((tuple(s), tuple(g)), float(bound), self.nodes[inside],
+                          np.stack([points[kept_i], points[kept_j]], axis=1).reshape(-1, 2, 2), bool(truncated))
 
     def _search(self, s, g, inside, bound, budget: Budget):
         """A* from s to g over the bitangent edges among `inside`, within `bound`; (chain, counts).
@@ -147,6 +178,43 @@ class VisibilityGraph:
 
 
 _SEARCHING, _FOUND, _NO_PATH = 0, 1, 2
+
+
+@dataclass(frozen=True, eq=False)
+class GraphLayer:
+    """The graph a search works on: its ellipse (foci start and goal, |s v| + |v g| <= bound),
+    the nodes inside it, and its visible bitangent edges as (k, 2, 2) segments."""
+
+    foci: tuple[tuple[float, float], tuple[float, float]]
+    bound: float
+    nodes: np.ndarray
+    edges: np.ndarray
+    truncated: bool  # more edges than asked for: the shortest are kept
+
+    def ellipse(self, points: int = 96) -> np.ndarray:
+        """(points + 1, 2) closed outline of the search ellipse."""
+        (sx, sy), (gx, gy) = self.foci
+        c = np.array([(sx + gx) / 2, (sy + gy) / 2])
+        half = np.hypot(gx - sx, gy - sy) / 2
+        a = max(self.bound / 2, half)
+        b = np.sqrt(max(a * a - half * half, 0.0))
+        angle = np.arctan2(gy - sy, gx - sx)
+        t = np.linspace(0.0, 2 * np.pi, points + 1)
+        x, y = a * np.cos(t), b * np.sin(t)
+        return c + np.column_stack([x * np.cos(angle) - y * np.sin(angle), x * np.sin(angle) + y * np.cos(angle)])
+
+
+@njit(cache=True, nogil=True)
+def _bitangent(verts, nxt, prv, node_ring, node_pinch, nodes, points, ids, first, second):
+    """Which pairs (points[first[k]], points[second[k]]) are tangent at both ends (ids -1: start
+    or goal, tangent to nothing), as a search would consider them."""
+    out = np.zeros(len(first), dtype=np.bool_)
+    for k in range(len(first)):
+        a, b = first[k], second[k]
+        ax, ay, bx, by = points[a, 0], points[a, 1], points[b, 0], points[b, 1]
+        ok = ids[a] < 0 or _tangent(verts, nxt, prv, node_ring, node_pinch, ids[a], nodes, bx, by)
+        out[k] = ok and (ids[b] < 0 or _tangent(verts, nxt, prv, node_ring, node_pinch, ids[b], nodes, ax, ay))
+    return out
 
 
 @njit(cache=True, nogil=True)

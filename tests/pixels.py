@@ -22,7 +22,7 @@ def shot(page, session, view, layers, camera="top"):
     view.scene.panel_pixels = 0  # the figure hides the panel: the scene may use the whole canvas
     view.scene.frame_camera(camera)
     wait_planned(session)
-    decorate(page, session, view, panel=False)
+    decorate(page, session, view, panel=False, right=False)  # the scene uses the whole canvas: legend top left
     img = pixels(settled_screenshot(page))
     # Blank the legend overlay: its colour swatches are not the scene.
     x, y, w, h = page.evaluate("() => { const r = document.getElementById('dapf-overlay').getBoundingClientRect();"

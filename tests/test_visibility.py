@@ -146,3 +146,30 @@ def test_matches_brute_force_on_random_small_scenes(doc):
     assert r.found, r.reason
     assert_path_valid(s, r.path)
     assert r.length == pytest.approx(expected, rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.parametrize("name", ["u_trap", "maze", "paper_n50", "narrow_passage"])
+def test_the_graph_layer_holds_the_optimal_path_and_only_free_bitangent_edges(name):
+    """What the app draws as the VG's graph: every edge of the optimal path is one of its edges,
+    every edge is free by the exact test, every node lies in the ellipse the search ended with."""
+    from dapf_core.freespace import build_free_space
+    from dapf_core.visibility import VisibilityGraph
+
+    scenario = load_scenario(STATIC / f"{name}.json")
+    fs = build_free_space(scenario)
+    graph = VisibilityGraph(fs)
+    vg = graph.shortest_path(scenario.start, scenario.goal)
+    layer = graph.layer(scenario.start, scenario.goal, vg.stats.get("bound", vg.length), max_edges=100_000)
+    s, g = np.asarray(scenario.start, float), np.asarray(scenario.goal, float)
+    assert np.all(np.hypot(*(layer.nodes - s).T) + np.hypot(*(layer.nodes - g).T) <= layer.bound * (1 + 1e-9))
+    inner = vg.path[1:-1]
+    assert np.all(np.hypot(*(inner - s).T) + np.hypot(*(inner - g).T) <= layer.bound * (1 + 1e-9))
+    assert len(layer.nodes) == vg.stats["nodes"] and not layer.truncated
+    assert fs.segments_free_exact(layer.edges[:, 0], layer.edges[:, 1]).all()
+    edges = {tuple(map(tuple, e)) for e in layer.edges} | {tuple(map(tuple, e[::-1])) for e in layer.edges}
+    for a, b in zip(vg.path[:-1], vg.path[1:]):
+        assert (tuple(a), tuple(b)) in edges, f"the optimal path's edge {a} -> {b} is not in the layer"
+    outline = layer.ellipse()
+    assert np.allclose(np.hypot(*(outline - s).T) + np.hypot(*(outline - g).T), layer.bound, rtol=1e-9)
+    few = graph.layer(scenario.start, scenario.goal, layer.bound, max_edges=3)
+    assert len(few.edges) == min(3, len(layer.edges)) and few.truncated == (len(layer.edges) > 3)
