@@ -193,7 +193,8 @@ class ReplayLayer:
             shown = pruned[: frame.pruned_segments + 1] if frame.pruned_segments >= 1 and not frame.final else None
             self._line("pruned", "pruned", shown)
             self._anchor(pruned[frame.pruned_segments - 1] if shown is not None and frame.phase == "prune" else None)
-            self._line("tight", "tight", timeline.tight_path if frame.tight and not frame.final else None)
+            taut = timeline.passes[frame.tightened - 1] if frame.tightened and not frame.final else None
+            self._line("tight", "tight", taut)
 
     def _tint(self, source: str, steps: int) -> None:
         """The first `steps` cells of a descent, in blocks: only the block that changed is sent."""

@@ -2,7 +2,7 @@
 
 Events, in order: each node taken by the descent from the start, then by the descent from the
 goal (when it ran), each sight line of the pruning (Fig. 4: from a kept waypoint to the farthest
-point of the raw path it sees), the tightening, and the end. `Timeline.at(k)` says what is on
+point of the raw path it sees), each pass of the tightening, and the end. `Timeline.at(k)` says what is on
 screen once k events are done. Pure: no viser, so it is tested on its own.
 """
 
@@ -27,8 +27,8 @@ class Frame:
 
     `steps` is how many nodes each descent has taken (by source); `current` the descent being
     played (None after them). `pruned_segments` is how many sight lines of the pruned path are
-    drawn: -1 before the pruning. `tight` says whether the
-    tight path is shown, `final` whether it is the end (the ordinary drawing of every path);
+    drawn: -1 before the pruning. `tightened` is how many tightening passes are shown (the
+    path after the last of them is drawn; `tight`: any), `final` whether it is the end (the ordinary drawing of every path);
     `text` is the narration.
     """
 
@@ -37,8 +37,12 @@ class Frame:
     steps: dict[str, int]
     current: str | None
     pruned_segments: int
-    tight: bool
+    tightened: int  # tightening passes shown (0: none yet)
     final: bool
+
+    @property
+    def tight(self) -> bool:
+        return self.tightened > 0
     text: str
 
 
@@ -54,8 +58,10 @@ class Timeline:
         self.phases: list[tuple[str, int]] = [(s, self.traces[s].steps) for s in ("start", "goal") if s in self.traces]
         if len(self.pruned) >= 2:
             self.phases.append(("prune", len(self.pruned) - 1))
+        passes = plans.tight.stats.get("tightening") if plans.tight.found else None
+        self.passes = [np.asarray(p, dtype=float) for p in passes] if passes else [self.tight_path]
         if len(self.tight_path) >= 2:
-            self.phases.append(("tighten", 1))
+            self.phases.append(("tighten", len(self.passes)))
         self.phases.append(("done", 1))
         self.total = sum(n for _, n in self.phases)
         start = self.traces.get("start")
@@ -105,15 +111,15 @@ class Timeline:
             if name in self.traces:
                 steps[name] = min(left, n)
             left = max(0, left - n)
-        pruned_segments, tight, final = -1, False, False
+        pruned_segments, tightened, final = -1, 0, False
         if phase == "prune":
             pruned_segments = within  # the sight line just chosen is the last one drawn
         elif phase in ("tighten", "done"):
             pruned_segments = len(self.pruned) - 1
-            tight = True
+            tightened = within if phase == "tighten" else len(self.passes)
             final = phase == "done"
         current = phase if phase in self.traces else None
-        return Frame(done, phase, steps, current, pruned_segments, tight, final, self._text(phase, within, steps))
+        return Frame(done, phase, steps, current, pruned_segments, tightened, final, self._text(phase, within, steps))
 
     # ---- narration ---------------------------------------------------------------------------
     def _text(self, phase: str, within: int, steps: dict[str, int]) -> str:
@@ -125,8 +131,10 @@ class Timeline:
             return (f"pruning (Fig. 4) the {self._source_name()} raw path: from waypoint {kept}, the farthest point "
                     f"of the raw path in sight ({kept} of {len(self.pruned) - 1} sight lines)")
         if phase == "tighten":
-            return (f"tightening: the pruned path ({plans.pruned.length:.1f}) pulled taut around the corners it wraps "
-                    f"({plans.tight.length:.1f})")
+            now = self.passes[max(within, 1) - 1]
+            length = float(np.sum(np.hypot(*np.diff(now, axis=0).T)))
+            return (f"tightening, pass {within} of {len(self.passes)}: the pruned path ({plans.pruned.length:.1f}) "
+                    f"pulled taut around the corners it wraps ({length:.1f})")
         parts = [f"DAPF raw {plans.dapf.length:.1f}" if plans.dapf.found else "no DAPF path"]
         if plans.pruned.found:
             parts.append(f"pruned {plans.pruned.length:.1f}")

@@ -80,4 +80,15 @@ def dapf_pipeline(
             best = pulled if polyline_length(pulled) < polyline_length(best) else best
     tight_seconds = time.perf_counter() - t2
     pruned = found_path(candidates[k][1], prune_seconds, descent_from=source)
-    return dapf, field, pruned, found_path(best, tight_seconds, descent_from=source)
+    extra = {"tightening": _tightening_passes(candidates[k][1], best, free_space, worked)} if trace else {}
+    return dapf, field, pruned, found_path(best, tight_seconds, descent_from=source, **extra)
+
+
+def _tightening_passes(pruned, tight, free_space: FreeSpace, worked: TautMemo) -> list[list[list[float]]]:
+    """The pruned path pulled taut pass by pass, ending at `tight` (for a replay; the worked-out
+    triples make it cheap to redo)."""
+    passes: list = []
+    tighten(pruned, free_space, memo=worked, passes=passes)
+    if not passes or passes[-1].shape != tight.shape or not (passes[-1] == tight).all():
+        passes.append(tight)  # changed sides at a neck after the passes
+    return [p.tolist() for p in passes]

@@ -73,14 +73,15 @@ class TautMemo:
 
 def tighten(
     path: np.ndarray, free_space: FreeSpace, max_passes: int = 20, budget: Budget = UNLIMITED,
-    memo: TautMemo | None = None,
+    memo: TautMemo | None = None, passes: list[np.ndarray] | None = None,
 ) -> np.ndarray:
     """Pull the path taut around the obstacle corners it already wraps (repeat until stable).
 
     Red-black passes: first every odd waypoint is replaced between its two (fixed) neighbours,
     then every even one. The replacements of a half-pass are independent, so all their
     candidate chains are checked against the free space in one batched call. `memo` may be
-    shared by tightenings in the same free space.
+    shared by tightenings in the same free space. `passes`, if given, receives the path after
+    each half-pass that changed it (what a replay shows being pulled taut).
     """
     path = np.asarray(path, dtype=float)
     corners = free_space.vertices[free_space.reflex]
@@ -111,6 +112,8 @@ def tighten(
         keep[-1] = True
         path = new[keep]
         still = 0 if changed else still + 1
+        if changed and passes is not None:
+            passes.append(path)
     return path
 
 

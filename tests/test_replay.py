@@ -28,7 +28,9 @@ def test_the_timeline_is_the_descents_then_the_pruning_then_the_tightening(u_tra
     start, goal = (next(x for x in plans.dapf.traces if x.source == s) for s in ("start", "goal"))
     segments = len(plans.pruned.path) - 1
     assert [p for p, _ in t.phases] == ["start", "goal", "prune", "tighten", "done"]
-    assert t.total == start.steps + goal.steps + segments + 2
+    passes = plans.tight.stats["tightening"]
+    assert len(passes) >= 1 and np.array_equal(passes[-1], plans.tight.path)
+    assert t.total == start.steps + goal.steps + segments + len(passes) + 1
     first = t.at(0)
     assert first.phase == "start" and first.steps == {"start": 0, "goal": 0} and first.pruned_segments == -1
     assert t.at(start.steps).current == "start" and "reached the goal" in t.at(start.steps).text
@@ -42,7 +44,9 @@ def test_the_timeline_is_the_descents_then_the_pruning_then_the_tightening(u_tra
     last_sight = t.at(start.steps + goal.steps + segments)
     assert last_sight.pruned_segments == segments and not last_sight.tight
     tightening = t.at(start.steps + goal.steps + segments + 1)
-    assert tightening.phase == "tighten" and tightening.tight and not tightening.final
+    assert tightening.phase == "tighten" and tightening.tightened == 1 and not tightening.final
+    last_pass = t.at(start.steps + goal.steps + segments + len(passes))
+    assert last_pass.tightened == len(passes) and "pass" in last_pass.text
     end = t.at(t.total)
     assert end.final and end.tight and end.pruned_segments == segments and end == t.at(t.total + 100)
     # Descents play fast, the pruning slowly enough to follow one sight line at a time.
@@ -129,3 +133,18 @@ def test_a_replay_before_anything_is_planned_is_refused():
         assert view.notice and "nothing planned" in view.notice
     finally:
         s.close()
+
+
+@pytest.mark.parametrize("name", ["u_trap", "l_shape", "maze", "paper_n100"])
+def test_the_tightening_passes_shorten_the_pruned_path_to_the_tight_one(name):
+    """What the replay shows being pulled taut: each pass is free and no longer than the one
+    before, from the pruned path's length down to the tight path itself."""
+    scenario = load_scenario(STATIC / f"{name}.json")
+    plans = plan(scenario, trace=True)
+    passes = [np.asarray(p) for p in plans.tight.stats["tightening"]]
+    lengths = [float(np.sum(np.hypot(*np.diff(p, axis=0).T))) for p in passes]
+    assert np.array_equal(passes[-1], plans.tight.path)
+    assert all(plans.free_space.path_is_free(p) for p in passes)
+    assert lengths[0] <= plans.pruned.length + 1e-9
+    assert all(b <= a + 1e-9 for a, b in zip(lengths[:-1], lengths[1:]))
+    assert "tightening" not in plan(scenario).tight.stats  # recorded only when traced
