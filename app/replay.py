@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from typing import Any, Protocol
 
 import numpy as np
@@ -177,7 +177,8 @@ class ReplayLayer:
         self.timeline = None
 
     # ---- one frame ---------------------------------------------------------------------------
-    def show(self, frame: Frame) -> None:
+    def show(self, frame: Frame, layers: Collection[str] = ("dapf", "pruned", "tight")) -> None:
+        """Draw `frame`; the paths among them only where their planner's layer is shown."""
         timeline = self.timeline
         if timeline is None:
             return
@@ -185,16 +186,16 @@ class ReplayLayer:
             for source, steps in frame.steps.items():
                 self._tint(source, steps)
                 self._escapes(source, steps)
-                finished = steps >= timeline.traces[source].steps
+                finished = steps >= timeline.traces[source].steps and "dapf" in layers
                 self._line(f"raw-{source}", "dapf" if source == "start" else "dapf-goal",
                            self._raw_path(source) if finished and not frame.final else None)
             self._frontier_and_current(frame)
             pruned = timeline.pruned
             shown = pruned[: frame.pruned_segments + 1] if frame.pruned_segments >= 1 and not frame.final else None
-            self._line("pruned", "pruned", shown)
+            self._line("pruned", "pruned", shown if "pruned" in layers else None)
             self._anchor(pruned[frame.pruned_segments - 1] if shown is not None and frame.phase == "prune" else None)
             taut = timeline.passes[frame.tightened - 1] if frame.tightened and not frame.final else None
-            self._line("tight", "tight", taut)
+            self._line("tight", "tight", taut if "tight" in layers else None)
 
     def _tint(self, source: str, steps: int) -> None:
         """The first `steps` cells of a descent, in blocks: only the block that changed is sent."""

@@ -85,6 +85,7 @@ class VisualTab:
         self.timeline: Timeline | None = None
         self.frame_shown: Frame | None = None  # the replay's state on screen (tests and shots wait for it)
         self.narration: str | None = None
+        self._replay_flat = False  # the heights the replay's drawing was made at
         self._frame_when_planned = False  # a new tab's canvas size arrives late: frame again once planned
 
     # ---- view-only controls ----------------------------------------------------------------
@@ -92,6 +93,7 @@ class VisualTab:
     def frame(self, preset: str) -> None:
         """A camera button: a preset, or "fit" (the current preset, framed again)."""
         self.scene.frame_camera(None if preset == "fit" else preset)
+        self._refresh_replay()
 
     @_locked
     def present(self, on: bool) -> None:
@@ -109,7 +111,17 @@ class VisualTab:
         """Show only the named layers, and tick the panel's boxes to match."""
         self.scene.show_layers(names)
         self.panel.show_layers(names)
+        self._refresh_replay()
         self._refresh_text()
+
+    def _refresh_replay(self) -> None:
+        """A replay on screen follows the layers and the heights (plan view, surface hidden)."""
+        if self.timeline is None or self.frame_shown is None or self.scenario is None:
+            return
+        if self.scene.flat != self._replay_flat:
+            self._replay_flat = self.scene.flat
+            self.replay_layer.load(self.scenario, self.timeline)  # its points at the new heights
+        self.replay_layer.show(self.frame_shown, self.scene.layers)
 
     def _refresh_text(self) -> None:
         if self.scenario is not None:
@@ -127,6 +139,7 @@ class VisualTab:
         with self._lock:
             self.timeline = timeline
             self.replay_layer.load(scenario, timeline)
+            self._replay_flat = self.scene.flat
             self.scene.show_replaying(True)
             self.panel.show_replay(timeline.total)
         self.replay_clock.load(timeline)
@@ -167,7 +180,7 @@ class VisualTab:
         if self.timeline is None:
             return
         frame = self.timeline.at(done)
-        self.replay_layer.show(frame)
+        self.replay_layer.show(frame, self.scene.layers)
         self.scene.show_replaying(not frame.final)
         self.narration = frame.text
         self.panel.show_replay_frame(done, frame.text)

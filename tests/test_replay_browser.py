@@ -4,6 +4,7 @@ one cell per step, and `dapf shot --replay` records an animation that ends on th
 import io
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -90,6 +91,25 @@ def test_the_last_frame_shows_the_raw_path(replaying):
     assert near.mean() > 0.85, f"only {near.mean():.0%} of the raw path's colour lies on its projection"
 
 
+def test_the_replay_follows_the_view_and_the_layers(replaying):
+    from dapf.replay import CELL_LIFT
+
+    page, session, view = replaying
+    view.replay_clock.seek(700)
+    flat = view.replay_layer.cells["start"][:, 2].copy()
+    assert np.allclose(flat, CELL_LIFT, atol=1e-3)  # the plan view: on the ground
+    view.frame("oblique")
+    raised = view.replay_layer.cells["start"][:, 2]
+    assert raised.max() > 0.5 and view.frame_shown.done == 700  # on the sheet now, the same step
+    assert sum(n for _, n in view.replay_layer.blocks["start"]) == 700
+    view.show_layers(["surface"])
+    view.replay_clock.seek(view.timeline.traces["start"].steps)  # the start's descent has arrived
+    assert "raw-start" not in view.replay_layer.lines  # its layer is off: no raw path
+    view.show_layers(["surface", "dapf"])
+    assert "raw-start" in view.replay_layer.lines
+    view.frame("plan")
+
+
 def test_dapf_shot_replay_writes_the_frames_asked_for(tmp_path):
     from PIL import Image, ImageSequence
 
@@ -126,12 +146,16 @@ def test_the_graph_layer_draws_the_searched_edges_where_they_are(replaying):
     layer = view.scene.graph_layer
     assert layer is not None and len(layer.edges) >= 5
     decorate(page, session, view, panel=False)
-    img = pixels(settled_screenshot(page))
     x, y, w, h = page.evaluate("() => { const r = document.getElementById('dapf-overlay').getBoundingClientRect();"
                                " return [r.x, r.y, r.width, r.height]; }")
-    img[int(y): int(y + h) + 2, int(x): int(x + w) + 2] = 255
-    ys, xs = np.nonzero(colour_mask(img, GRAPH_COLOR))
-    assert len(xs) > 100
+    deadline = time.time() + 90
+    while True:  # the layer's nodes reach the page some frames after they are sent: wait for them
+        img = pixels(settled_screenshot(page))
+        img[int(y): int(y + h) + 2, int(x): int(x + w) + 2] = 255
+        ys, xs = np.nonzero(colour_mask(img, GRAPH_COLOR))
+        if len(xs) > 100 or time.time() > deadline:
+            break
+    assert len(xs) > 100, "the graph layer never reached the screen"
     here = np.column_stack([xs, ys]).astype(float)
     near = np.full(len(here), np.inf)
     for a, b in layer.edges:
