@@ -97,10 +97,9 @@ class DescentTrace:
             "seen": self.seen.tolist(),
             "seen_at": self.seen_at.tolist(),
             "escapes": [
-                {"at": node(e.at), "at_point": list(self.point(e.at)),
-                 "basin_potential": e.basin_potential, "step": e.step,
-                 "spill_at": node(e.spill_at),
-                 "spill_point": None if e.spill_at is None else list(self.point(e.spill_at)),
+                {"at": list(self.point(e.at)), "at_node": node(e.at), "basin_potential": e.basin_potential,
+                 "step": e.step,
+                 "spill_at": None if e.spill_at is None else list(self.point(e.spill_at)), "spill_node": node(e.spill_at),
                  "spill_potential": e.spill_potential, "spill_step": e.spill_step}
                 for e in self.escapes
             ],

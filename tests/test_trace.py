@@ -154,7 +154,9 @@ def test_plan_json_trace_from_the_command_line(tmp_path):
     assert np.hypot(*(first - doc["path"][0])) <= np.hypot(*spacing) * 2  # its first node is the start's
     assert len(trace["escapes"]) == doc["local_minima"] >= 1
     e = trace["escapes"][0]
-    assert e["at_point"] == pytest.approx(list(origin + np.array(e["at"]) * spacing))
+    assert e["at"] == pytest.approx(list(origin + np.array(e["at_node"]) * spacing))
+    assert e["at"] in doc["minima"]  # where it got stuck, as the result reports it
+    assert e["spill_at"] == pytest.approx(list(origin + np.array(e["spill_node"]) * spacing))
     assert set(e) >= {"at", "basin_potential", "spill_at", "step"}
     plain = json.loads(subprocess.run([sys.executable, "-m", "dapf", "plan", "--json", str(STATIC / "u_trap.json")],
                                       capture_output=True, text=True, check=True).stdout)
