@@ -14,6 +14,7 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 from functools import partial
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -62,18 +63,12 @@ def descend(
     between them; potentials are computed node by node as the walk first sees them. With
     `trace` (which end this descent starts from) it also returns its DescentTrace, else None.
     """
-    ny, nx = field.shape
-    width = nx + 2  # a blocked border of one node removes all bounds checks
-    size = (ny + 2) * width
-    pairs = [((ai + 1) * width + aj + 1, (bi + 1) * width + bj + 1) for (ai, aj), (bi, bj), _ in portals]
-    ends = np.array(pairs + [(b, a) for a, b in pairs], dtype=np.int64).reshape(-1, 2)
-    ends = ends[np.argsort(ends[:, 0], kind="stable")]
+    padded = padded_grid(field, start, goal, portals)
+    width, size, s, g = padded.width, padded.size, padded.start, padded.goal
     term = field.obstacle_term if field.obstacle_term is not None else np.zeros((0, 0))
     grid = (np.ascontiguousarray(field.blocked), np.ascontiguousarray(term, dtype=np.float64), field.obstacle_term is not None,
             np.ascontiguousarray(field.xs, dtype=np.float64), np.ascontiguousarray(field.ys, dtype=np.float64),
             *field.attractor, *field.repeller)
-    s = (start[0] + 1) * width + start[1] + 1
-    g = (goal[0] + 1) * width + goal[1] + 1
     heap_v = np.empty(size, dtype=np.float64)  # every node is pushed at most once
     heap_n = np.empty(size, dtype=np.int64)
     parent = np.full(size, -2, dtype=np.int32 if size < 2**31 else np.int64)  # -2: not seen yet, -1: the start
@@ -85,7 +80,7 @@ def descend(
     escape_values = np.empty((size if trace else 0, 2), dtype=np.float64)
     while True:
         budget.check()
-        _walk(*grid, width, s, g, np.ascontiguousarray(ends[:, 0]), np.ascontiguousarray(ends[:, 1]),
+        _walk(*grid, width, s, g, padded.port_from, padded.port_to,
               heap_v, heap_n, parent, minima, state, last, _SLICE, order, escapes, escape_values)
         if state[_DONE]:
             break
@@ -96,15 +91,44 @@ def descend(
                              escape_values[: state[_MINIMA]], minima[: state[_MINIMA]], state[_DONE] == _REACHED)
     if state[_DONE] != _REACHED:
         return None, [], visited, recorded
-    chain = [g]
-    while parent[chain[-1]] >= 0:
-        chain.append(int(parent[chain[-1]]))
-    chain.reverse()
-    chain_arr = np.array(chain, dtype=np.int64)
-    nodes = np.column_stack([chain_arr // width - 1, chain_arr % width - 1])
+    nodes = padded.chain(parent)
     found = minima[: state[_MINIMA]]
     minima_nodes = np.column_stack([found // width - 1, found % width - 1]).reshape(-1, 2)
     return nodes, minima_nodes, visited, recorded
+
+
+class PaddedGrid(NamedTuple):
+    """A grid as the compiled walks see it: node (i, j) is number (i + 1) * width + j + 1 of a
+    grid with a blocked border of one node (no bounds checks), and the passages as directed
+    pairs sorted by their first node (`port_from`, `port_to`)."""
+
+    width: int
+    size: int
+    start: int
+    goal: int
+    port_from: np.ndarray
+    port_to: np.ndarray
+
+    def chain(self, parent: np.ndarray) -> np.ndarray:
+        """The (i, j) nodes from the start to the goal, following `parent` (the start's is < 0)."""
+        chain = [self.goal]
+        while parent[chain[-1]] >= 0:
+            chain.append(int(parent[chain[-1]]))
+        chain.reverse()
+        chain_arr = np.array(chain, dtype=np.int64)
+        return np.column_stack([chain_arr // self.width - 1, chain_arr % self.width - 1])
+
+
+def padded_grid(field: Field, start: tuple[int, int], goal: tuple[int, int], portals=()) -> PaddedGrid:
+    """The padded numbering of `field`'s nodes, start and goal, and the passages in both
+    directions, as `descend` and the grid's shortest path (gridpath.py) use them."""
+    ny, nx = field.shape
+    width = nx + 2  # a blocked border of one node removes all bounds checks
+    pairs = [((ai + 1) * width + aj + 1, (bi + 1) * width + bj + 1) for (ai, aj), (bi, bj), _ in portals]
+    ends = np.array(pairs + [(b, a) for a, b in pairs], dtype=np.int64).reshape(-1, 2)
+    ends = ends[np.argsort(ends[:, 0], kind="stable")]
+    return PaddedGrid(width, (ny + 2) * width, (start[0] + 1) * width + start[1] + 1, (goal[0] + 1) * width + goal[1] + 1,
+                      np.ascontiguousarray(ends[:, 0]), np.ascontiguousarray(ends[:, 1]))
 
 
 def _recorded(field: Field, source: DescentFrom, width: int, parent, order, escapes, escape_values, minima,
@@ -310,10 +334,36 @@ def _find(root, k):
     return k
 
 
+class DescentSetup(NamedTuple):
+    """What a descent ran on: the field's grid, the start's and goal's nodes, the passages, and
+    the route points before the start's node and after the goal's (empty unless routed)."""
+
+    field: Field
+    start: tuple[int, int]
+    goal: tuple[int, int]
+    passages: list
+    lead_in: np.ndarray
+    lead_out: np.ndarray
+
+    def path(self, start, goal, nodes: np.ndarray) -> np.ndarray:
+        """The world path start -> goal through a chain of this grid's nodes (and passages)."""
+        walk = _through_passages(self.field.node_xy(nodes), nodes, self.passages)
+        return np.vstack([start, self.lead_in, walk, self.lead_out, goal])
+
+
 def dapf_plan(
     scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: GridMemo | None = None,
     budget: Budget = UNLIMITED, trace: DescentFrom | None = None,
 ) -> tuple[PlanResult, Field | None]:
+    """Field + descent on one grid (`dapf_descent` without its setup)."""
+    result, field, _ = dapf_descent(scenario, free_space, params, memo, budget, trace)
+    return result, field
+
+
+def dapf_descent(
+    scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: GridMemo | None = None,
+    budget: Budget = UNLIMITED, trace: DescentFrom | None = None,
+) -> tuple[PlanResult, Field | None, DescentSetup | None]:
     """Field + descent on one grid, with passages (portals.py) where it does not resolve a neck.
 
     Neck portals join the two sides of every neck; if start and goal are still apart (or one
@@ -322,13 +372,15 @@ def dapf_plan(
     start and goal. `memo` (kept while the obstacles stay the same) reuses grids, portals,
     obstacle terms and the route's visibility graph. With `trace` (which end `scenario.start`
     is: "start", or "goal" for the descent from the goal) the result carries its DescentTrace.
+    The setup (None where no grid was descended) lets the grid's shortest path
+    (gridpath.py) run on the same grid and passages.
     """
     t0 = time.perf_counter()
     start, goal = scenario.start, scenario.goal
     if not free_space.connected(start, goal):
-        return not_found("goal is not reachable from start", time.perf_counter() - t0, local_minima=0), None
+        return not_found("goal is not reachable from start", time.perf_counter() - t0, local_minima=0), None, None
     if tuple(start) == tuple(goal):  # already there: no grid, no walk
-        return found_path(np.array([start, goal], dtype=float), time.perf_counter() - t0, local_minima=0, minima=[]), None
+        return found_path(np.array([start, goal], dtype=float), time.perf_counter() - t0, local_minima=0, minima=[]), None, None
     memo = memo if memo is not None else GridMemo()
     dh, why = memo.spacing_of(params, lambda: rule_dh(scenario, free_space, params))
     budget.check()
@@ -348,7 +400,7 @@ def dapf_plan(
         passages = [*passages, *more]
         if s_node is None or g_node is None:  # no grid node sees any of it: the route is the path
             return found_path(route, time.perf_counter() - t0, local_minima=0, minima=[], visited=0,
-                              params={"dh": dh, "dh_rule": why, "grid": [len(xs), len(ys)]}, routed=True), None
+                              params={"dh": dh, "dh_rule": why, "grid": [len(xs), len(ys)]}, routed=True), None, None
     assert s_node is not None and g_node is not None  # attached, or joined through the route
     attractor = (float(xs[g_node[1]]), float(ys[g_node[0]]))
     repeller = (float(xs[s_node[1]]), float(ys[s_node[0]]))
@@ -357,12 +409,12 @@ def dapf_plan(
         memo=memo,
     )
     budget.check()
+    setup = DescentSetup(field, s_node, g_node, passages, lead_in, lead_out)
     nodes, minima, visited, recorded = descend(field, s_node, g_node, budget, passages, trace)
     if nodes is None:  # cannot happen: the labels say the passages join them
         return not_found("the grid and its passages do not join start and goal", time.perf_counter() - t0,
-                         local_minima=0, params=field.used), field
-    walk = _through_passages(field.node_xy(nodes), nodes, passages)
-    path = np.vstack([start, lead_in, walk, lead_out, goal])
+                         local_minima=0, params=field.used), field, setup
+    path = setup.path(start, goal, nodes)
     stats = {
         "local_minima": int(len(minima)),
         "minima": field.node_xy(minima).tolist() if len(minima) else [],
@@ -371,7 +423,7 @@ def dapf_plan(
         "routed": routed,
     }
     result = found_path(path, time.perf_counter() - t0, **stats)
-    return (replace(result, traces=(recorded,)) if recorded is not None else result), field
+    return (replace(result, traces=(recorded,)) if recorded is not None else result), field, setup
 
 
 def _route(free_space: FreeSpace, memo: GridMemo, start, goal, budget: Budget) -> np.ndarray:
