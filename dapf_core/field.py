@@ -129,6 +129,7 @@ class GridMemo:
         self.route: tuple[tuple, np.ndarray] | None = None  # (start, goal) and the exact route between them
         self.route_graph: Any = None  # the VisibilityGraph the route came from (kept for the goal's descent)
         self.necks: dict[float, np.ndarray] = {}  # neck waypoints for pull-through, by neck width
+        self.neck_graphs: dict[tuple, Any] = {}  # neck points as grid vertices (gridpath.py), by grid
 
     def spacing_of(self, params: FieldParams, compute: Callable[[], tuple[float, str]]) -> tuple[float, str]:
         """(dh, why) for these parameters' dh and cell cap."""

@@ -5,11 +5,14 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 
+import numpy as np
+
 from .budget import Budget
-from .dapf import dapf_plan
+from .dapf import dapf_descent, dapf_plan
 from .field import Field, FieldParams, GridMemo
 from .freespace import FreeSpace
 from .geometry import polyline_length
+from .gridpath import grid_shortest_path, neck_graph
 from .join import shortest_union
 from .params import Pruning
 from .portals import NECK_CELLS
@@ -18,6 +21,9 @@ from .result import PlanResult, found_path, not_found
 from .scenario import Scenario
 
 _LINK_NECKS = 10.0  # neck points up to this many neck widths apart may be joined (a slit's two mouths)
+# A tight path at most this many times the straight start-goal distance (a lower bound on every
+# path) is within that factor of the optimum; a longer one is compared with the grid's shortest path.
+CERTIFIED = 1.05
 
 
 def dapf_pipeline(
@@ -31,9 +37,15 @@ def dapf_pipeline(
     All are tightened (sharing their worked-out triples) and the candidate with the shortest
     tight path supplies both `pruned` and `tight` (among those whose pruned path is no longer
     than the start's raw path); `tight` may then change sides at a neck (`pull_through`).
+    Last, when that tight path is longer than CERTIFIED times the straight start-goal distance
+    (so not certified near-optimal by that lower bound: the descent may have taken a far door),
+    the shortest path over the same grid and passages (gridpath.py), pruned and tightened the
+    same way, supplies `tight` when it is shorter and free (`descent_from` "grid"; `pruned`
+    stays the descents'). `tight.stats["descent_length"]` is the descents' tight length, and
+    `grid_length` the grid candidate's, when it ran.
     With `trace`, the DAPF result carries each descent's DescentTrace (`traces`).
     """
-    dapf, field = dapf_plan(scenario, free_space, params, memo, budget, trace="start" if trace else None)
+    dapf, field, setup = dapf_descent(scenario, free_space, params, memo, budget, trace="start" if trace else None)
     if not dapf.found:
         return dapf, field, not_found("no DAPF path to prune"), not_found("no DAPF path to tighten")
     raws = [("start", dapf.path)]
@@ -69,19 +81,42 @@ def dapf_pipeline(
     tight_paths = [tighten(path, free_space, budget=budget, memo=worked) for _, path in candidates]
     k = min(range(len(tight_paths)), key=lambda i: polyline_length(tight_paths[i]))
     source = candidates[k][0]
-    best = tight_paths[k]
-    if field is not None:  # change sides at a neck the descent went around, when shorter
-        width = NECK_CELLS * max(field.spacing)
+
+    def neck_points(width: float):
         if width not in memo.necks:
             memo.necks[width] = neck_waypoints(free_space, width, _LINK_NECKS * width)
-        pulled = pull_through(best, free_space, memo.necks[width], _LINK_NECKS * width, budget)
-        if pulled is not best:
+        return memo.necks[width]
+
+    def through_necks(path):  # change sides at a neck the path goes around, when shorter
+        if field is None:
+            return path
+        width = NECK_CELLS * max(field.spacing)
+        pulled = pull_through(path, free_space, neck_points(width), _LINK_NECKS * width, budget)
+        if pulled is not path:
             pulled = tighten(pulled, free_space, budget=budget, memo=worked)
-            best = pulled if polyline_length(pulled) < polyline_length(best) else best
+        return pulled if polyline_length(pulled) < polyline_length(path) else path
+
+    best = through_necks(tight_paths[k])
+    descent_length, tight_from, tried = polyline_length(best), source, {}
+    if setup is not None and descent_length > CERTIFIED * float(np.hypot(*np.subtract(scenario.goal, scenario.start))):
+        key = (setup.field.spacing, setup.field.shape)  # the neck graph of the grid, kept with it
+        if key not in memo.neck_graphs:
+            width = NECK_CELLS * max(setup.field.spacing)
+            memo.neck_graphs[key] = neck_graph(setup.field, neck_points(width), free_space, _LINK_NECKS * width,
+                                               budget.check)
+        # The near door the greedy descent may have missed:
+        grid = grid_shortest_path(setup, scenario.start, scenario.goal, memo.neck_graphs[key], budget)
+        if grid is not None:
+            grid = prune(grid, free_space, budget)
+            grid = through_necks(tighten(grid, free_space, budget=budget, memo=worked))
+            tried = {"grid_length": polyline_length(grid)}
+            if polyline_length(grid) < descent_length * (1 - 1e-9) and free_space.path_is_free(grid):
+                best, tight_from = grid, "grid"
     tight_seconds = time.perf_counter() - t2
     pruned = found_path(candidates[k][1], prune_seconds, descent_from=source)
     extra = {"tightening": _tightening_passes(candidates[k][1], best, free_space, worked)} if trace else {}
-    return dapf, field, pruned, found_path(best, tight_seconds, descent_from=source, **extra)
+    return dapf, field, pruned, found_path(best, tight_seconds, descent_from=tight_from, descent_length=descent_length,
+                                           **tried, **extra)
 
 
 def _tightening_passes(pruned, tight, free_space: FreeSpace, worked: TautMemo) -> list[list[list[float]]]:
@@ -90,5 +125,5 @@ def _tightening_passes(pruned, tight, free_space: FreeSpace, worked: TautMemo) -
     passes: list = []
     tighten(pruned, free_space, memo=worked, passes=passes)
     if not passes or passes[-1].shape != tight.shape or not (passes[-1] == tight).all():
-        passes.append(tight)  # changed sides at a neck after the passes
+        passes.append(tight)  # changed sides at a neck after the passes, or the grid's path won
     return [p.tolist() for p in passes]

@@ -2,14 +2,22 @@
 
 On every scene: DAPF's `found` equals the exact free space's connectivity, every path is
 collision-free by the exact test (and by an independent shapely check), and the VG's length
-bounds DAPF's (raw, pruned, tight) from below.
+bounds DAPF's (raw, pruned, tight) from below; tight is within the issue's floor, 1.10 times it.
+Where the greedy descent takes a far door, tight comes from the shortest path over DAPF's own
+grid and passages (gridpath.py), never from the VG.
 """
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
+from dapf_core import visibility
+from dapf_core.budget import UNLIMITED
+from dapf_core.field import FieldParams, GridMemo
+from dapf_core.freespace import build_free_space
+from dapf_core.generate import random_scenario
 from dapf_core.neck_scenes import FAMILIES, neck_scene
+from dapf_core.pipeline import CERTIFIED, dapf_pipeline
 from dapf_core.plan import plan
 from dapf_core.scenario import Scenario, scenario_from_dict
 
@@ -31,6 +39,7 @@ def check_complete(s: Scenario) -> None:
         assert_path_valid(s, path)
     vg = plans.vg.length
     assert vg <= plans.tight.length * (1 + 1e-9) <= plans.pruned.length * (1 + 1e-9) <= plans.dapf.length * (1 + 2e-9)
+    assert plans.tight.length <= 1.10 * vg * (1 + 1e-9)
 
 
 @pytest.mark.parametrize("family", FAMILIES)
@@ -76,3 +85,50 @@ def test_triangle_apex_one_ulp_short_of_an_edge_is_a_gap():
         })
         check_complete(s)
         assert plan(s).dapf.found == connected
+
+
+@pytest.mark.parametrize(("family", "seed"), [("rooms", 56), ("rooms", 1), ("maze", 73), ("maze", 80)])
+def test_tight_takes_the_near_door_from_the_grid(family, seed):
+    """Scenes where the descents take a far door (their tight/VG 1.85, 1.82, 2.08, 1.77): tight
+    is the grid's shortest path, pruned and tightened (within 1% of the VG), free by the exact
+    test; `pruned` is still the descents' own."""
+    s = neck_scene(family, seed)
+    plans = plan(s)
+    tight, vg = plans.tight, plans.vg
+    assert tight.stats["descent_from"] == "grid" and tight.stats["descent_length"] > 1.5 * vg.length
+    assert tight.stats["grid_length"] == pytest.approx(tight.length)
+    assert tight.length <= 1.01 * vg.length
+    assert plans.pruned.stats["descent_from"] in ("start", "goal", "both")
+    assert plans.pruned.length >= tight.stats["descent_length"] * (1 - 1e-9)
+    assert plans.free_space.path_is_free(tight.path)
+    assert np.array_equal(tight.path[0], s.start) and np.array_equal(tight.path[-1], s.goal)
+    check_complete(s)
+
+
+@pytest.mark.parametrize(("family", "seed"), [("rooms", 56), ("maze", 73), ("maze", 80)])
+def test_the_grid_candidate_does_not_ask_the_vg(family, seed, monkeypatch):
+    """On scenes whose grid joins start and goal without the route's passages, DAPF's whole
+    pipeline (both descents, pruning, tightening, the grid's shortest path) runs with the VG
+    disabled and gives the same tight path."""
+    s = neck_scene(family, seed)
+    before = plan(s)
+    assert not before.dapf.stats["routed"]
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("DAPF asked the visibility graph")
+
+    monkeypatch.setattr(visibility.VisibilityGraph, "shortest_path", refuse)
+    _, _, _, tight = dapf_pipeline(s, build_free_space(s), FieldParams.from_scenario(s), GridMemo(), "tight", UNLIMITED)
+    assert tight.stats["descent_from"] == "grid"
+    np.testing.assert_array_equal(tight.path, before.tight.path)
+
+
+@pytest.mark.parametrize("seed", [100, 101, 102])
+def test_certified_tight_paths_skip_the_grid(seed):
+    """Open random scenes: the descents' tight path is within CERTIFIED of the straight
+    distance (a lower bound), so the grid's shortest path is not even tried."""
+    s = random_scenario(200, seed)
+    tight = plan(s).tight
+    assert tight.length <= CERTIFIED * float(np.hypot(*np.subtract(s.goal, s.start)))
+    assert tight.stats["descent_from"] != "grid" and "grid_length" not in tight.stats
+    assert tight.stats["descent_length"] == tight.length
