@@ -10,7 +10,9 @@ with numba installed beside it (its JIT). Prints medians, worst cases and time r
 family: "dapf ms" is the whole DAPF pipeline (free space, field, both descents, pruning,
 tightening), "vg ms" one VG query in plan(), "cold ms" one VG query from scratch (free space,
 its edge grid and the graph built, nothing cached but the compiled code), "drag ms" a VG
-re-query after a small start move. EPF's time is its store + query.
+re-query after a small start move. EPF's time is its store + query. Where the grid's shortest
+path supplied tight (tried when the descents' tight path is not within 5% of the straight
+distance), the row says on how many scenes, with the descents' own tight ratios (median/max).
 """
 
 from __future__ import annotations
@@ -79,7 +81,7 @@ def main() -> None:
         epf = epf_times(args.epf, scenes) if args.epf else None
         jit = epf_times(args.epf_jit, scenes) if args.epf_jit else None
         for field in ("short", "paper"):
-            raw, pru, tig, mins, t_dapf, t_vg, t_drag, t_cold = [], [], [], [], [], [], [], []
+            raw, pru, tig, own, mins, t_dapf, t_vg, t_drag, t_cold = [], [], [], [], [], [], [], [], []
             lengths = []
             for s in scenes:
                 plans = plan(s, FieldParams(field=field))
@@ -88,6 +90,8 @@ def main() -> None:
                 raw.append(plans.dapf.length / vg)
                 pru.append(plans.pruned.length / vg)
                 tig.append(plans.tight.length / vg)
+                own.append((plans.tight.stats.get("descent_length", plans.tight.length) / vg,
+                            plans.tight.stats.get("descent_from") == "grid"))
                 mins.append(plans.dapf.stats["local_minima"])
                 t_dapf.append(plans.dapf.seconds + plans.pruned.seconds + plans.tight.seconds)
                 t_vg.append(plans.vg.seconds)
@@ -114,6 +118,10 @@ def main() -> None:
                         ok = [e for e in runs if e.get("length")]
                         agree = sum(abs(e["length"] - lengths[e["id"]]) <= 1e-9 * e["length"] for e in ok)
                         same += f"  same length as {label}: {agree}/{len(ok)}"
+            routes = sum(taken for _, taken in own)
+            if routes:  # the grid's shortest path supplied tight there (pipeline.CERTIFIED): say so
+                mine = [r for r, _ in own]
+                same += f"  tight from the grid on {routes}/{len(own)} (descents' tight {med(mine):.4f}/{max(mine):.4f})"
             print(f"{name:<14} {field:<6} {med(raw):8.3f} {med(pru):7.4f}/{max(pru):.4f} {med(tig):7.4f}/{max(tig):.4f} "
                   f"{med(mins):7.1f} {dapf_ms:8.1f} {med(t_vg) * 1000:7.1f} {cold_ms:8.1f} {med(t_drag) * 1000:8.2f} "
                   f"{peers[0]} {peers[1]}{same}", flush=True)
