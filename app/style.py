@@ -41,7 +41,8 @@ PRUNING_LABELS: dict[Pruning, str] = {
     "tight": "prune + tighten", "pruned": "prune (paper, Fig. 4)", "none": "none (raw only)",
 }
 assert set(PRUNING_LABELS) == set(PRUNING_OPTIONS)
-DESCENT_LABELS = {"start": "the start's descent", "goal": "the goal's descent", "both": "both descents, joined"}
+DESCENT_LABELS = {"start": "the start's descent", "goal": "the goal's descent", "both": "both descents, joined",
+                  "grid": "the grid's shortest path"}
 LAYERS: tuple[str, ...] = ("surface", *COLORS, "graph")
 #: Shown until the user says otherwise: all but the visibility graph's own graph (a teaching layer).
 DEFAULT_LAYERS: tuple[str, ...] = tuple(name for name in LAYERS if name != "graph")
@@ -139,9 +140,13 @@ def stats_html(plans, scale: float = 1.0) -> str:
     lines = [f"<table style='border-collapse:collapse;font-size:{0.85 * scale:.2f}em'>"
              f"<tr><th style='text-align:left;padding:1px 4px'>planner</th>{head}</tr>{''.join(rows)}</table>"]
     notes = [f"local minima escaped: <b>{plans.dapf.stats.get('local_minima', 0)}</b>"]
-    source = plans.tight.stats.get("descent_from") or plans.pruned.stats.get("descent_from")
-    if source:
-        notes.append(f"pruned and tight come from <b>{DESCENT_LABELS.get(source, html.escape(str(source)))}</b>")
+    label = lambda s: DESCENT_LABELS.get(s, html.escape(str(s)))  # noqa: E731
+    pruned_from, tight_from = plans.pruned.stats.get("descent_from"), plans.tight.stats.get("descent_from")
+    if pruned_from and tight_from and pruned_from != tight_from:  # tight from the grid's shortest path
+        notes.append(f"pruned comes from <b>{label(pruned_from)}</b>, tight from <b>{label(tight_from)}</b> "
+                     f"(the descents' tight: {plans.tight.stats.get('descent_length', 0):.1f})")
+    elif tight_from or pruned_from:
+        notes.append(f"pruned and tight come from <b>{label(tight_from or pruned_from)}</b>")
     used = plans.dapf.stats.get("params") or (plans.field.used if plans.field is not None else {})
     if used.get("grid"):
         notes.append(

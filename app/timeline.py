@@ -133,13 +133,19 @@ class Timeline:
         if phase == "tighten":
             now = self.passes[max(within, 1) - 1]
             length = float(np.sum(np.hypot(*np.diff(now, axis=0).T)))
+            if plans.tight.stats.get("descent_from") == "grid" and max(within, 1) == len(self.passes):
+                return (f"tightening, pass {within} of {len(self.passes)}: the descents' tight path "
+                        f"({plans.tight.stats['descent_length']:.1f}) was not within 5% of the straight distance; the "
+                        f"shortest path over the same grid and its passages, pruned and pulled taut, is shorter ({length:.1f})")
             return (f"tightening, pass {within} of {len(self.passes)}: the pruned path ({plans.pruned.length:.1f}) "
                     f"pulled taut around the corners it wraps ({length:.1f})")
         parts = [f"DAPF raw {plans.dapf.length:.1f}" if plans.dapf.found else "no DAPF path"]
         if plans.pruned.found:
             parts.append(f"pruned {plans.pruned.length:.1f}")
         if plans.tight.found:
-            parts.append(f"tight {plans.tight.length:.1f} (from the {self._source_name()})")
+            grid = plans.tight.stats.get("descent_from") == "grid"
+            where = "the grid's shortest path" if grid else f"the {self._source_name()}"
+            parts.append(f"tight {plans.tight.length:.1f} (from {where})")
         if plans.vg.found:
             parts.append(f"optimal {plans.vg.length:.1f}")
         return "done: " + ", ".join(parts)

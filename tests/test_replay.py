@@ -148,3 +148,21 @@ def test_the_tightening_passes_shorten_the_pruned_path_to_the_tight_one(name):
     assert lengths[0] <= plans.pruned.length + 1e-9
     assert all(b <= a + 1e-9 for a, b in zip(lengths[:-1], lengths[1:]))
     assert "tightening" not in plan(scenario).tight.stats  # recorded only when traced
+
+
+def test_a_tight_path_from_the_grid_is_told_apart_from_the_descents():
+    """Maze seed 73: the descents take a far door; the stats box and the narration say that
+    pruned is the goal's descent's and tight the grid's shortest path, with both lengths."""
+    from dapf.style import stats_html
+    from dapf_core.neck_scenes import neck_scene
+
+    plans = plan(neck_scene("maze", 73), trace=True)
+    assert plans.tight.stats["descent_from"] == "grid" and plans.pruned.stats["descent_from"] == "goal"
+    html = stats_html(plans)
+    assert "pruned comes from <b>the goal's descent</b>, tight from <b>the grid's shortest path</b>" in html
+    assert f"{plans.tight.stats['descent_length']:.1f}" in html
+    t = Timeline(plans)
+    tightening = t.at(t.total - 1)
+    assert tightening.phase == "tighten" and "the shortest path over the same grid" in tightening.text
+    assert f"({plans.tight.length:.1f})" in tightening.text
+    assert "(from the grid's shortest path)" in t.at(t.total).text
