@@ -109,6 +109,7 @@ def dapf_pipeline(
         if grid is not None:
             grid = prune(grid, free_space, budget)
             grid = through_necks(tighten(grid, free_space, budget=budget, memo=worked))
+            grid = prune(grid, free_space, budget)  # a waypoint tightening left may now be in sight
             tried = {"grid_length": polyline_length(grid)}
             if polyline_length(grid) < descent_length * (1 - 1e-9) and free_space.path_is_free(grid):
                 best, tight_from = grid, "grid"
