@@ -106,7 +106,8 @@ def _print_table(path: str, name: str, plans) -> None:
                      f"dh {used['dh']:.3g} ({used['dh_rule']})")
         print(f"  {key:<8} {str(r.found).lower():<6} {length} {ratio} {r.seconds:9.4f}  {notes}", flush=True)
     for trace in plans.dapf.traces:  # --trace: the descents' story, one line per escaped minimum
-        print(f"  descent from the {trace.source}: {trace.steps} nodes taken, {len(trace.escapes)} local minima")
+        count = len(trace.escapes)
+        print(f"  descent from the {trace.source}: {trace.steps} nodes taken, {count} local minim{'um' if count == 1 else 'a'}")
         for n, e in enumerate(trace.escapes, 1):
             x, y = trace.point(e.at)
             spill = "reached the goal before spilling over" if e.spill_at is None else \
@@ -184,6 +185,9 @@ def _replay_options(args: argparse.Namespace) -> tuple[dict | None, str | None]:
             return None, None
         if args.step < 0:
             return None, f"--step: a step of the replay, 0 or more, got {args.step}"
+        suffix = os.path.splitext(args.output)[1].lower()
+        if suffix not in ("", ".png") and not args.output.endswith("/"):
+            return None, f"-o: --step writes a PNG: name it .png, got {args.output!r}"
         return {"step": args.step}, None
     frames, fps = args.frames if args.frames is not None else 24, args.fps if args.fps is not None else 6.0
     suffix = os.path.splitext(args.output)[1].lower()

@@ -96,18 +96,18 @@ class Panel:
         self.camera.on_click(lambda event: on_camera(str(event.target.value).lower()))
         self.presentation = gui.add_checkbox("Presentation (large text)", False)
         self.presentation.on_update(_click(lambda: on_presentation(bool(self.presentation.value))))
-        self.stats = gui.add_html("")
-        self.legend = gui.add_html(legend_html())
-        with gui.add_folder("Watch the method"):
+        with gui.add_folder("Watch the method"):  # before the stats: in reach at any text size
             gui.add_button("Replay the descent", hint="replay DAPF step by step: the cells it takes, the minima it "
                            "escapes, then the pruning and the tightening").on_click(_click(events.replay))
             self.replay_buttons = gui.add_button_group("Replay", ["Play", "Pause", "Step", "End"])
-            self.replay_buttons.on_click(lambda event: self._replay_button(replay, str(event.target.value)))
+            self.replay_buttons.on_click(lambda event: self._replay_button(events, replay, str(event.target.value)))
             self.replay_slider = gui.add_slider("Step", 0, 1, 1, 0, disabled=True)
             self.replay_slider.on_update(_by_user(lambda: replay.replay_seek(int(self.replay_slider.value))))
             self.replay_rate = gui.add_slider("Speed", 0.25, 8.0, 0.25, 1.0, hint="1: a descent from the start takes about 10 s")
             self.replay_rate.on_update(_by_user(lambda: replay.replay_speed(float(self.replay_rate.value))))
             self.narration = gui.add_html("")
+        self.stats = gui.add_html("")
+        self.legend = gui.add_html(legend_html())
         with gui.add_folder("Scenario"):
             self.scenario_choice = gui.add_dropdown("Scenario", self.names, initial_value=self.names[0])
             self.scenario_choice.on_update(_by_user(self._scenario_chosen))
@@ -147,8 +147,10 @@ class Panel:
             self.play_path = gui.add_dropdown("Robot follows", [LABELS[k] for k in COLORS], initial_value=LABELS["tight"])
             gui.add_button("Play").on_click(_click(lambda: events.play(self._play_key())))
 
-    @staticmethod
-    def _replay_button(replay: ReplayControls, which: str) -> None:
+    def _replay_button(self, events: PanelEvents, replay: ReplayControls, which: str) -> None:
+        if which == "Play" and self.replay_slider.disabled:  # no replay yet: Play starts one
+            events.replay()
+            return
         {"Play": replay.replay_resume, "Pause": replay.replay_pause, "Step": lambda: replay.replay_step(1),
          "End": replay.replay_end}[which]()
 
@@ -221,11 +223,13 @@ class Panel:
     def show_replay(self, total: int | None) -> None:
         """Replay controls for a timeline of `total` events (None: no replay, the controls disabled)."""
         self.replay_slider.disabled = total is None
-        if total is not None:
+        if total is None:
+            _set(self.replay_slider, 0)
+            self.replay_slider.max = 1
+            self.narration.content = ""
+        else:
             self.replay_slider.max = max(total, 1)
             _set(self.replay_slider, 0)
-        else:
-            self.narration.content = ""
 
     def show_replay_frame(self, done: int, text: str) -> None:
         if int(self.replay_slider.value) != done:

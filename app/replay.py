@@ -14,20 +14,27 @@ import math
 import threading
 import time
 from collections.abc import Callable, Collection
-from typing import Any, Protocol
+from typing import Any, Literal, Protocol
 
 import numpy as np
 import viser
 
 from dapf_core.scenario import Scenario
 
-from .style import COLORS, DESCENT_TINTS, FRONTIER_COLOR, MINIMUM_COLOR, ROBOT_COLOR, SPILL_COLOR
+from .style import COLORS, DESCENT_TINTS, FRONTIER_COLOR, GOAL_RAW_COLOR, MINIMUM_COLOR, ROBOT_COLOR, SPILL_COLOR
 from .timeline import Frame, Timeline
 
 FPS = 15
-CELL_LIFT = 0.02  # scene units above the sheet: the tint lies on it
+Anchor = Literal["bottom-right", "bottom-left", "top-left", "top-right"]
+CELL_LIFT = 0.008  # scene units above the sheet: the tint lies on it, under every path (PATH_LIFT)
+DIM = 0.6  # once the descents are done their cells fade this far towards white: the paths read on them
 BLOCKS = 48  # a trace's cells go out in about this many point clouds (at least MIN_BLOCK cells each)
 MIN_BLOCK = 64
+
+
+def _faded(rgb: tuple[int, int, int]) -> tuple[int, int, int]:
+    r, g, b = (int(round(c + (255 - c) * DIM)) for c in rgb)
+    return r, g, b
 
 
 def _xyz(p) -> tuple[float, float, float]:
@@ -52,9 +59,8 @@ class ReplayClock:
     (the clock's own while playing), never by two at once.
     """
 
-    def __init__(self, show: Callable[[int], None], on_stop: Callable[[], None] = lambda: None):
+    def __init__(self, show: Callable[[int], None]):
         self._show = show
-        self._on_stop = on_stop
         self.timeline: Timeline | None = None
         self.done = 0
         self.speed = 1.0
@@ -112,26 +118,22 @@ class ReplayClock:
     def _run(self, token: int) -> None:
         owed = 0.0  # seconds of replay not yet turned into events
         last = time.perf_counter()
-        try:
-            while True:
-                time.sleep(1.0 / FPS)
-                with self._lock:
-                    if token != self._token or self.timeline is None:
-                        return
-                    now = time.perf_counter()
-                    owed += (now - last) * self.speed
-                    last = now
-                    before = self.done
-                    while self.done < self.timeline.total and owed >= self.timeline.seconds_per_event(self.done):
-                        owed -= self.timeline.seconds_per_event(self.done)
-                        self.done += 1
-                    if self.done != before:
-                        self._show(self.done)
-                    if self.done >= self.timeline.total:
-                        return
-        finally:
-            if token == self._token:
-                self._on_stop()
+        while True:
+            time.sleep(1.0 / FPS)
+            with self._lock:
+                if token != self._token or self.timeline is None:
+                    return
+                now = time.perf_counter()
+                owed += (now - last) * self.speed
+                last = now
+                before = self.done
+                while self.done < self.timeline.total and owed >= self.timeline.seconds_per_event(self.done):
+                    owed -= self.timeline.seconds_per_event(self.done)
+                    self.done += 1
+                if self.done != before:
+                    self._show(self.done)
+                if self.done >= self.timeline.total:
+                    return
 
 
 class ReplayLayer:
@@ -144,7 +146,8 @@ class ReplayLayer:
         self.scenario: Scenario | None = None
         self.cells: dict[str, np.ndarray] = {}  # each descent's cells in the order taken (scene xyz)
         self.block: dict[str, int] = {}  # cells per point cloud, per descent
-        self.blocks: dict[str, list[tuple[Any, int]]] = {}  # (point cloud, cells in it) per descent
+        self.blocks: dict[str, list[tuple[Any, int, tuple[int, int, int]]]] = {}  # (point cloud, its cells, colour) per descent
+        self.label_scale = 1.2  # the markers' labels (larger in presentation mode)
         self.frontier: Any = None
         self.current: Any = None
         self.anchor: Any = None  # the pruning's current waypoint
@@ -164,7 +167,7 @@ class ReplayLayer:
     def clear(self) -> None:
         with self.client.atomic():
             for blocks in self.blocks.values():
-                for handle, _ in blocks:
+                for handle, _, _ in blocks:
                     handle.remove()
             for handle in [self.frontier, self.current, self.anchor]:
                 if handle is not None:
@@ -176,16 +179,24 @@ class ReplayLayer:
         self.frontier = self.current = self.anchor = None
         self.timeline = None
 
+    def marks_changed(self) -> None:
+        """Drop the minima's markers (the next `show` draws them again, e.g. at a new label size)."""
+        for nodes in self.marks.values():
+            for handle in nodes:
+                handle.remove()
+        self.marks = {}
+
     # ---- one frame ---------------------------------------------------------------------------
     def show(self, frame: Frame, layers: Collection[str] = ("dapf", "pruned", "tight")) -> None:
-        """Draw `frame`; the paths among them only where their planner's layer is shown."""
+        """Draw `frame`; the paths among them only where their planner's layer is shown. After
+        the descents their cells fade; at the end only the faded cells stay under the picture."""
         timeline = self.timeline
         if timeline is None:
             return
         with self.client.atomic():
             for source, steps in frame.steps.items():
-                self._tint(source, steps)
-                self._escapes(source, steps)
+                self._tint(source, steps, dim=frame.current is None)
+                self._escapes(source, steps if not frame.final else 0)
                 finished = steps >= timeline.traces[source].steps and "dapf" in layers
                 self._line(f"raw-{source}", "dapf" if source == "start" else "dapf-goal",
                            self._raw_path(source) if finished and not frame.final else None)
@@ -197,28 +208,33 @@ class ReplayLayer:
             taut = timeline.passes[frame.tightened - 1] if frame.tightened and not frame.final else None
             self._line("tight", "tight", taut if "tight" in layers else None)
 
-    def _tint(self, source: str, steps: int) -> None:
-        """The first `steps` cells of a descent, in blocks: only the block that changed is sent."""
+    def _tint(self, source: str, steps: int, dim: bool) -> None:
+        """The first `steps` cells of a descent, in blocks: only the block that changed is sent
+        (and every block once when they fade or come back)."""
         cells, size, blocks = self.cells[source], self.block[source], self.blocks[source]
         want = math.ceil(steps / size)
         while len(blocks) > want:
             blocks.pop()[0].remove()
         spacing = self.timeline.traces[source].spacing if self.timeline else (1.0, 1.0)
         point_size = float(min(spacing)) * self.geometry.scale * 0.95
+        color = _faded(DESCENT_TINTS[source]) if dim else DESCENT_TINTS[source]
         for b in range(want):
             n = min(size, steps - b * size)
-            if b < len(blocks) and blocks[b][1] == n:
+            if b < len(blocks) and blocks[b][1:] == (n, color):
                 continue
             pts = cells[b * size : b * size + n]
             self.sent_points += n
-            if b < len(blocks):
+            if b < len(blocks) and blocks[b][1] == n:  # the same cells in another colour
+                blocks[b][0].colors = np.broadcast_to(np.array(color, dtype=np.uint8), (n, 3)).copy()
+            elif b < len(blocks):
                 blocks[b][0].points = pts
-                blocks[b] = (blocks[b][0], n)
+                blocks[b][0].colors = np.broadcast_to(np.array(color, dtype=np.uint8), (n, 3)).copy()
             else:
-                cloud = self.client.scene.add_point_cloud(
-                    self.geometry.unique(f"/replay/{source}-cells"), pts, DESCENT_TINTS[source], point_size=point_size,
-                    point_shape="square", point_shading="flat")
-                blocks.append((cloud, n))
+                blocks.append((self.client.scene.add_point_cloud(
+                    self.geometry.unique(f"/replay/{source}-cells"), pts, color, point_size=point_size,
+                    point_shape="square", point_shading="flat"), n, color))
+                continue
+            blocks[b] = (blocks[b][0], n, color)
 
     def _frontier_and_current(self, frame: Frame) -> None:
         timeline = self.timeline
@@ -262,28 +278,34 @@ class ReplayLayer:
             self.anchor.position = p
 
     def _escapes(self, source: str, steps: int) -> None:
-        """Each minimum marked once the walk is stuck in it, its rim once it spills over."""
+        """Each minimum marked once the walk is stuck in it, its rim once it spills over. Their
+        labels stand apart (the start's minimum's to the left and up, its rim's to the right and
+        down, the goal's descent's mirrored and higher), so neighbouring ones stay readable."""
         trace = self.timeline.traces[source] if self.timeline else None
         if trace is None:
             return
         scene = self.client.scene
+        whose, rise = ("", 0.0) if source == "start" else ("goal's ", 0.35)
+        at_anchor: Anchor = "bottom-right" if source == "start" else "bottom-left"  # the two descents' apart
+        spill_anchor: Anchor = "top-left" if source == "start" else "top-right"
         for m, e in enumerate(trace.escapes, 1):
-            whose = "" if source == "start" else "goal's "
-            for kind, node, step, color, text in (
-                ("at", e.at, e.step, MINIMUM_COLOR, f"{whose}minimum {m}"),
-                ("spill", e.spill_at, e.spill_step, SPILL_COLOR, f"{whose}spill {m}"),
-            ):
+            marks: tuple[tuple[str, Any, Any, tuple[int, int, int], str, Anchor, float], ...] = (
+                ("at", e.at, e.step, MINIMUM_COLOR, f"{whose}minimum {m}", at_anchor, 0.35),
+                ("spill", e.spill_at, e.spill_step, SPILL_COLOR, f"{whose}spill {m}", spill_anchor, -0.05),
+            )
+            for kind, node, step, color, text, anchor, up in marks:
                 key = (source, m, kind)
-                due = node is not None and step is not None and step < steps
-                if due and node is not None and key not in self.marks:
-                    p = self.geometry.surface_xyz(np.array([trace.point(node)]), 0.06)[0]
-                    self.marks[key] = [
-                        scene.add_icosphere(self.geometry.unique(f"/replay/{kind}"), radius=0.1, color=color,
-                                            position=_xyz(p)),
-                        scene.add_label(self.geometry.unique(f"/replay/{kind}-label"), text,
-                                        position=_xyz(p + [0.0, 0.0, 0.3]), anchor="bottom-center"),
-                    ]
-                elif not due and key in self.marks:
+                if node is not None and step is not None and step < steps:
+                    if key not in self.marks:
+                        p = self.geometry.surface_xyz(np.array([trace.point(node)]), 0.06)[0]
+                        self.marks[key] = [
+                            scene.add_icosphere(self.geometry.unique(f"/replay/{kind}"), radius=0.1, color=color,
+                                                position=_xyz(p)),
+                            scene.add_label(self.geometry.unique(f"/replay/{kind}-label"), text,
+                                            position=_xyz(p + [0.0, 0.0, up + rise]), anchor=anchor,
+                                            font_screen_scale=self.label_scale),
+                        ]
+                elif key in self.marks:
                     for handle in self.marks.pop(key):
                         handle.remove()
 
@@ -309,7 +331,7 @@ class ReplayLayer:
                                                   and old[0].shape == path.shape and np.array_equal(old[0], path)):
             return
         style_key = "dapf" if key == "dapf-goal" else key
-        color = DESCENT_TINTS["goal"] if key == "dapf-goal" else COLORS[style_key]
+        color = GOAL_RAW_COLOR if key == "dapf-goal" else COLORS[style_key]
         nodes = self.geometry.draw_line(style_key, self.geometry.path_points(style_key, path), color)
         if old is not None:
             for handle in old[1]:

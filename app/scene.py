@@ -55,6 +55,7 @@ MARKER_RADIUS = 0.13
 DASH = {"dashed": (0.22, 0.13), "dotted": (0.05, 0.09)}  # scene units on, off
 PANEL_PIXELS = 340  # the control panel's width on the right of the canvas, with its margin
 FLAT_OBSTACLE_TOP = 0.12  # obstacles in the plan view (and with the surface hidden): low slabs
+BESIDE_OVERVIEW = 860  # canvas pixels the scene keeps when framed beside the overview
 MAX_GRAPH_EDGES = 4000  # the graph layer draws at most this many edges (the shortest)
 GRAPH_PIECES = 6  # each graph edge is draped over the sheet in this many pieces
 GRAPH_LIFT = 0.2  # the graph layer floats this far above the sheet, over the paths
@@ -109,6 +110,7 @@ class Scene:
         self._graph_of: tuple[Plans, Any] | None = None  # the plan whose graph layer was worked out, and it
         self.camera_preset = "oblique"
         self.panel_pixels = PANEL_PIXELS  # how much of the canvas the panel covers (0: hidden)
+        self.overview_pixels = 0  # how much the floating overview covers on the left (0: none)
         self.handles_visible = True
         self.replaying = False  # a replay of the method is on screen: the plan's paths are hidden
         self._drag_grab: tuple[int, np.ndarray] | None = None  # obstacle and the scene point grabbed
@@ -532,7 +534,11 @@ class Scene:
         corners = np.array([[x, y, z] for x in (0.0, w) for y in (0.0, h) for z in (0.0, top)])
         cam = self.client.camera
         width, height = int(cam.image_width or 1280), int(cam.image_height or 800)
-        look, eye = fit_camera(corners, spec.view_from, spec.fov, width, height, covered_right=self.panel_pixels)
+        # The overview floats over the top left: keep the scene beside it too where the canvas is
+        # wide enough to leave the scene BESIDE_OVERVIEW pixels (a projector); on a smaller one it overlaps.
+        left = self.overview_pixels if width - self.panel_pixels - self.overview_pixels >= BESIDE_OVERVIEW else 0
+        look, eye = fit_camera(corners, spec.view_from, spec.fov, width, height, covered_right=self.panel_pixels,
+                               covered_left=left)
         with self.client.atomic():
             cam.fov = spec.fov
             cam.up_direction = (0.0, 0.0, 1.0)

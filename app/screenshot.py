@@ -22,7 +22,27 @@ from dapf_core.scenario import Scenario
 from .browser import Browser, free_port
 from .scene import PANEL_PIXELS
 from .server import App
-from .style import COLORS, LABELS, check_camera, graph_text, legend_html, swatch_svg
+from .style import (
+    COLORS,
+    DESCENT_TINTS,
+    FRONTIER_COLOR,
+    GOAL_COLOR,
+    GOAL_RAW_COLOR,
+    GRAPH_COLOR,
+    GREY,
+    LABELS,
+    MINIMUM_COLOR,
+    OBSTACLE_COLOR,
+    OUTLINE,
+    ROBOT_COLOR,
+    SPILL_COLOR,
+    START_COLOR,
+    check_camera,
+    graph_text,
+    legend_html,
+    replay_legend_html,
+    swatch_svg,
+)
 from .world import project
 
 SETTLE_TIMEOUT = 90.0
@@ -103,6 +123,7 @@ def render(
                 # legend (on a page wide enough for both; on a narrow one the legend lies over its top left).
                 beside = not panel and width >= LEGEND_BESIDE_FROM
                 tab.scene.panel_pixels = PANEL_PIXELS if panel else LEGEND_PIXELS if beside else 0
+                tab.scene.overview_pixels = 0  # the live overview is hidden in shots (the legend replaces it)
                 tab.scene.frame_camera(shot.camera)
                 wait_planned(session)
                 shot.output.parent.mkdir(parents=True, exist_ok=True)
@@ -166,9 +187,19 @@ def write_animation(pngs: Sequence[bytes], output: Path, fps: float) -> None:
             for frame in frames:
                 writer.append_data(np.asarray(frame))  # type: ignore[attr-defined]
         return
-    palette = [f.quantize(colors=255, method=Image.Quantize.MEDIANCUT) for f in frames]
-    palette[0].save(output, save_all=True, append_images=palette[1:], duration=round(1000 / fps), loop=0,
-                    disposal=1)
+    # One palette for every frame (no flicker), made of the fixed colours of the picture (paths,
+    # markers, tints: never lost to the surface's many shades) and the frames' own most common rest.
+    fixed = sorted({(0, 0, 0), (255, 255, 255), OUTLINE, GREY, OBSTACLE_COLOR, START_COLOR, GOAL_COLOR, MINIMUM_COLOR,
+                    ROBOT_COLOR, SPILL_COLOR, GOAL_RAW_COLOR, GRAPH_COLOR, FRONTIER_COLOR, *COLORS.values(),
+                    *DESCENT_TINTS.values()})
+    sample = Image.new("RGB", (frames[0].width, frames[0].height * min(len(frames), 6)))
+    for k, frame in enumerate(frames[:: max(1, len(frames) // 6)][:6]):
+        sample.paste(frame, (0, k * frames[0].height))
+    rest = (sample.quantize(colors=256 - len(fixed), method=Image.Quantize.MEDIANCUT).getpalette() or [])[: 3 * (256 - len(fixed))]
+    palette = Image.new("P", (1, 1))
+    palette.putpalette([c for rgb in fixed for c in rgb] + rest)
+    coded = [f.quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
+    coded[0].save(output, save_all=True, append_images=coded[1:], duration=round(1000 / fps), loop=0, disposal=1)
 
 
 def wait_planned(session, timeout: float = SETTLE_TIMEOUT) -> None:
@@ -250,9 +281,11 @@ def decorate(page, session, tab, panel: bool, right: bool | None = None) -> None
     minima = plans.dapf.stats.get("local_minima", 0) if plans is not None and plans.dapf.found else 0
     if tab.scene.graph_layer is not None:
         rows.append(f"{swatch_svg('vg')} {html.escape(graph_text(tab.scene.graph_layer))}")
-    if tab.narration:  # a replay: what the method is doing in this frame
+    if tab.narration:  # a replay: what the method is doing in this frame, and its symbols
         rows.insert(0, f"<div style='margin:2px 0 6px;padding:4px 6px;background:#fff3d6;border-radius:4px'>"
                        f"{html.escape(tab.narration)}</div>")
+        if tab.timeline is not None:
+            rows.append(replay_legend_html(tuple(tab.timeline.traces)))
     low, high = tab.scene.potential_range or (None, None)
     n = len(session.scenario.obstacles)
     title = f"<b>{html.escape(session.scenario.name)}</b> &middot; {n} obstacle{'' if n == 1 else 's'}"

@@ -399,24 +399,29 @@ class Session:
     def replay(self) -> bool:
         """Plan the state on screen again with its descents traced, and replay it step by step.
 
-        The traced plan runs here, not on the worker (whose cache is its own); a change of the
-        state meanwhile drops it, and any later change ends the replay (`_changed`).
+        The traced plan runs here, not on the worker (whose cache is its own). The replay is
+        handed to the view under the session's lock, so a change either comes first (and the
+        replay is dropped, saying so) or after (and ends it, `_changed`).
         """
         with self._lock:
             scenario, params, pruning, serial = self.shown_scenario, self.params, self.pruning, self.serial
-            if scenario is None or self.view is None or self.shown_serial != serial or self.error is not None:
+            shown = self.last_plans
+            if scenario is None or shown is None or self.view is None or self.shown_serial != serial or self.error:
                 return self._refuse("nothing planned to replay yet: wait for the paths, then replay")
+            if not shown.dapf.found:
+                return self._refuse(f"no DAPF descent to replay: {shown.dapf.reason}")
         with PLANNING_SLOTS:
             plans = self._planner(scenario, params, pruning=pruning, time_limit=self.time_limit, trace=True)
         with self._lock:
-            if self.closed or self.serial != serial or self.view is None:
+            if self.closed or self.view is None:
                 return False
+            if self.serial != serial:
+                return self._refuse("the scene changed while the replay was being prepared: replay again")
             if not plans.dapf.found or not plans.dapf.traces:
-                return self._refuse(f"no descent to replay ({plans.dapf.reason or 'the path needs no grid'})")
+                return self._refuse(f"no descent to replay ({plans.dapf.reason or 'the path needed no grid'})")
             self.replaying = True
             self.playback.stop()
-            view = self.view
-        view.show_replay(scenario, plans)
+            self.view.show_replay(scenario, plans)
         return True
 
     def _show_robot(self, position: tuple[float, float, float] | None) -> None:

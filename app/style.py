@@ -32,9 +32,10 @@ START_COLOR, GOAL_COLOR = (0, 114, 178), (0, 158, 115)
 OBSTACLE_COLOR, SELECTED_COLOR = (150, 150, 160), (230, 159, 0)
 MINIMUM_COLOR = (255, 255, 255)
 ROBOT_COLOR = (25, 25, 25)
-# The replay: cells taken by the descent from the start (orange) and from the goal (sky blue
-# mixed lighter, apart from the VG's dashes), the frontier (white), the rim a basin spills over.
-DESCENT_TINTS: dict[str, tuple[int, int, int]] = {"start": (230, 159, 0), "goal": (150, 205, 240)}
+# The replay: cells taken by the descent from the start (orange) and from the goal (pink: no
+# viridis colour, no planner's), the frontier (white), the rim a basin spills over.
+DESCENT_TINTS: dict[str, tuple[int, int, int]] = {"start": (230, 159, 0), "goal": (240, 165, 210)}
+GOAL_RAW_COLOR = (150, 60, 120)  # the goal's descent's raw path (a solid line, thinner than pruned's dashes)
 FRONTIER_COLOR = (255, 255, 255)
 SPILL_COLOR = (213, 94, 0)
 PRUNING_LABELS: dict[Pruning, str] = {
@@ -119,6 +120,21 @@ def legend_html(low: float | None = None, high: float | None = None, paths: bool
         f"<div>{dot_html(MINIMUM_COLOR)} local minimum escaped {dot_html(START_COLOR)} start "
         f"{dot_html(GOAL_COLOR)} goal</div></div>"
     )
+
+
+def replay_legend_html(sources, scale: float = 1.0) -> str:
+    """What the replay's symbols mean (`sources`: the descents it shows, "start" and/or "goal")."""
+    def cell(rgb):
+        return (f"<span style='display:inline-block;width:0.8em;height:0.8em;background:rgb{rgb};"
+                "border:1px solid #888;vertical-align:middle'></span>")
+
+    items = [f"{cell(DESCENT_TINTS[s])} cells taken from the {s}" for s in ("start", "goal") if s in sources]
+    items += [f"{cell(FRONTIER_COLOR)} frontier", f"{dot_html(ROBOT_COLOR)} current node",
+              f"{dot_html(MINIMUM_COLOR)} local minimum", f"{dot_html(SPILL_COLOR)} where its basin spills over",
+              f"{dot_html(COLORS['pruned'])} pruning's waypoint"]
+    if "goal" in sources:
+        items.append(f"<span style='color:rgb{GOAL_RAW_COLOR}'>&#9473;&#9473;</span> the goal's raw path")
+    return f"<div style='font-size:{0.85 * scale:.2f}em;line-height:1.5'>" + " &middot; ".join(items) + "</div>"
 
 
 def stats_html(plans, scale: float = 1.0) -> str:

@@ -18,6 +18,7 @@ from dapf_core.trace import DescentTrace
 #: Seconds per pruning or tightening event at speed 1 (a descent plays its nodes at `descent_rate`).
 SLOW_EVENT_SECONDS = 0.6
 DESCENT_SECONDS = 10.0  # a descent from the start takes about this long at speed 1
+HOLD_SECONDS = 1.5  # the picture at the end of a descent stays this long before the next phase
 MIN_RATE, MAX_RATE = 20.0, 5000.0  # nodes per second at speed 1
 
 
@@ -28,8 +29,8 @@ class Frame:
     `steps` is how many nodes each descent has taken (by source); `current` the descent being
     played (None after them). `pruned_segments` is how many sight lines of the pruned path are
     drawn: -1 before the pruning. `tightened` is how many tightening passes are shown (the
-    path after the last of them is drawn; `tight`: any), `final` whether it is the end (the ordinary drawing of every path);
-    `text` is the narration.
+    path after the last of them is drawn; `tight`: any), `final` whether it is the end (the
+    ordinary drawing of every path); `text` is the narration.
     """
 
     done: int
@@ -39,11 +40,11 @@ class Frame:
     pruned_segments: int
     tightened: int  # tightening passes shown (0: none yet)
     final: bool
+    text: str
 
     @property
     def tight(self) -> bool:
         return self.tightened > 0
-    text: str
 
 
 class Timeline:
@@ -85,8 +86,11 @@ class Timeline:
         return phase, index + 1
 
     def seconds_per_event(self, done: int) -> float:
-        """How long the next event lasts at speed 1: descents fast, pruning and tightening slow."""
-        phase, _ = self._event_phase(done)
+        """How long the next event lasts at speed 1: descents fast, pruning and tightening slow;
+        the step after a descent's last one waits HOLD_SECONDS, so its arrival can be read."""
+        phase, index = self._event_phase(done)
+        if done > 0 and index == 0 and self._event_phase(done - 1)[0] in self.traces:
+            return HOLD_SECONDS
         return 1.0 / self.descent_rate if phase in self.traces else SLOW_EVENT_SECONDS
 
     def frames(self, count: int) -> list[int]:
@@ -128,16 +132,20 @@ class Timeline:
             return self._descent_text(self.traces[phase], steps[phase])
         if phase == "prune":
             kept = within
-            return (f"pruning (Fig. 4) the {self._source_name()} raw path: from waypoint {kept}, the farthest point "
-                    f"of the raw path in sight ({kept} of {len(self.pruned) - 1} sight lines)")
+            what = ("the shortest walk over both descents' raw paths (they cross)" if self.source == "both"
+                    else f"the {self._source_name()} raw path")
+            return (f"pruning (Fig. 4) {what}: from waypoint {kept}, the farthest point of it in sight "
+                    f"({kept} of {len(self.pruned) - 1} sight lines)")
         if phase == "tighten":
             now = self.passes[max(within, 1) - 1]
             length = float(np.sum(np.hypot(*np.diff(now, axis=0).T)))
             if plans.tight.stats.get("descent_from") == "grid" and max(within, 1) == len(self.passes):
-                return (f"tightening, pass {within} of {len(self.passes)}: the descents' tight path "
+                return (f"tightening, step {within} of {len(self.passes)}: the descents' tight path "
                         f"({plans.tight.stats['descent_length']:.1f}) was not within 5% of the straight distance; the "
                         f"shortest path over the same grid and its passages, pruned and pulled taut, is shorter ({length:.1f})")
-            return (f"tightening, pass {within} of {len(self.passes)}: the pruned path ({plans.pruned.length:.1f}) "
+            if len(self.passes) == 1 and abs(length - (plans.pruned.length or 0.0)) <= 1e-9 * max(1.0, length):
+                return f"tightening: the pruned path ({length:.1f}) is already taut"
+            return (f"tightening, step {within} of {len(self.passes)}: the pruned path ({plans.pruned.length:.1f}) "
                     f"pulled taut around the corners it wraps ({length:.1f})")
         parts = [f"DAPF raw {plans.dapf.length:.1f}" if plans.dapf.found else "no DAPF path"]
         if plans.pruned.found:
@@ -168,5 +176,8 @@ class Timeline:
         escaped = sum(e.step < step for e in trace.escapes)
         if step >= trace.steps:
             end = "reached the goal" if trace.source == "start" else "reached the start"
-            return f"{who}: {end} after {trace.steps} steps, {total} local minim{'um' if total == 1 else 'a'} escaped"
-        return f"{who}: rolling downhill, step {step} of {trace.steps}, local minima escaped {escaped} of {total}"
+            minima = "no local minimum on the way" if not total else \
+                f"{total} local minim{'um' if total == 1 else 'a'} escaped"
+            return f"{who}: {end} after {trace.steps} steps, {minima}"
+        so_far = "no local minimum on the way" if not total else f"local minima escaped {escaped} of {total}"
+        return f"{who}: rolling downhill, step {step} of {trace.steps}, {so_far}"

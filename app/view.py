@@ -18,10 +18,11 @@ from dapf_core.scenario import Scenario
 from .panel import Panel, PanelEvents
 from .replay import ReplayClock, ReplayLayer
 from .scene import PANEL_PIXELS, Scene, SceneEvents
-from .style import COLORS, LABELS, graph_text, legend_html, swatch_svg
+from .style import COLORS, LABELS, graph_text, legend_html, replay_legend_html, swatch_svg
 from .timeline import Frame, Timeline
 
 PRESENTATION_SCALE = 1.6
+OVERVIEW_WIDTH = 330  # the floating overview's width in pixels at normal text size
 
 
 def _locked(method):
@@ -40,7 +41,7 @@ class TabEvents(PanelEvents, SceneEvents, Protocol):
 
 
 def overlay_html(scenario: Scenario, plans: Plans | None, visible: set[str], potential_range, scale: float,
-                 narration: str | None = None, graph: Any = None) -> str:
+                 narration: str | None = None, graph: Any = None, replay_sources: Sequence[str] = ()) -> str:
     """The live overlay: the scenario's name, each shown path's length and ratio to the optimum,
     the minima escaped and the colour ramp, large enough to read from the back of a room; during
     a replay, what the method is doing now; with the graph layer, what the VG searched."""
@@ -48,6 +49,7 @@ def overlay_html(scenario: Scenario, plans: Plans | None, visible: set[str], pot
     rows = [f"<div style='font-size:1.15em'><b>{html.escape(scenario.name)}</b> &middot; {n} obstacle{'' if n == 1 else 's'}</div>"]
     if narration:
         rows.append(f"<div style='margin:4px 0;padding:4px 6px;background:#fff3d6;border-radius:4px'>{html.escape(narration)}</div>")
+        rows.append(replay_legend_html(replay_sources))
     if plans is not None:
         vg = plans.vg.length if plans.vg.found else None
         for key in COLORS:
@@ -76,7 +78,8 @@ class VisualTab:
         self.overlay = client.gui.add_panel()
         with self.overlay.add_tab("Overview"):
             self.overlay_text = client.gui.add_html("")
-        self.overlay.float(x=12, y=12, width=330)
+        self.overlay.float(x=12, y=12, width=OVERVIEW_WIDTH)
+        self.scene.overview_pixels = OVERVIEW_WIDTH + 24
         self.scenario: Scenario | None = None
         self.plans: Plans | None = None
         self.notification: Any = None  # the error notification on screen, if any
@@ -102,8 +105,14 @@ class VisualTab:
         self.panel.scale = scale
         self.client.gui.configure_theme(control_width="large" if on else "medium")
         self.scene.panel_pixels = int(PANEL_PIXELS * (1.35 if on else 1.0))
-        self.overlay.float(x=12, y=12, width=int(330 * scale))
+        self.overlay.float(x=12, y=12, width=int(OVERVIEW_WIDTH * scale))
+        self.scene.overview_pixels = int(OVERVIEW_WIDTH * scale) + 24
+        self.replay_layer.label_scale = 1.2 * scale
         self._refresh_text()
+        if self.frame_shown is not None:  # the narration and the markers' labels at the new size
+            self.panel.show_replay_frame(self.frame_shown.done, self.frame_shown.text)
+            self.replay_layer.marks_changed()
+            self.replay_layer.show(self.frame_shown, self.scene.layers)
         self.scene.frame_camera()
 
     @_locked
@@ -127,7 +136,7 @@ class VisualTab:
         if self.scenario is not None:
             self.overlay_text.content = overlay_html(self.scenario, self.plans, self.scene.layers,
                                                      self.scene.potential_range, self.panel.scale, self.narration,
-                                                     self.scene.graph_layer)
+                                                     self.scene.graph_layer, tuple(self.timeline.traces) if self.timeline else ())
         if self.plans is not None:
             self.panel.show_stats(self.plans, self.scene.potential_range)
 

@@ -126,14 +126,15 @@ def project(points, position, look_at, up, fov: float, width: int, height: int) 
 
 
 def fit_camera(corners, view_from, fov: float, width: int, height: int, covered_right: float = 0.0,
-               margin: float = 0.06, up=(0.0, 0.0, 1.0)) -> tuple[np.ndarray, np.ndarray]:
+               margin: float = 0.06, up=(0.0, 0.0, 1.0), covered_left: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """(look_at, position) of a camera looking from direction `view_from` (towards the camera) that
     shows every corner inside the canvas part not covered by the panel (`covered_right` pixels on
-    the right), with `margin` (a fraction of the visible size) around it."""
+    the right) or the overview (`covered_left` on the left), with `margin` (a fraction of the
+    visible size) around it."""
     corners = np.asarray(corners, dtype=float).reshape(-1, 3)
     back = np.asarray(view_from, dtype=float)
     back /= np.linalg.norm(back)
-    visible_w = max(64.0, width - covered_right)
+    visible_w = max(64.0, width - covered_right - covered_left)
     target = corners.mean(axis=0)
     size = float(np.linalg.norm(corners.max(axis=0) - corners.min(axis=0))) or 1.0
 
@@ -160,5 +161,6 @@ def fit_camera(corners, view_from, fov: float, width: int, height: int, covered_
             low, high = bbox(look, distance)
             centre = (low + high) / 2
             per_pixel = 2 * np.tan(fov / 2) * distance / height  # scene units per pixel at the target's depth
-            look = look + right * (centre[0] - visible_w / 2) * per_pixel - true_up * (centre[1] - height / 2) * per_pixel
+            look = look + right * (centre[0] - covered_left - visible_w / 2) * per_pixel \
+                - true_up * (centre[1] - height / 2) * per_pixel
     return look, look + back * distance

@@ -46,7 +46,7 @@ def test_the_timeline_is_the_descents_then_the_pruning_then_the_tightening(u_tra
     tightening = t.at(start.steps + goal.steps + segments + 1)
     assert tightening.phase == "tighten" and tightening.tightened == 1 and not tightening.final
     last_pass = t.at(start.steps + goal.steps + segments + len(passes))
-    assert last_pass.tightened == len(passes) and "pass" in last_pass.text
+    assert last_pass.tightened == len(passes) and "tightening" in last_pass.text
     end = t.at(t.total)
     assert end.final and end.tight and end.pruned_segments == segments and end == t.at(t.total + 100)
     # Descents play fast, the pruning slowly enough to follow one sight line at a time.
@@ -166,3 +166,18 @@ def test_a_tight_path_from_the_grid_is_told_apart_from_the_descents():
     assert tightening.phase == "tighten" and "the shortest path over the same grid" in tightening.text
     assert f"({plans.tight.length:.1f})" in tightening.text
     assert "(from the grid's shortest path)" in t.at(t.total).text
+
+
+def test_each_descent_holds_its_arrival_and_an_open_scene_says_what_did_not_happen(u_trap):
+    from dapf.timeline import HOLD_SECONDS
+
+    _, plans = u_trap
+    t = Timeline(plans)
+    start = t.phases[0][1]
+    assert t.seconds_per_event(start) == HOLD_SECONDS  # "reached the goal" stays readable
+    assert t.seconds_per_event(start - 1) < 0.1 and t.seconds_per_event(start + 1) < 0.1
+    empty = Timeline(plan(load_scenario(STATIC / "empty.json"), trace=True))
+    texts = [empty.at(k).text for k in range(empty.total + 1)]
+    assert any("no local minimum on the way" in x for x in texts) and not any("0 of 0" in x for x in texts)
+    if empty.plans.tight.length == pytest.approx(empty.plans.pruned.length):
+        assert any("already taut" in x for x in texts) and not any("pulled taut" in x for x in texts)

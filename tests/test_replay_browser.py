@@ -24,7 +24,7 @@ def replaying():
     with served_in_browser("u_trap", W, H) as (app, page, session):
         view = app.tab_of(session)
         view.scene.show_handles(False)
-        view.scene.panel_pixels = 0
+        view.scene.panel_pixels = view.scene.overview_pixels = 0
         view.show_layers(["surface"])
         view.frame("plan")
         from dapf.screenshot import wait_planned
@@ -91,25 +91,6 @@ def test_the_last_frame_shows_the_raw_path(replaying):
     assert near.mean() > 0.85, f"only {near.mean():.0%} of the raw path's colour lies on its projection"
 
 
-def test_the_replay_follows_the_view_and_the_layers(replaying):
-    from dapf.replay import CELL_LIFT
-
-    page, session, view = replaying
-    view.replay_clock.seek(700)
-    flat = view.replay_layer.cells["start"][:, 2].copy()
-    assert np.allclose(flat, CELL_LIFT, atol=1e-3)  # the plan view: on the ground
-    view.frame("oblique")
-    raised = view.replay_layer.cells["start"][:, 2]
-    assert raised.max() > 0.5 and view.frame_shown.done == 700  # on the sheet now, the same step
-    assert sum(n for _, n in view.replay_layer.blocks["start"]) == 700
-    view.show_layers(["surface"])
-    view.replay_clock.seek(view.timeline.traces["start"].steps)  # the start's descent has arrived
-    assert "raw-start" not in view.replay_layer.lines  # its layer is off: no raw path
-    view.show_layers(["surface", "dapf"])
-    assert "raw-start" in view.replay_layer.lines
-    view.frame("plan")
-
-
 def test_dapf_shot_replay_writes_the_frames_asked_for(tmp_path):
     from PIL import Image, ImageSequence
 
@@ -164,3 +145,25 @@ def test_the_graph_layer_draws_the_searched_edges_where_they_are(replaying):
     ellipse = project_to_pixels(view.client.camera, view.scene.surface_xyz(layer.ellipse(), 0.2), W, H)
     near = np.minimum(near, distance_to_polyline(here, ellipse))
     assert (near < 8).mean() > 0.85, f"only {(near < 8).mean():.0%} of the graph's colour lies on its edges or ellipse"
+
+
+def test_the_replay_follows_the_view_and_the_layers(replaying):
+    from dapf.replay import CELL_LIFT
+
+    page, session, view = replaying
+    view.show_layers(["surface"])
+    if view.timeline is None:
+        assert session.replay()
+    view.replay_clock.pause()
+    view.replay_clock.seek(700)
+    flat = view.replay_layer.cells["start"][:, 2].copy()
+    assert np.allclose(flat, CELL_LIFT, atol=1e-3)  # the plan view: on the ground
+    view.frame("oblique")
+    raised = view.replay_layer.cells["start"][:, 2]
+    assert raised.max() > 0.5 and view.frame_shown.done == 700  # on the sheet now, the same step
+    assert sum(n for _, n, _ in view.replay_layer.blocks["start"]) == 700
+    view.show_layers(["surface"])
+    view.replay_clock.seek(view.timeline.traces["start"].steps)  # the start's descent has arrived
+    assert "raw-start" not in view.replay_layer.lines  # its layer is off: no raw path
+    view.show_layers(["surface", "dapf"])
+    assert "raw-start" in view.replay_layer.lines
