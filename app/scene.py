@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import logging
 import threading
+import time
 from collections.abc import Sequence
 from functools import partial
 from typing import Any, Protocol
@@ -115,6 +116,7 @@ class Scene:
         self.replaying = False  # a replay of the method is on screen: the plan's paths are hidden
         self._drag_grab: tuple[int, np.ndarray] | None = None  # obstacle and the scene point grabbed
         self._pointer_lock = threading.Lock()
+        self._camera_sent: np.ndarray | None = None  # the camera position last sent (frame_camera)
         client.scene.on_click(modifier="shift")(self._shift_click)
 
     def unique(self, name: str) -> str:
@@ -520,6 +522,19 @@ class Scene:
         for handle in self.handles.values():
             handle.visible = visible
 
+    def _await_camera(self, timeout: float = 1.0) -> None:
+        """Wait (a little) until the client reports the camera last sent: a new camera sent while the
+        client still moves to the previous one can leave it between the two (Oblique, then Plan)."""
+        sent, deadline = self._camera_sent, time.monotonic() + timeout
+        while sent is not None and time.monotonic() < deadline:
+            try:
+                here = np.asarray(self.client.camera.position, dtype=float)
+            except AssertionError:  # the client has not reported a camera yet
+                return
+            if np.allclose(here, sent, rtol=1e-3, atol=1e-3):
+                return
+            time.sleep(0.02)
+
     def frame_camera(self, preset: str | None = None) -> None:
         """Frame the whole scene from a preset (style.CAMERA_PRESETS) in the canvas beside the panel."""
         was_flat = self.flat
@@ -539,6 +554,8 @@ class Scene:
         left = self.overview_pixels if width - self.panel_pixels - self.overview_pixels >= BESIDE_OVERVIEW else 0
         look, eye = fit_camera(corners, spec.view_from, spec.fov, width, height, covered_right=self.panel_pixels,
                                covered_left=left)
+        self._await_camera()
+        self._camera_sent = np.asarray(eye, dtype=float)
         with self.client.atomic():
             cam.fov = spec.fov
             cam.up_direction = (0.0, 0.0, 1.0)
