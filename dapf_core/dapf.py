@@ -76,18 +76,19 @@ def descend(
     state = np.zeros(_STATE_SIZE, dtype=np.int64)
     last = np.zeros(1, dtype=np.float64)
     order = np.empty(size if trace else 0, dtype=np.int64)
+    pushed = np.empty(size if trace else 0, dtype=np.int64)
     escapes = np.empty((size if trace else 0, 3), dtype=np.int64)
     escape_values = np.empty((size if trace else 0, 2), dtype=np.float64)
     while True:
         budget.check()
         _walk(*grid, width, s, g, padded.port_from, padded.port_to,
-              heap_v, heap_n, parent, minima, state, last, _SLICE, order, escapes, escape_values)
+              heap_v, heap_n, parent, minima, state, last, _SLICE, order, escapes, escape_values, pushed)
         if state[_DONE]:
             break
     visited = int(state[_VISITED])
     recorded = None
     if trace:
-        recorded = _recorded(field, trace, width, parent, order[:visited], escapes[: state[_MINIMA]],
+        recorded = _recorded(field, trace, width, parent, order[:visited], pushed[: state[_PUSHED]], escapes[: state[_MINIMA]],
                              escape_values[: state[_MINIMA]], minima[: state[_MINIMA]], state[_DONE] == _REACHED)
     if state[_DONE] != _REACHED:
         return None, [], visited, recorded
@@ -131,21 +132,27 @@ def padded_grid(field: Field, start: tuple[int, int], goal: tuple[int, int], por
                       np.ascontiguousarray(ends[:, 0]), np.ascontiguousarray(ends[:, 1]))
 
 
-def _recorded(field: Field, source: DescentFrom, width: int, parent, order, escapes, escape_values, minima,
+def _recorded(field: Field, source: DescentFrom, width: int, parent, order, pushed, escapes, escape_values, minima,
               reached: bool) -> DescentTrace:
-    """The walk's arrays (padded node numbers) as a DescentTrace in (ix, iy) grid indices."""
+    """The walk's arrays (padded node numbers) as a DescentTrace in (ix, iy) grid indices. Works
+    on the nodes the walk touched only (never the whole grid): its cost follows the walk's."""
     def ij(padded):
         padded = np.asarray(padded, dtype=np.int64)
         return np.column_stack([padded % width - 1, padded // width - 1]).reshape(-1, 2)
 
+    sorter = np.argsort(order, kind="stable")
+    taken = order[sorter]
+
+    def step_of(nodes):  # the step that took each node, -1 if none did
+        if not len(taken):
+            return np.full(len(nodes), -1, dtype=np.int64)
+        at = np.minimum(np.searchsorted(taken, nodes), len(taken) - 1)
+        return np.where(taken[at] == nodes, sorter[at], -1)
+
     dx, dy = field.spacing
-    step_of = np.full(len(parent), -1, dtype=np.int64)
-    step_of[order] = np.arange(len(order))
-    parents = np.where(parent[order] >= 0, step_of[np.maximum(parent[order], 0)], -1)
-    # Seen, never taken: a parent, not itself taken, and not blocked (blocked nodes get a parent too).
-    padded_blocked = np.ones((field.shape[0] + 2, width), dtype=bool)
-    padded_blocked[1:-1, 1:-1] = field.blocked
-    waiting = np.flatnonzero((parent >= 0) & (step_of < 0) & ~padded_blocked.reshape(-1))
+    parent_nodes = parent[order].astype(np.int64)
+    parents = np.where(parent_nodes >= 0, step_of(np.maximum(parent_nodes, 0)), -1)
+    waiting = pushed[step_of(pushed) < 0]  # seen, never taken
     out = []
     for m in range(len(minima)):
         spilled = escapes[m, 1] >= 0
@@ -157,12 +164,13 @@ def _recorded(field: Field, source: DescentFrom, width: int, parent, order, esca
     return DescentTrace(
         source=source, origin=(float(field.xs[0]), float(field.ys[0])), spacing=(float(dx), float(dy)),
         shape=(len(field.xs), len(field.ys)), visits=ij(order), parents=parents.astype(np.int64),
-        seen=ij(waiting), seen_at=step_of[parent[waiting]], escapes=tuple(out), reached=bool(reached))
+        seen=ij(waiting), seen_at=step_of(parent[waiting].astype(np.int64)).astype(np.int64), escapes=tuple(out),
+        reached=bool(reached))
 
 
 _SLICE = 1 << 18  # pops between budget checks (a few ms compiled)
-_STATE_SIZE = 8
-_HEAP, _VISITED, _MINIMA, _LAST_NODE, _DESCENDING, _DONE, _STARTED, _SPILLING = range(_STATE_SIZE)  # heap size first (heap.py)
+_STATE_SIZE = 9
+_HEAP, _VISITED, _MINIMA, _LAST_NODE, _DESCENDING, _DONE, _STARTED, _SPILLING, _PUSHED = range(_STATE_SIZE)  # heap size first
 _REACHED, _EXHAUSTED = 1, 2
 _goal_start_terms = njit(cache=True, nogil=True)(goal_start_terms)
 
@@ -180,14 +188,15 @@ def _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, wid
 
 @njit(cache=True, nogil=True)
 def _walk(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, s, g, port_from, port_to,
-          heap_v, heap_n, parent, minima, state, last, pops, order, escapes, escape_values):
+          heap_v, heap_n, parent, minima, state, last, pops, order, escapes, escape_values, pushed):
     """Up to `pops` steps of Fig. 2 with memory; all of its state lives in the arrays passed.
 
     Pops the lowest (value, node) seen; a pop above the previous one after descending marks
     that previous node a local minimum. state[_DONE] becomes _REACHED or _EXHAUSTED. When
     `order` is not empty (a trace is asked for), it records the nodes in the order taken, and
     `escapes`/`escape_values` each minimum's (stuck step, rim node, rim step) and (basin, rim)
-    potentials; the rim is the last node taken before the walk first goes downhill again.
+    potentials (the rim: the last node taken before the walk first goes downhill again), and
+    `pushed` every free node put on the heap, in order.
     """
     tracing = len(order) > 0
     if not state[_STARTED]:
@@ -239,6 +248,9 @@ def _walk(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, widt
                 v = _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, w)
                 if v != np.inf:
                     heap_push(heap_v, heap_n, state, v, w)
+                    if tracing:
+                        pushed[state[_PUSHED]] = w
+                        state[_PUSHED] += 1
         k, hi = 0, len(port_from)  # the first portal from u (sorted), by bisection
         while k < hi:
             mid = (k + hi) // 2
@@ -250,8 +262,11 @@ def _walk(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, widt
             w = port_to[k]
             if parent[w] == -2:
                 parent[w] = u
-                heap_push(heap_v, heap_n, state, _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp,
-                                                    width, w), w)
+                v = _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, w)
+                heap_push(heap_v, heap_n, state, v, w)
+                if tracing and v != np.inf:
+                    pushed[state[_PUSHED]] = w
+                    state[_PUSHED] += 1
             k += 1
 
 
