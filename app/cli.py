@@ -224,6 +224,13 @@ def _bench(args: argparse.Namespace) -> int:
 
     from tqdm import tqdm
 
+    from dapf_core.generate import placement_problem
+
+    for count in counts:  # a count the scenes cannot hold fails now, not after minutes of sampling
+        problem = placement_problem(count)
+        if problem:
+            return _error(f"--counts: {problem}")
+
     from dapf_core.bench import CSV_NAME, REPORT_NAME, run_bench
 
     out = Path(args.out)

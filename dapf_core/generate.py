@@ -12,6 +12,7 @@ from shapely.geometry import Point, Polygon
 from .scenario import Scenario
 
 PAPER_SIZE = 750.0
+MAX_COVER = 0.62  # obstacles grown by their gap may cover at most this share of the square
 
 
 def random_scenario(
@@ -32,8 +33,9 @@ def random_scenario(
     `rotated`, which gives rectangles (aspect 1-3) at random angles. Raises ValueError when the
     obstacles cannot be placed (too many for the space).
     """
-    if n_obstacles < 0:
-        raise ValueError(f"n_obstacles: must be >= 0, got {n_obstacles}")
+    problem = placement_problem(n_obstacles, size=size, side=side, min_gap=min_gap, rotated=rotated)
+    if problem:
+        raise ValueError(f"n_obstacles: {problem}")
     rng = np.random.default_rng(seed)
     margin = 0.02 * size
     start = (margin + rng.uniform(0, margin), margin + rng.uniform(0, margin))
@@ -69,6 +71,23 @@ def random_scenario(
         rings.append(tuple((float(x), float(y)) for x, y in pts))
     label = name or f"paper_n{n_obstacles}_s{seed}" + ("_rot" if rotated else "")
     return Scenario(label, (0.0, 0.0, float(size), float(size)), start, goal, tuple(rings))
+
+
+def placement_problem(n_obstacles: int, size: float = PAPER_SIZE, side: tuple[float, float] = (10.0, 30.0),
+                      min_gap: float = 4.0, rotated: bool = False) -> str | None:
+    """Why `n_obstacles` cannot be placed (None if they may be). Random sequential placement jams
+    at about 56% cover: far beyond it, say so at once instead of sampling for minutes first."""
+    if n_obstacles < 0:
+        return f"must be >= 0, got {n_obstacles}"
+    lo, hi = side
+    aspect = 2.0 if rotated else 1.0  # the mean aspect of a rectangle (1 for squares)
+    mean_square = (hi**3 - lo**3) / (3 * (hi - lo)) if hi > lo else lo * lo
+    mean_grown = mean_square * aspect + min_gap * (lo + hi) / 2 * (1 + aspect) + min_gap**2
+    if n_obstacles * mean_grown > MAX_COVER * size * size:
+        return (f"{n_obstacles} obstacles of side {lo:g}-{hi:g}, {min_gap:g} apart, would cover "
+                f"{n_obstacles * mean_grown / (size * size):.0%} of {size:g} x {size:g}; at most about "
+                f"{int(MAX_COVER * size * size / mean_grown)} fit")
+    return None
 
 
 def _near(placed: list[Polygon], poly: Polygon, gap: float) -> list[Polygon]:

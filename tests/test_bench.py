@@ -111,7 +111,8 @@ def test_jobs_and_a_dask_cluster_run_the_same_work(tmp_path, tiny):
 
 
 @pytest.mark.parametrize("args, field", [(["--counts", "10,x"], "--counts"), (["--scenes", "0"], "--scenes"),
-                                         (["--jobs", "0"], "--jobs"), (["--counts", "-5"], "--counts")])
+                                         (["--jobs", "0"], "--jobs"), (["--counts", "-5"], "--counts"),
+                                         (["--counts", "10,1500"], "--counts")])
 def test_bad_bench_arguments_are_one_line_errors(tmp_path, capsys, args, field):
     assert main(["bench", "--out", str(tmp_path), *args]) == 2
     err = capsys.readouterr().err.strip()
@@ -143,3 +144,17 @@ def test_contrast_counts_scene_by_scene():
     assert contrast(rows) == {5: {"scenes": 3, "dapf": 2, "classic": 2, "only_dapf": 1, "only_classic": 1}}
     assert "DAPF failed on some scene" in "\n".join(classic_contrast(rows))
     assert classic_contrast([r for r in rows if r["planner"] == "dapf"]) == []  # an old CSV without classic rows
+
+
+def test_a_scene_too_dense_to_place_is_refused_at_once():
+    """Placement by rejection sampling jams near 56% cover: beyond it the generator says so
+    immediately, naming how many fit, and up to it the bench's own counts are placed."""
+    from dapf_core.generate import placement_problem, random_scenario
+
+    # The check before any sampling says "would cover"; the sampler's own give-up does not.
+    with pytest.raises(ValueError, match=r"n_obstacles: 1000 obstacles .* would cover .* at most about \d+ fit"):
+        random_scenario(1000, seed=3)
+    for n in (10, 50, 100, 150, 200):
+        assert placement_problem(n) is None
+        assert len(random_scenario(n, seed=n).obstacles) == n
+    assert placement_problem(200, side=(20, 40)) is None  # the dense family of benchmarks/planners.py
