@@ -12,7 +12,8 @@ from shapely.geometry import Point, Polygon
 from .scenario import Scenario
 
 PAPER_SIZE = 750.0
-MAX_COVER = 0.62  # obstacles grown by their gap may cover at most this share of the square
+MAX_COVER = 1.0  # the share of the grown square the obstacles' margins may need, on average
+GIVE_UP = 50_000  # consecutive failed placements after which the square is taken to be full
 
 
 def random_scenario(
@@ -44,11 +45,13 @@ def random_scenario(
 
     placed: list[Polygon] = []
     rings: list[tuple[tuple[float, float], ...]] = []
-    attempts = 0
+    attempts = failed = 0
     while len(placed) < n_obstacles:
         attempts += 1
-        if attempts > 2000 * max(n_obstacles, 1):
-            raise ValueError(f"n_obstacles: could not place {n_obstacles} obstacles of side {side} in {size:g}")
+        failed += 1
+        if attempts > 2000 * max(n_obstacles, 1) or failed > GIVE_UP:  # jammed: sampling would go on for minutes
+            raise ValueError(f"n_obstacles: could not place {n_obstacles} obstacles of side {side} in {size:g} "
+                             f"(placed {len(placed)})")
         s = rng.uniform(*side)
         if rotated:
             w, h = s, s * rng.uniform(1.0, 3.0)
@@ -68,6 +71,7 @@ def random_scenario(
         if any(grown.intersects(k) for k in keep_out) or any(grown.intersects(o) for o in _near(placed, poly, min_gap)):
             continue
         placed.append(poly)
+        failed = 0
         rings.append(tuple((float(x), float(y)) for x, y in pts))
     label = name or f"paper_n{n_obstacles}_s{seed}" + ("_rot" if rotated else "")
     return Scenario(label, (0.0, 0.0, float(size), float(size)), start, goal, tuple(rings))
@@ -75,18 +79,24 @@ def random_scenario(
 
 def placement_problem(n_obstacles: int, size: float = PAPER_SIZE, side: tuple[float, float] = (10.0, 30.0),
                       min_gap: float = 4.0, rotated: bool = False) -> str | None:
-    """Why `n_obstacles` cannot be placed (None if they may be). Random sequential placement jams
-    at about 56% cover: far beyond it, say so at once instead of sampling for minutes first."""
+    """Why `n_obstacles` cannot be placed (None if they may be), before any sampling.
+
+    Obstacles at least `min_gap` apart have disjoint half-gap margins, each of area at least
+    w h + gap (w + h), all inside the square grown by half a gap: so their expected total may not
+    exceed (size + gap)^2. Beyond, say so at once; below it the sampler gives up once the square
+    is jammed (GIVE_UP failures in a row), which random placement reaches well before.
+    """
     if n_obstacles < 0:
         return f"must be >= 0, got {n_obstacles}"
     lo, hi = side
     aspect = 2.0 if rotated else 1.0  # the mean aspect of a rectangle (1 for squares)
     mean_square = (hi**3 - lo**3) / (3 * (hi - lo)) if hi > lo else lo * lo
-    mean_grown = mean_square * aspect + min_gap * (lo + hi) / 2 * (1 + aspect) + min_gap**2
-    if n_obstacles * mean_grown > MAX_COVER * size * size:
-        return (f"{n_obstacles} obstacles of side {lo:g}-{hi:g}, {min_gap:g} apart, would cover "
-                f"{n_obstacles * mean_grown / (size * size):.0%} of {size:g} x {size:g}; at most about "
-                f"{int(MAX_COVER * size * size / mean_grown)} fit")
+    margin = mean_square * aspect + min_gap * (lo + hi) / 2 * (1 + aspect)
+    room = MAX_COVER * (size + min_gap) ** 2
+    if n_obstacles * margin > room:
+        return (f"{n_obstacles} obstacles of side {lo:g}-{hi:g}, {min_gap:g} apart, cannot fit in {size:g} x {size:g} "
+                f"(they would need {n_obstacles * margin / (size + min_gap) ** 2:.0%} of it; fewer than "
+                f"{int(room / margin)} may)")
     return None
 
 

@@ -147,14 +147,15 @@ def test_contrast_counts_scene_by_scene():
 
 
 def test_a_scene_too_dense_to_place_is_refused_at_once():
-    """Placement by rejection sampling jams near 56% cover: beyond it the generator says so
-    immediately, naming how many fit, and up to it the bench's own counts are placed."""
+    """More obstacles than the square can hold are refused before any sampling, naming the
+    bound; the bench's own counts, and scenes the suite places, are not."""
     from dapf_core.generate import placement_problem, random_scenario
 
-    # The check before any sampling says "would cover"; the sampler's own give-up does not.
-    with pytest.raises(ValueError, match=r"n_obstacles: 1000 obstacles .* would cover .* at most about \d+ fit"):
+    # The check before any sampling says "cannot fit"; the sampler's own give-up does not.
+    with pytest.raises(ValueError, match=r"n_obstacles: 1000 obstacles .* cannot fit .* fewer than \d+ may"):
         random_scenario(1000, seed=3)
     for n in (10, 50, 100, 150, 200):
         assert placement_problem(n) is None
         assert len(random_scenario(n, seed=n).obstacles) == n
     assert placement_problem(200, side=(20, 40)) is None  # the dense family of benchmarks/planners.py
+    assert placement_problem(59, size=100, side=(3, 12), min_gap=2, rotated=True) is None  # test_many_scenes' densest
