@@ -251,13 +251,7 @@ def _walk(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, widt
                     if tracing:
                         pushed[state[_PUSHED]] = w
                         state[_PUSHED] += 1
-        k, hi = 0, len(port_from)  # the first portal from u (sorted), by bisection
-        while k < hi:
-            mid = (k + hi) // 2
-            if port_from[mid] < u:
-                k = mid + 1
-            else:
-                hi = mid
+        k = np.searchsorted(port_from, u)  # the first portal from u (port_from is sorted)
         while k < len(port_from) and port_from[k] == u:
             w = port_to[k]
             if parent[w] == -2:

@@ -197,13 +197,7 @@ def _search(blocked, xs, ys, ex, ey, width, size, s, g, edge_from, edge_to, edge
                 if not done[w] and d < dist[w]:
                     dist[w], parent[w], via_of[w] = d, u, -1
                     heap_push(heap_v, heap_n, state, d + np.sqrt((xs[jj] - gx) ** 2 + (ys[ii] - gy) ** 2), w)
-        k, hi = 0, len(edge_from)  # the first extra edge from u (sorted), by bisection
-        while k < hi:
-            mid = (k + hi) // 2
-            if edge_from[mid] < u:
-                k = mid + 1
-            else:
-                hi = mid
+        k = np.searchsorted(edge_from, u)  # the first extra edge from u (edge_from is sorted)
         while k < len(edge_from) and edge_from[k] == u:
             w = edge_to[k]
             d = dist[u] + edge_len[k]
