@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .geometry import ORIENT_ERRBOUND
+from .geometry import ORIENT_ERRBOUND, _orient_exact
 
 FREE, BLOCKED, UNSURE = 0, 1, 2
 _UNSURE_SIGN = 2  # what _orient returns when the float filter cannot decide
@@ -139,6 +139,14 @@ def _bucket(verts, nxt, x0, y0, cell, rows, cols, cursor, out, write):
                 if write:
                     out[cursor[k]] = e
                 cursor[k] += 1
+
+
+def orient_points(a, b, c) -> int:
+    """Exact sign of the turn a -> b -> c for three single points: the compiled float filter
+    (`_orient`), then exact rationals where it cannot tell."""
+    ax, ay, bx, by, cx, cy = float(a[0]), float(a[1]), float(b[0]), float(b[1]), float(c[0]), float(c[1])
+    sign = _orient(ax, ay, bx, by, cx, cy)
+    return int(sign) if sign != _UNSURE_SIGN else _orient_exact(ax, ay, bx, by, cx, cy)
 
 
 @njit(cache=True, nogil=True)

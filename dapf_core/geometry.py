@@ -66,19 +66,3 @@ def polyline_length(path: np.ndarray) -> float:
     if len(path) < 2:
         return 0.0
     return float(np.hypot(*np.diff(path, axis=0).T).sum())
-
-
-def orient_points(a, b, c) -> int:
-    """Exact sign of the turn a -> b -> c for three single points (plain floats, no arrays)."""
-    ax, ay, bx, by, cx, cy = float(a[0]), float(a[1]), float(b[0]), float(b[1]), float(c[0]), float(c[1])
-    dxa, dyb, dya, dxb = ax - cx, by - cy, ay - cy, bx - cx
-    left, right = dxa * dyb, dya * dxb
-    det = left - right
-    bound = ORIENT_ERRBOUND * (abs(left) + abs(right))
-    if det > bound:
-        return 1
-    if det < -bound:
-        return -1
-    if (dxa == 0 or dyb == 0) and (dya == 0 or dxb == 0):
-        return 0
-    return _orient_exact(ax, ay, bx, by, cx, cy)

@@ -20,9 +20,9 @@ from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from .budget import UNLIMITED, Budget
-from .edgegrid import _orient
+from .edgegrid import _orient, orient_points
 from .freespace import FreeSpace
-from .geometry import orient, orient_points, polyline_length
+from .geometry import orient, polyline_length
 
 
 def prune(path: np.ndarray, free_space: FreeSpace, budget: Budget = UNLIMITED) -> np.ndarray:

@@ -6,7 +6,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dapf_core.geometry import orient, orient_points
+from dapf_core.edgegrid import orient_points
+from dapf_core.geometry import orient
 from .conftest import examples
 
 
