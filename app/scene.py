@@ -413,8 +413,8 @@ class Scene:
         if not vg.found or "bound" not in vg.stats:
             return
         if self._graph_of is None or self._graph_of[0] is not plans:
-            layer = VisibilityGraph(plans.free_space).layer(scenario.start, scenario.goal, vg.stats["bound"],
-                                                            max_edges=MAX_GRAPH_EDGES)
+            graph = plans.graph if plans.graph is not None else VisibilityGraph(plans.free_space)
+            layer = graph.layer(scenario.start, scenario.goal, vg.stats["bound"], max_edges=MAX_GRAPH_EDGES)
             self._graph_of = (plans, layer)
         layer = self._graph_of[1]
         scene = self.client.scene

@@ -19,11 +19,13 @@ from .visibility import VisibilityGraph
 @dataclass(frozen=True, eq=False)
 class Plans:
     """Every planner's answer for one scenario (`plans.vg`, `plans["vg"]`), plus what the app
-    draws: the DAPF field grid (None when no grid was built) and the free space."""
+    draws: the DAPF field grid (None when no grid was built), the free space and the visibility
+    graph the VG searched."""
 
     results: Mapping[str, PlanResult]
     field: Field | None
     free_space: FreeSpace
+    graph: VisibilityGraph | None = None  # the VG run's graph (the cache's, when one was given)
 
     def __getitem__(self, name: str) -> PlanResult:
         return self.results[name]
@@ -62,6 +64,7 @@ class PlanCache:
             self.free_space = build_free_space(scenario)
             self.graph = VisibilityGraph(self.free_space)
             self.grids = GridMemo()
+            self.grids.route_graph = self.graph  # DAPF's routed passages search the same graph
         else:
             self.hits += 1
         return self.free_space, self.graph, self.grids
@@ -106,5 +109,5 @@ def plan(
         results.update(out.results)
         extras.update(out.extras)
     ordered = {p.name: results[p.name] for p in PLANNERS}
-    return Plans(ordered, extras.get("field"), free_space)
+    return Plans(ordered, extras.get("field"), free_space, extras.get("graph"))
 

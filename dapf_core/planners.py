@@ -85,14 +85,15 @@ def run_dapf(ctx: PlanContext) -> RunOutput:
 
 
 def run_vg(ctx: PlanContext) -> RunOutput:
-    """The exact visibility graph's shortest path (reusing a cached graph of the same obstacles)."""
+    """The exact visibility graph's shortest path (reusing a cached graph of the same obstacles);
+    the graph is kept for display (the app's graph layer)."""
     t0 = time.perf_counter()
-    graph = ctx.graph or VisibilityGraph(ctx.free_space)
+    graph = ctx.graph or VisibilityGraph(ctx.free_space)  # not DAPF's route graph: a cold VG is timed alone
     try:
         vg = graph.shortest_path(ctx.scenario.start, ctx.scenario.goal, Budget.start(ctx.time_limit))
     except TimeLimitReached as stop:
         vg = not_found(str(stop))
-    return RunOutput({"vg": vg.with_seconds(ctx.build_seconds + time.perf_counter() - t0)}, {})
+    return RunOutput({"vg": vg.with_seconds(ctx.build_seconds + time.perf_counter() - t0)}, {"graph": graph})
 
 
 def run_classic(ctx: PlanContext) -> RunOutput:
