@@ -175,6 +175,7 @@ def _shot(args: argparse.Namespace) -> int:
 
 def _replay_options(args: argparse.Namespace) -> tuple[dict | None, str | None]:
     """The replay options as Replay's fields (None: a still shot), or the problem with them."""
+    suffix = os.path.splitext(args.output)[1].lower()
     if args.replay and args.step is not None:
         return None, "--step: renders one step as a PNG; leave out --replay"
     if not args.replay:
@@ -185,12 +186,10 @@ def _replay_options(args: argparse.Namespace) -> tuple[dict | None, str | None]:
             return None, None
         if args.step < 0:
             return None, f"--step: a step of the replay, 0 or more, got {args.step}"
-        suffix = os.path.splitext(args.output)[1].lower()
         if suffix not in ("", ".png") and not args.output.endswith("/"):
             return None, f"-o: --step writes a PNG: name it .png, got {args.output!r}"
         return {"step": args.step}, None
     frames, fps = args.frames if args.frames is not None else 24, args.fps if args.fps is not None else 6.0
-    suffix = os.path.splitext(args.output)[1].lower()
     if not (2 <= frames <= 2000):
         return None, f"--frames: between 2 and 2000, got {frames}"
     if not (0.5 <= fps <= 60):

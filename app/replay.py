@@ -145,6 +145,7 @@ class ReplayLayer:
         self.timeline: Timeline | None = None
         self.scenario: Scenario | None = None
         self.cells: dict[str, np.ndarray] = {}  # each descent's cells in the order taken (scene xyz)
+        self.raw: dict[str, np.ndarray] = {}  # each descent's raw path (scenario units), worked out at load
         self.block: dict[str, int] = {}  # cells per point cloud, per descent
         self.blocks: dict[str, list[tuple[Any, int, tuple[int, int, int]]]] = {}  # (point cloud, its cells, colour) per descent
         self.label_scale = 1.2  # the markers' labels (larger in presentation mode)
@@ -163,6 +164,7 @@ class ReplayLayer:
             self.cells[source] = self.geometry.surface_xyz(trace.points(), CELL_LIFT).astype(np.float32)
             self.block[source] = max(MIN_BLOCK, math.ceil(trace.steps / BLOCKS))
             self.blocks[source] = []
+            self.raw[source] = self._raw_path(source)
 
     def clear(self) -> None:
         with self.client.atomic():
@@ -175,7 +177,7 @@ class ReplayLayer:
             for nodes in [*self.marks.values(), *(n for _, n in self.lines.values())]:
                 for handle in nodes:
                     handle.remove()
-        self.blocks, self.cells, self.block, self.marks, self.lines = {}, {}, {}, {}, {}
+        self.blocks, self.cells, self.block, self.marks, self.lines, self.raw = {}, {}, {}, {}, {}, {}
         self.frontier = self.current = self.anchor = None
         self.timeline = None
 
@@ -199,7 +201,7 @@ class ReplayLayer:
                 self._escapes(source, steps if not frame.final else 0)
                 finished = steps >= timeline.traces[source].steps and "dapf" in layers
                 self._line(f"raw-{source}", "dapf" if source == "start" else "dapf-goal",
-                           self._raw_path(source) if finished and not frame.final else None)
+                           self.raw[source] if finished and not frame.final else None)
             self._frontier_and_current(frame)
             pruned = timeline.pruned
             shown = pruned[: frame.pruned_segments + 1] if frame.pruned_segments >= 1 and not frame.final else None
@@ -327,8 +329,7 @@ class ReplayLayer:
                 for handle in self.lines.pop(name)[1]:
                     handle.remove()
             return
-        if old is not None and old[0] is path or (old is not None and isinstance(old[0], np.ndarray)
-                                                  and old[0].shape == path.shape and np.array_equal(old[0], path)):
+        if old is not None and (old[0] is path or np.array_equal(old[0], path)):
             return
         style_key = "dapf" if key == "dapf-goal" else key
         color = GOAL_RAW_COLOR if key == "dapf-goal" else COLORS[style_key]
