@@ -15,7 +15,7 @@ import os
 import sys
 from collections.abc import Sequence
 
-from dapf_core.params import FIELD_PRESETS  # stdlib only: cheap before parsing
+from dapf_core.scenarios.params import FIELD_PRESETS  # stdlib only: cheap before parsing
 
 EXIT_INVALID = 2
 EXTRAS = {  # extra -> the modules it brings, for the one-line "install this" error
@@ -53,9 +53,9 @@ def missing_extra(extra: str) -> str | None:
 
 # ---- dapf plan -------------------------------------------------------------------------------
 def _plan(args: argparse.Namespace) -> int:
-    from dapf_core.params import FieldParams, ParameterError
-    from dapf_core.plan import plan
-    from dapf_core.scenario import ScenarioError, load_scenario, parse_scenario
+    from dapf_core.run.plan import plan
+    from dapf_core.scenarios.params import FieldParams, ParameterError
+    from dapf_core.scenarios.scenario import ScenarioError, load_scenario, parse_scenario
 
     try:  # the options are checked once, before any file
         FieldParams(field=args.field or "short", dh=args.dh, p=args.p)
@@ -65,7 +65,7 @@ def _plan(args: argparse.Namespace) -> int:
         return _error(f"--{exc.field.replace('_', '-')}: {exc.problem}")
     if args.files.count("-") > 1:
         return _error("-: standard input can be read only once")
-    from dapf_core.compiled import prepare
+    from dapf_core.run.compiled import prepare
 
     prepare()  # compiles the kernels on a first run after install (and says so on stderr if that is slow)
     status = 0
@@ -138,7 +138,7 @@ def _shot(args: argparse.Namespace) -> int:
         return _error(f"--width/--height: each between 16 and 8192, got {args.width} x {args.height}")
     if args.browser:
         os.environ["DAPF_CHROMIUM"] = args.browser
-    from dapf_core.scenario import ScenarioError, load_scenario
+    from dapf_core.scenarios.scenario import ScenarioError, load_scenario
 
     from .browser import BrowserMissing, browser_problem
     from .screenshot import Replay, plan_shots, render
@@ -223,14 +223,14 @@ def _bench(args: argparse.Namespace) -> int:
 
     from tqdm import tqdm
 
-    from dapf_core.generate import placement_problem
+    from dapf_core.scenarios.random import placement_problem
 
     for count in counts:  # a count the scenes cannot hold fails now, not after minutes of sampling
         problem = placement_problem(count)
         if problem:
             return _error(f"--counts: {problem}")
 
-    from dapf_core.bench import CSV_NAME, REPORT_NAME, run_bench
+    from dapf_core.experiment.bench import CSV_NAME, REPORT_NAME, run_bench
 
     out = Path(args.out)
     bar = None

@@ -15,7 +15,7 @@ from typing import Any, Protocol
 
 import viser
 
-from dapf_core.params import FIELD_PRESETS, FieldParams, Pruning
+from dapf_core.scenarios.params import FIELD_PRESETS, FieldParams, Pruning
 
 from .style import COLORS, DEFAULT_LAYERS, LABELS, LAYER_LABELS, LAYERS, PRUNING_LABELS, legend_html, stats_html
 

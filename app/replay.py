@@ -19,7 +19,7 @@ from typing import Any, Literal, Protocol
 import numpy as np
 import viser
 
-from dapf_core.scenario import Scenario
+from dapf_core.scenarios.scenario import Scenario
 
 from .style import COLORS, DESCENT_TINTS, FRONTIER_COLOR, GOAL_RAW_COLOR, MINIMUM_COLOR, ROBOT_COLOR, SPILL_COLOR
 from .timeline import Frame, Timeline

@@ -21,9 +21,9 @@ import trimesh
 import viser
 from shapely.geometry import Polygon
 
-from dapf_core.plan import Plans
-from dapf_core.scenario import Scenario
-from dapf_core.visibility import VisibilityGraph
+from dapf_core.run.plan import Plans
+from dapf_core.scenarios.scenario import Scenario
+from dapf_core.visibility.graph import VisibilityGraph
 
 from .style import (
     CAMERA_PRESETS,

@@ -17,7 +17,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from dapf_core.scenario import Scenario
+from dapf_core.scenarios.scenario import Scenario
 
 from .browser import Browser, free_port
 from .scene import PANEL_PIXELS

@@ -8,8 +8,8 @@ import time
 
 import viser
 
-from dapf_core.bundled import DEFAULT_SCENARIO, bundled_scenario, bundled_scenarios
-from dapf_core.scenario import Scenario, ScenarioError, load_scenario
+from dapf_core.scenarios.bundled import DEFAULT_SCENARIO, bundled_scenario, bundled_scenarios
+from dapf_core.scenarios.scenario import Scenario, ScenarioError, load_scenario
 
 from .session import DEFAULT_TIME_LIMIT, Session
 from .view import VisualTab

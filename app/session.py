@@ -17,12 +17,12 @@ import threading
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
-from dapf_core import edit
-from dapf_core.bundled import bundled_scenario
-from dapf_core.generate import random_scenario
-from dapf_core.params import FieldParams, ParameterError, Pruning, check_pruning
-from dapf_core.plan import PlanCache, Plans, plan
-from dapf_core.scenario import Scenario, ScenarioError, dump_scenario, parse_scenario
+from dapf_core.run.plan import PlanCache, Plans, plan
+from dapf_core.scenarios import edit
+from dapf_core.scenarios.bundled import bundled_scenario
+from dapf_core.scenarios.params import FieldParams, ParameterError, Pruning, check_pruning
+from dapf_core.scenarios.random import random_scenario
+from dapf_core.scenarios.scenario import Scenario, ScenarioError, dump_scenario, parse_scenario
 
 from .playback import Playback
 from .replanner import Replanner

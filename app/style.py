@@ -10,8 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dapf_core.params import PRUNING_OPTIONS, Pruning
-from dapf_core.planners import PLANNERS
+from dapf_core.run.planners import PLANNERS
+from dapf_core.scenarios.params import PRUNING_OPTIONS, Pruning
 
 from .surface import colormap, legend_stops
 

@@ -14,7 +14,7 @@ import numpy as np
 import trimesh
 from scipy import ndimage
 
-from dapf_core.field import Field
+from dapf_core.field.potential import Field
 
 from .viridis import VIRIDIS
 from .world import bilinear, world_scale

@@ -9,9 +9,9 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from dapf_core.params import FieldParams, Pruning
-from dapf_core.plan import Plans
-from dapf_core.scenario import Scenario
+from dapf_core.run.plan import Plans
+from dapf_core.scenarios.params import FieldParams, Pruning
+from dapf_core.scenarios.scenario import Scenario
 
 
 @dataclass(frozen=True)

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dapf_core.plan import Plans
-from dapf_core.trace import DescentTrace
+from dapf_core.descent.trace import DescentTrace
+from dapf_core.run.plan import Plans
 
 #: Seconds per pruning or tightening event at speed 1 (a descent plays its nodes at `descent_rate`).
 SLOW_EVENT_SECONDS = 0.6

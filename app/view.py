@@ -11,9 +11,9 @@ from typing import Any, Protocol
 import numpy as np
 import viser
 
-from dapf_core.params import Pruning
-from dapf_core.plan import Plans
-from dapf_core.scenario import Scenario
+from dapf_core.run.plan import Plans
+from dapf_core.scenarios.params import Pruning
+from dapf_core.scenarios.scenario import Scenario
 
 from .panel import Panel, PanelEvents
 from .replay import ReplayClock, ReplayLayer

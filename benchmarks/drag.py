@@ -22,10 +22,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from dapf_core.edit import translate_obstacle  # noqa: E402
-from dapf_core.freespace import build_free_space  # noqa: E402
-from dapf_core.plan import PlanCache, plan  # noqa: E402
-from dapf_core.scenario import ScenarioError, load_scenario  # noqa: E402
+from dapf_core.geometry.freespace import build_free_space  # noqa: E402
+from dapf_core.run.plan import PlanCache, plan  # noqa: E402
+from dapf_core.scenarios.edit import translate_obstacle  # noqa: E402
+from dapf_core.scenarios.scenario import ScenarioError, load_scenario  # noqa: E402
 
 
 def endpoint_moves(scenario, count: int, rng) -> list:

@@ -22,8 +22,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from dapf.browser import Browser, free_port  # noqa: E402
 from dapf.server import App  # noqa: E402
-from dapf_core.freespace import build_free_space  # noqa: E402
-from dapf_core.scenario import load_scenario  # noqa: E402
+from dapf_core.geometry.freespace import build_free_space  # noqa: E402
+from dapf_core.scenarios.scenario import load_scenario  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 

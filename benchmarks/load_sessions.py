@@ -14,7 +14,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from dapf_core.scenario import load_scenario  # noqa: E402
+from dapf_core.scenarios.scenario import load_scenario  # noqa: E402
 from tests.loadtest import run_load  # noqa: E402
 
 

@@ -27,9 +27,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from dapf_core.generate import random_scenario  # noqa: E402
-from dapf_core.neck_scenes import FAMILIES, neck_scene  # noqa: E402
-from dapf_core.plan import plan  # noqa: E402
+from dapf_core.run.plan import plan  # noqa: E402
+from dapf_core.scenarios.necks import FAMILIES, neck_scene  # noqa: E402
+from dapf_core.scenarios.random import random_scenario  # noqa: E402
 
 
 def measure(family: str, seeds: range) -> dict:

@@ -29,12 +29,12 @@ import shapely
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from dapf_core.field import FieldParams  # noqa: E402
-from dapf_core.freespace import build_free_space  # noqa: E402
-from dapf_core.generate import random_scenario  # noqa: E402
-from dapf_core.plan import plan  # noqa: E402
-from dapf_core.scenario import load_scenario  # noqa: E402
-from dapf_core.visibility import VisibilityGraph  # noqa: E402
+from dapf_core.field.potential import FieldParams  # noqa: E402
+from dapf_core.geometry.freespace import build_free_space  # noqa: E402
+from dapf_core.run.plan import plan  # noqa: E402
+from dapf_core.scenarios.random import random_scenario  # noqa: E402
+from dapf_core.scenarios.scenario import load_scenario  # noqa: E402
+from dapf_core.visibility.graph import VisibilityGraph  # noqa: E402
 
 TRAPS = ["u_trap", "wall_gap", "narrow_passage", "l_shape", "maze", "goal_touching_obstacle", "pinch_wall"]
 

@@ -19,7 +19,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from dapf_core.scenario import load_scenario  # noqa: E402
+from dapf_core.scenarios.scenario import load_scenario  # noqa: E402
 from tests.loadtest import Client  # noqa: E402
 
 

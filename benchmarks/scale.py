@@ -28,7 +28,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from dapf_core.generate import PAPER_SIZE, random_scenario  # noqa: E402
+from dapf_core.scenarios.random import PAPER_SIZE, random_scenario  # noqa: E402
 
 
 def scene(n: int, seed: int):
@@ -37,7 +37,7 @@ def scene(n: int, seed: int):
 
 def one(n: int, seed: int) -> dict:
     """Plan one scene in this process; returns its figures."""
-    from dapf_core.plan import plan
+    from dapf_core.run.plan import plan
 
     s = scene(n, seed)
     plan(random_scenario(5, 1))  # loads the compiled kernels (a one-off per process)

@@ -18,8 +18,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from dapf_core.plan import plan  # noqa: E402
-from dapf_core.scenario import load_scenario  # noqa: E402
+from dapf_core.run.plan import plan  # noqa: E402
+from dapf_core.scenarios.scenario import load_scenario  # noqa: E402
 
 
 def main() -> None:

@@ -21,15 +21,16 @@ from typing import TYPE_CHECKING, Any
 __version__ = "0.2.0"
 
 _EXPORTS = {
-    "plan": "plan", "Plans": "plan", "PlanCache": "plan",
+    "plan": "run.plan", "Plans": "run.plan", "PlanCache": "run.plan",
     "PlanResult": "result",
-    "FieldParams": "params", "FieldPreset": "params", "Pruning": "params", "ParameterError": "params",
-    "FIELD_PRESETS": "params", "PRUNING_OPTIONS": "params",
-    "Scenario": "scenario", "ScenarioError": "scenario", "load_scenario": "scenario",
-    "parse_scenario": "scenario", "save_scenario": "scenario", "dump_scenario": "scenario",
-    "random_scenario": "generate",
-    "PLANNERS": "planners", "Planner": "planners",
-    "bundled_scenarios": "bundled", "bundled_scenario": "bundled",
+    "FieldParams": "scenarios.params", "FieldPreset": "scenarios.params", "Pruning": "scenarios.params",
+    "ParameterError": "scenarios.params",
+    "FIELD_PRESETS": "scenarios.params", "PRUNING_OPTIONS": "scenarios.params",
+    "Scenario": "scenarios.scenario", "ScenarioError": "scenarios.scenario", "load_scenario": "scenarios.scenario",
+    "parse_scenario": "scenarios.scenario", "save_scenario": "scenarios.scenario", "dump_scenario": "scenarios.scenario",
+    "random_scenario": "scenarios.random",
+    "PLANNERS": "run.planners", "Planner": "run.planners",
+    "bundled_scenarios": "scenarios.bundled", "bundled_scenario": "scenarios.bundled",
 }
 __all__ = [
     "FIELD_PRESETS", "PLANNERS", "PRUNING_OPTIONS", "FieldParams", "FieldPreset", "ParameterError", "PlanCache",
@@ -38,13 +39,13 @@ __all__ = [
 ]
 
 if TYPE_CHECKING:
-    from .bundled import bundled_scenario, bundled_scenarios
-    from .generate import random_scenario
-    from .params import FIELD_PRESETS, PRUNING_OPTIONS, FieldParams, FieldPreset, ParameterError, Pruning
-    from .plan import PlanCache, Plans, plan
-    from .planners import PLANNERS, Planner
     from .result import PlanResult
-    from .scenario import Scenario, ScenarioError, dump_scenario, load_scenario, parse_scenario, save_scenario
+    from .run.plan import PlanCache, Plans, plan
+    from .run.planners import PLANNERS, Planner
+    from .scenarios.bundled import bundled_scenario, bundled_scenarios
+    from .scenarios.params import FIELD_PRESETS, PRUNING_OPTIONS, FieldParams, FieldPreset, ParameterError, Pruning
+    from .scenarios.random import random_scenario
+    from .scenarios.scenario import Scenario, ScenarioError, dump_scenario, load_scenario, parse_scenario, save_scenario
 
 
 def __getattr__(name: str) -> Any:

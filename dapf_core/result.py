@@ -7,10 +7,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .geometry import polyline_length
+from .geometry.predicates import polyline_length
 
 if TYPE_CHECKING:
-    from .trace import DescentTrace
+    from .descent.trace import DescentTrace
 
 
 @dataclass(frozen=True, eq=False)

@@ -2,8 +2,8 @@
 
 from pathlib import Path
 
-from dapf_core.generate import random_scenario
-from dapf_core.scenario import Scenario, save_scenario, scenario_from_dict
+from dapf_core.scenarios.random import random_scenario
+from dapf_core.scenarios.scenario import Scenario, save_scenario, scenario_from_dict
 
 OUT = Path(__file__).resolve().parent.parent / "static_scenarios"
 B = [0, 0, 750, 750]

@@ -18,7 +18,7 @@ STALLS = ("classic",)
 
 def complete_planners():
     """The registry's planners except those that may stall (STALLS), in the registry's order."""
-    from dapf_core.planners import PLANNER_NAMES
+    from dapf_core.run.planners import PLANNER_NAMES
 
     return tuple(name for name in PLANNER_NAMES if name not in STALLS)
 
@@ -68,7 +68,7 @@ def served_in_browser(name: str, width: int = 1000, height: int = 700):
 
     from dapf.browser import Browser, browser_problem, free_port
     from dapf.server import App
-    from dapf_core.scenario import load_scenario
+    from dapf_core.scenarios.scenario import load_scenario
 
     problem = browser_problem()
     if problem:
@@ -117,6 +117,6 @@ def surface_shown(session, page, timeout: float = 90.0, share: float = 0.01) -> 
 def pytest_sessionstart(session):
     """Compile (or load) the numba kernels once, before any test: the CLI tests start `dapf`
     in fresh processes, which then load the cache instead of compiling and saying so on stderr."""
-    from dapf_core.compiled import prepare
+    from dapf_core.run.compiled import prepare
 
     prepare()

@@ -6,9 +6,9 @@ import statistics
 
 import pytest
 
-from dapf_core.bench import CSV_NAME, PLOTS, REPORT_NAME, run_bench
-from dapf_core.planners import PLANNER_NAMES
 from dapf.cli import main
+from dapf_core.experiment.bench import CSV_NAME, PLOTS, REPORT_NAME, run_bench
+from dapf_core.run.planners import PLANNER_NAMES
 
 from .conftest import STALLS
 
@@ -137,7 +137,7 @@ def test_report_sets_dapf_beside_the_classic_field(tiny):
 
 
 def test_contrast_counts_scene_by_scene():
-    from dapf_core.bench import classic_contrast, contrast
+    from dapf_core.experiment.bench import classic_contrast, contrast
 
     rows = [{"n": 5, "scene": f"s{k}", "planner": p, "found": f} for k, (d, c) in enumerate([(True, False), (True, True), (False, True)])
             for p, f in (("dapf", d), ("classic", c))]
@@ -149,7 +149,7 @@ def test_contrast_counts_scene_by_scene():
 def test_a_scene_too_dense_to_place_is_refused_at_once():
     """More obstacles than the square can hold are refused before any sampling, naming the
     bound; the bench's own counts, and scenes the suite places, are not."""
-    from dapf_core.generate import placement_problem, random_scenario
+    from dapf_core.scenarios.random import placement_problem, random_scenario
 
     # The check before any sampling says "cannot fit"; the sampler's own give-up does not.
     with pytest.raises(ValueError, match=r"n_obstacles: 1000 obstacles .* cannot fit .* fewer than \d+ may"):

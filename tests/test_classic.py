@@ -8,13 +8,13 @@ import pytest
 from shapely.geometry import LineString, Point, Polygon
 
 from dapf_core.budget import Budget, TimeLimitReached
-from dapf_core.classic import steepest_moves, steepest_walk
-from dapf_core.field import Field, FieldParams
-from dapf_core.generate import random_scenario
-from dapf_core.geometry import polyline_length
-from dapf_core.plan import plan
-from dapf_core.planners import BY_NAME, PLANNER_NAMES, PLANNERS
-from dapf_core.scenario import load_scenario
+from dapf_core.descent.classic import steepest_moves, steepest_walk
+from dapf_core.field.potential import Field, FieldParams
+from dapf_core.geometry.predicates import polyline_length
+from dapf_core.run.plan import plan
+from dapf_core.run.planners import BY_NAME, PLANNER_NAMES, PLANNERS
+from dapf_core.scenarios.random import random_scenario
+from dapf_core.scenarios.scenario import load_scenario
 
 from .conftest import STATIC, assert_path_valid, obstacle_union
 
@@ -156,7 +156,7 @@ def follow(moves, start, goal):
 
 @pytest.mark.parametrize("n, seed", [(50, 2), (200, 0), (200, 5)])
 def test_the_tiled_walk_is_the_walk_on_the_whole_grid(n, seed):
-    from dapf_core.dapf import attach_node
+    from dapf_core.descent.dapf import attach_node
 
     s = random_scenario(n, seed)
     plans = plan(s)
@@ -177,9 +177,9 @@ def test_the_walk_checks_its_budget():
 
 
 def test_the_compiled_walk_is_the_tiled_walk_step_for_step():
-    from dapf_core.classic import compiled_walk
-    from dapf_core.dapf import attach_node, dapf_plan
-    from dapf_core.freespace import build_free_space
+    from dapf_core.descent.classic import compiled_walk
+    from dapf_core.descent.dapf import attach_node, dapf_plan
+    from dapf_core.geometry.freespace import build_free_space
 
     for n, seed in ((20, 1), (60, 2), (120, 3), (200, 4)):
         s = random_scenario(n, seed)

@@ -44,9 +44,9 @@ def test_plan_json_schema_and_exit_code(tmp_path):
 
 
 def test_plan_human_table_and_field_option():
-    from dapf_core.plan import plan
-    from dapf_core.params import FieldParams
-    from dapf_core.scenario import load_scenario
+    from dapf_core.run.plan import plan
+    from dapf_core.scenarios.params import FieldParams
+    from dapf_core.scenarios.scenario import load_scenario
 
     out = run("plan", str(STATIC / "wall_gap.json"), "--field", "paper")
     assert out.returncode == 0, out.stderr
@@ -147,7 +147,7 @@ def test_prepare_says_so_only_when_numba_compiles():
     """`dapf plan` prepares the kernels first; the notice comes only with a real compilation."""
     from numba import njit
 
-    from dapf_core.compiled import NOTICE, prepare
+    from dapf_core.run.compiled import NOTICE, prepare
 
     heard = []
     prepare(heard.append)  # the session already compiled everything: loads only
@@ -159,7 +159,7 @@ def test_prepare_says_so_only_when_numba_compiles():
 
     from numba.core import event
 
-    from dapf_core.compiled import _FirstCompile
+    from dapf_core.run.compiled import _FirstCompile
 
     listener = _FirstCompile(heard.append)
     with event.install_listener("numba:compile", listener):

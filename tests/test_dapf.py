@@ -1,12 +1,12 @@
 import numpy as np
 import pytest
 
-from dapf_core.field import FieldParams, compute_field, rule_dh
-from dapf_core.freespace import build_free_space
-from dapf_core.generate import random_scenario
-from dapf_core.geometry import polyline_length
-from dapf_core.plan import plan
-from dapf_core.scenario import load_scenario
+from dapf_core.field.potential import FieldParams, compute_field, rule_dh
+from dapf_core.geometry.freespace import build_free_space
+from dapf_core.geometry.predicates import polyline_length
+from dapf_core.run.plan import plan
+from dapf_core.scenarios.random import random_scenario
+from dapf_core.scenarios.scenario import load_scenario
 
 from .conftest import STATIC, assert_path_valid, obstacle_union
 
@@ -112,7 +112,7 @@ def test_blocked_nodes_footprints_never_touch_obstacles():
 def test_blocked_mask_is_exactly_the_nodes_whose_cell_touches_an_obstacle(make):
     import shapely
 
-    from dapf_core.field import blocked_mask, build_grid
+    from dapf_core.field.potential import blocked_mask, build_grid
 
     s = make()
     fs = build_free_space(s)
@@ -151,7 +151,7 @@ def test_walk_joining_both_descents_is_pruned_tightened_and_collision_free():
 
 @pytest.mark.parametrize("bad", [0, 3, 1.5, "2"])
 def test_descents_parameter_is_validated(bad):
-    from dapf_core.scenario import ScenarioError, scenario_from_dict
+    from dapf_core.scenarios.scenario import ScenarioError, scenario_from_dict
 
     doc = {"bounds": [0, 0, 10, 10], "start": [1, 1], "goal": [9, 9], "obstacles": [], "params": {"descents": bad}}
     with pytest.raises(ScenarioError, match="params.descents"):
@@ -174,7 +174,7 @@ def test_grid_crosses_pinch_points_by_portals():
 def test_gap_narrower_than_the_finest_grid_is_crossed_at_its_neck():
     """An obstacle flush with the bounds but 0.05 from them at one corner: the only way round
     is that gap, far below the grid spacing the cell cap allows."""
-    from dapf_core.scenario import scenario_from_dict
+    from dapf_core.scenarios.scenario import scenario_from_dict
 
     doc = {"bounds": [0, 0, 100, 100], "start": [20, 20], "goal": [20, 80], "obstacles": [
         [[0, 45], [99.95, 45], [99.95, 55], [0, 55]],  # leaves 0.05 at the right bound
@@ -186,7 +186,7 @@ def test_gap_narrower_than_the_finest_grid_is_crossed_at_its_neck():
 
 
 def test_start_equal_to_goal_is_found_with_no_walk():
-    from dapf_core.scenario import scenario_from_dict
+    from dapf_core.scenarios.scenario import scenario_from_dict
 
     s = scenario_from_dict({"bounds": [0, 0, 10, 10], "start": [3, 3], "goal": [3, 3], "obstacles": [[[5, 5], [6, 5], [6, 6]]]})
     plans = plan(s)
@@ -199,7 +199,7 @@ def test_grid_labels_equal_scipy_ndimage_label():
     """The compiled 8-connected labelling numbers the parts like ndimage.label (raster order)."""
     from scipy import ndimage
 
-    from dapf_core.dapf import _label_free
+    from dapf_core.descent.dapf import _label_free
 
     rng = np.random.default_rng(0)
     for k in range(40):

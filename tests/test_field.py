@@ -7,10 +7,10 @@ import pytest
 import shapely
 from numba import njit
 
-from dapf_core.dapf import _value
-from dapf_core.field import FieldParams, compute_field, perimeter_points
-from dapf_core.freespace import build_free_space
-from dapf_core.scenario import scenario_from_dict
+from dapf_core.descent.dapf import _value
+from dapf_core.field.potential import FieldParams, compute_field, perimeter_points
+from dapf_core.geometry.freespace import build_free_space
+from dapf_core.scenarios.scenario import scenario_from_dict
 
 SCENE = scenario_from_dict({
     "bounds": [0, 0, 90, 60], "start": [4, 5], "goal": [85, 55],

@@ -3,9 +3,9 @@ import pytest
 from hypothesis import assume, given, settings, strategies as st
 from shapely.geometry import LineString, Point
 
-from dapf_core.edgegrid import FREE, UNSURE
-from dapf_core.freespace import build_free_space
-from dapf_core.scenario import ScenarioError, scenario_from_dict
+from dapf_core.geometry.edgegrid import FREE, UNSURE
+from dapf_core.geometry.freespace import build_free_space
+from dapf_core.scenarios.scenario import ScenarioError, scenario_from_dict
 
 from .conftest import examples, obstacle_union
 

@@ -3,11 +3,11 @@
 from fractions import Fraction
 
 import numpy as np
-from hypothesis import given, settings
-from hypothesis import strategies as st
+from hypothesis import given, settings, strategies as st
 
-from dapf_core.edgegrid import orient_points
-from dapf_core.geometry import orient
+from dapf_core.geometry.edgegrid import orient_points
+from dapf_core.geometry.predicates import orient
+
 from .conftest import examples
 
 

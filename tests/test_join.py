@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import shapely
 
-from dapf_core.geometry import polyline_length
-from dapf_core.join import shortest_union
+from dapf_core.geometry.predicates import polyline_length
+from dapf_core.paths.join import shortest_union
 
 
 def test_switches_paths_at_a_shared_vertex_and_at_a_crossing():

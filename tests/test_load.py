@@ -2,7 +2,7 @@
 
 import pytest
 
-from dapf_core.scenario import load_scenario
+from dapf_core.scenarios.scenario import load_scenario
 
 from .conftest import STATIC
 from .loadtest import run_load

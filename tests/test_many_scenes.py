@@ -7,10 +7,10 @@ import pytest
 import shapely
 from shapely.geometry import Point, Polygon, box
 
-from dapf_core.field import FieldParams
-from dapf_core.generate import random_scenario
-from dapf_core.plan import plan
-from dapf_core.scenario import scenario_from_dict
+from dapf_core.field.potential import FieldParams
+from dapf_core.run.plan import plan
+from dapf_core.scenarios.random import random_scenario
+from dapf_core.scenarios.scenario import scenario_from_dict
 
 from .conftest import assert_path_valid, obstacle_union
 

@@ -11,15 +11,15 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from dapf_core import visibility
 from dapf_core.budget import UNLIMITED
-from dapf_core.field import FieldParams, GridMemo
-from dapf_core.freespace import build_free_space
-from dapf_core.generate import random_scenario
-from dapf_core.neck_scenes import FAMILIES, neck_scene
-from dapf_core.pipeline import CERTIFIED, dapf_pipeline
-from dapf_core.plan import plan
-from dapf_core.scenario import Scenario, scenario_from_dict
+from dapf_core.field.potential import FieldParams, GridMemo
+from dapf_core.geometry.freespace import build_free_space
+from dapf_core.paths.pipeline import CERTIFIED, dapf_pipeline
+from dapf_core.run.plan import plan
+from dapf_core.scenarios.necks import FAMILIES, neck_scene
+from dapf_core.scenarios.random import random_scenario
+from dapf_core.scenarios.scenario import Scenario, scenario_from_dict
+from dapf_core.visibility import graph as visibility
 
 from .conftest import assert_path_valid, examples
 

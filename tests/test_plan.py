@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from dapf_core.field import FieldParams
-from dapf_core.freespace import build_free_space
-from dapf_core.generate import random_scenario
-from dapf_core.plan import PlanCache, plan
-from dapf_core.planners import PLANNER_NAMES
-from dapf_core.scenario import load_scenario
+from dapf_core.field.potential import FieldParams
+from dapf_core.geometry.freespace import build_free_space
+from dapf_core.run.plan import PlanCache, plan
+from dapf_core.run.planners import PLANNER_NAMES
+from dapf_core.scenarios.random import random_scenario
+from dapf_core.scenarios.scenario import load_scenario
 
 from .conftest import STATIC, assert_path_valid, obstacle_union
 

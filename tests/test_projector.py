@@ -9,8 +9,7 @@ from shapely.geometry import Polygon
 from dapf.scene import FLAT_OBSTACLE_TOP
 from dapf.screenshot import project_to_pixels
 from dapf.style import GOAL_COLOR, OBSTACLE_COLOR
-
-from dapf_core.scenario import load_scenario
+from dapf_core.scenarios.scenario import load_scenario
 
 from .conftest import STATIC, served_in_browser
 from .pixels import colour_mask, shot

@@ -9,8 +9,8 @@ import pytest
 from dapf.replay import ReplayClock
 from dapf.session import Session
 from dapf.timeline import Timeline
-from dapf_core.plan import plan
-from dapf_core.scenario import load_scenario
+from dapf_core.run.plan import plan
+from dapf_core.scenarios.scenario import load_scenario
 
 from .conftest import STATIC
 from .test_session import FakeView
@@ -154,7 +154,7 @@ def test_a_tight_path_from_the_grid_is_told_apart_from_the_descents():
     """Maze seed 73: the descents take a far door; the stats box and the narration say that
     pruned is the goal's descent's and tight the grid's shortest path, with both lengths."""
     from dapf.style import stats_html
-    from dapf_core.neck_scenes import neck_scene
+    from dapf_core.scenarios.necks import neck_scene
 
     plans = plan(neck_scene("maze", 73), trace=True)
     assert plans.tight.stats["descent_from"] == "grid" and plans.pruned.stats["descent_from"] == "goal"

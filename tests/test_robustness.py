@@ -7,18 +7,25 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
+from hypothesis import HealthCheck, given, settings, strategies as st
 
-from dapf_core.params import FieldParams, ParameterError
-from dapf_core.generate import random_scenario
-from dapf_core.plan import plan
-from dapf_core.planners import PLANNER_NAMES
-from dapf_core.scenario import (MAX_FILE_BYTES, MAX_OBSTACLES, MAX_VERTICES, Scenario, ScenarioError, dump_scenario,
-                                load_scenario,
-                                parse_scenario, scenario_from_dict)
+from dapf_core.run.plan import plan
+from dapf_core.run.planners import PLANNER_NAMES
+from dapf_core.scenarios.params import FieldParams, ParameterError
+from dapf_core.scenarios.random import random_scenario
+from dapf_core.scenarios.scenario import (
+    MAX_FILE_BYTES,
+    MAX_OBSTACLES,
+    MAX_VERTICES,
+    Scenario,
+    ScenarioError,
+    dump_scenario,
+    load_scenario,
+    parse_scenario,
+    scenario_from_dict,
+)
 
-from .conftest import examples, STATIC, assert_path_valid, complete_planners
+from .conftest import STATIC, assert_path_valid, complete_planners, examples
 
 VALID = [json.loads((STATIC / f"{name}.json").read_text()) for name in ("u_trap", "touching_obstacles", "empty", "maze")]
 

@@ -2,10 +2,9 @@ import json
 import math
 
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
+from hypothesis import given, settings, strategies as st
 
-from dapf_core.scenario import (
+from dapf_core.scenarios.scenario import (
     ScenarioError,
     dump_scenario,
     load_scenario,
@@ -14,7 +13,7 @@ from dapf_core.scenario import (
     scenario_from_dict,
 )
 
-from .conftest import examples, STATIC
+from .conftest import STATIC, examples
 
 GOOD = {"name": "t", "bounds": [0, 0, 100, 100], "start": [10, 10], "goal": [90, 90],
         "obstacles": [[[40, 40], [60, 40], [60, 60], [40, 60]]]}
@@ -102,8 +101,8 @@ def test_endpoint_on_a_seam_between_touching_obstacles_is_inside():
 def test_endpoint_on_the_bounds_under_a_flush_obstacle_is_refused_and_the_rest_plans():
     """The loader and the planners agree on what is free: a bounds corner (or edge) covered by
     an obstacle lying flush along the bounds has no free space around it."""
-    from dapf_core.plan import plan
-    from dapf_core.scenario import Scenario
+    from dapf_core.run.plan import plan
+    from dapf_core.scenarios.scenario import Scenario
 
     corner = [[[0, 0], [10, 0], [10, 10], [0, 10]]]
     reject(doc(obstacles=corner, start=[0, 0]), "start", "flush")

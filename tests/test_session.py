@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from dapf.session import Session
-from dapf_core.plan import plan
-from dapf_core.scenario import load_scenario
+from dapf_core.run.plan import plan
+from dapf_core.scenarios.scenario import load_scenario
 
 from .conftest import STATIC, assert_path_valid
 

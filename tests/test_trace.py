@@ -11,11 +11,11 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from shapely.geometry import Point, Polygon
 
-from dapf_core.dapf import attach_node
-from dapf_core.field import Field
-from dapf_core.generate import random_scenario
-from dapf_core.plan import plan
-from dapf_core.scenario import load_scenario
+from dapf_core.descent.dapf import attach_node
+from dapf_core.field.potential import Field
+from dapf_core.run.plan import plan
+from dapf_core.scenarios.random import random_scenario
+from dapf_core.scenarios.scenario import load_scenario
 
 from .conftest import STATIC, examples
 

@@ -3,15 +3,14 @@ import itertools
 import numpy as np
 import pytest
 import shapely
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
+from hypothesis import HealthCheck, given, settings, strategies as st
 from scipy.sparse.csgraph import dijkstra
 from shapely.geometry import LineString, Point, Polygon
 
-from dapf_core.freespace import build_free_space
-from dapf_core.generate import random_scenario
-from dapf_core.scenario import ScenarioError, load_scenario, scenario_from_dict
-from dapf_core.visibility import VisibilityGraph
+from dapf_core.geometry.freespace import build_free_space
+from dapf_core.scenarios.random import random_scenario
+from dapf_core.scenarios.scenario import ScenarioError, load_scenario, scenario_from_dict
+from dapf_core.visibility.graph import VisibilityGraph
 
 from .conftest import STATIC, assert_path_valid, obstacle_union
 
@@ -152,8 +151,8 @@ def test_matches_brute_force_on_random_small_scenes(doc):
 def test_the_graph_layer_holds_the_optimal_path_and_only_free_bitangent_edges(name):
     """What the app draws as the VG's graph: every edge of the optimal path is one of its edges,
     every edge is free by the exact test, every node lies in the ellipse the search ended with."""
-    from dapf_core.freespace import build_free_space
-    from dapf_core.visibility import VisibilityGraph
+    from dapf_core.geometry.freespace import build_free_space
+    from dapf_core.visibility.graph import VisibilityGraph
 
     scenario = load_scenario(STATIC / f"{name}.json")
     fs = build_free_space(scenario)

@@ -2,16 +2,15 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
+from hypothesis import given, settings, strategies as st
 
 from dapf.scene import dashes
 from dapf.style import CAMERA_PRESETS, check_camera
 from dapf.surface import drape, surface_grid
 from dapf.world import fit_camera, project, ray_heightfield, to_scenario, to_scene
-from dapf_core.field import FieldParams, compute_field
-from dapf_core.freespace import build_free_space
-from dapf_core.scenario import load_scenario
+from dapf_core.field.potential import FieldParams, compute_field
+from dapf_core.geometry.freespace import build_free_space
+from dapf_core.scenarios.scenario import load_scenario
 
 from .conftest import STATIC, examples
 

@@ -22,12 +22,12 @@ import time
 import numpy as np
 from numba import njit
 
-from .budget import UNLIMITED, Budget
+from ..budget import UNLIMITED, Budget
+from ..field.potential import Field
+from ..geometry.freespace import FreeSpace
+from ..result import PlanResult, found_path, not_found
+from ..scenarios.scenario import Scenario
 from .dapf import _value, attach_node
-from .field import Field
-from .freespace import FreeSpace
-from .result import PlanResult, found_path, not_found
-from .scenario import Scenario
 
 _OFFSETS = ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1))
 

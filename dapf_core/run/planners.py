@@ -15,15 +15,15 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field as dataclass_field
 from typing import Any, Literal
 
-from .budget import Budget, TimeLimitReached
-from .classic import classic_plan
-from .field import FieldParams, GridMemo
-from .freespace import FreeSpace
-from .params import Pruning
-from .pipeline import dapf_pipeline
-from .result import PlanResult, not_found
-from .scenario import Scenario
-from .visibility import VisibilityGraph
+from ..budget import Budget, TimeLimitReached
+from ..descent.classic import classic_plan
+from ..field.potential import FieldParams, GridMemo
+from ..geometry.freespace import FreeSpace
+from ..paths.pipeline import dapf_pipeline
+from ..result import PlanResult, not_found
+from ..scenarios.params import Pruning
+from ..scenarios.scenario import Scenario
+from ..visibility.graph import VisibilityGraph
 
 
 @dataclass(frozen=True)

@@ -18,10 +18,10 @@ from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
-from .generate import random_scenario
-from .params import FieldParams, FieldPreset
-from .plan import plan
-from .planners import PLANNER_NAMES
+from ..run.plan import plan
+from ..run.planners import PLANNER_NAMES
+from ..scenarios.params import FieldParams, FieldPreset
+from ..scenarios.random import random_scenario
 
 COLUMNS = ["scene", "n", "seed", "planner", "found", "length", "seconds", "local_minima", "grid", "field"]
 CSV_NAME, REPORT_NAME = "runs.csv", "report.md"

@@ -26,13 +26,13 @@ import numpy as np
 from numba import njit
 from scipy.spatial import cKDTree
 
-from .budget import UNLIMITED, Budget
+from ..budget import UNLIMITED, Budget
+from ..field.portals import _sides
+from ..field.potential import Field
+from ..geometry.freespace import FreeSpace
+from ..geometry.predicates import polyline_length
 from .dapf import DescentSetup, padded_grid
-from .field import Field
-from .freespace import FreeSpace
-from .geometry import polyline_length
 from .heap import heap_pop, heap_push
-from .portals import _sides
 
 _SLICE = 1 << 17  # pops between budget checks
 _HEAP, _DONE, _STARTED, _FULL = 0, 1, 2, 3  # state: heap size first (heap.py)

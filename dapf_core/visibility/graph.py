@@ -16,11 +16,11 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .budget import UNLIMITED, Budget
-from .edgegrid import BLOCKED, FREE, _orient, segment_status
-from .freespace import FreeSpace
-from .heap import heap_pop, heap_push
-from .result import PlanResult, found_path, not_found
+from ..budget import UNLIMITED, Budget
+from ..descent.heap import heap_pop, heap_push
+from ..geometry.edgegrid import BLOCKED, FREE, _orient, segment_status
+from ..geometry.freespace import FreeSpace
+from ..result import PlanResult, found_path, not_found
 
 _UNKNOWN, _VISIBLE, _BLOCKED, _DOUBT = 0, 1, 2, 3  # cached pair states (_DOUBT: float filter unsure)
 _DENSE_CACHE_LIMIT = 6000  # nodes; beyond it pairs are recomputed per query (memory bound)

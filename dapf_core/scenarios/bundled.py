@@ -20,7 +20,7 @@ def _folder() -> Traversable:
     try:
         return resources.files(_PACKAGE)
     except ModuleNotFoundError:  # a checkout on sys.path, not installed
-        return Path(__file__).resolve().parent.parent / "static_scenarios"
+        return Path(__file__).resolve().parents[2] / "static_scenarios"
 
 
 def bundled_scenarios() -> dict[str, Traversable]:

@@ -19,10 +19,10 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
-from .budget import UNLIMITED, Budget
-from .edgegrid import _orient, orient_points
-from .freespace import FreeSpace
-from .geometry import orient, polyline_length
+from ..budget import UNLIMITED, Budget
+from ..geometry.edgegrid import _orient, orient_points
+from ..geometry.freespace import FreeSpace
+from ..geometry.predicates import orient, polyline_length
 
 
 def prune(path: np.ndarray, free_space: FreeSpace, budget: Budget = UNLIMITED) -> np.ndarray:

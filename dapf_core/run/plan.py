@@ -7,13 +7,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from .field import Field, FieldParams, GridMemo
-from .freespace import FreeSpace, build_free_space
-from .params import Pruning, check_pruning
+from ..field.potential import Field, FieldParams, GridMemo
+from ..geometry.freespace import FreeSpace, build_free_space
+from ..result import PlanResult
+from ..scenarios.params import Pruning, check_pruning
+from ..scenarios.scenario import Scenario
+from ..visibility.graph import VisibilityGraph
 from .planners import PLANNERS, RUNS, PlanContext, RunOutput
-from .result import PlanResult
-from .scenario import Scenario
-from .visibility import VisibilityGraph
 
 
 @dataclass(frozen=True, eq=False)

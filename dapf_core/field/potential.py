@@ -32,9 +32,9 @@ import numpy as np
 import shapely
 from numba import njit
 
-from .freespace import FreeSpace
-from .params import FieldParams
-from .scenario import Scenario
+from ..geometry.freespace import FreeSpace
+from ..scenarios.params import FieldParams
+from ..scenarios.scenario import Scenario
 
 GAP_CELLS = 160_000  # the narrowest-gap rule refines the grid up to this many nodes, no further
 

@@ -19,15 +19,15 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .budget import UNLIMITED, Budget
-from .field import Field, FieldParams, Grid, GridMemo, compute_field, goal_start_terms, make_grid, rule_dh
-from .freespace import FreeSpace
+from ..budget import UNLIMITED, Budget
+from ..field.portals import grid_portals, route_passages
+from ..field.potential import Field, FieldParams, Grid, GridMemo, compute_field, goal_start_terms, make_grid, rule_dh
+from ..geometry.freespace import FreeSpace
+from ..result import PlanResult, found_path, not_found
+from ..scenarios.scenario import Scenario
+from ..visibility.graph import VisibilityGraph
 from .heap import heap_pop, heap_push
-from .portals import grid_portals, route_passages
-from .result import PlanResult, found_path, not_found
-from .scenario import Scenario
 from .trace import DescentFrom, DescentTrace, Escape
-from .visibility import VisibilityGraph
 
 
 def attach_node(field: Field, free_space: FreeSpace, point) -> tuple[int, int] | None:

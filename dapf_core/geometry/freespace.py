@@ -16,9 +16,9 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon, box
 
+from ..scenarios.scenario import Scenario
 from .edgegrid import FREE, UNSURE, EdgeGrid, build_edge_grid
-from .geometry import ORIENT_ERRBOUND as _ERRBOUND, orient, strictly_between
-from .scenario import Scenario
+from .predicates import ORIENT_ERRBOUND as _ERRBOUND, orient, strictly_between
 
 
 @dataclass(frozen=True, eq=False)

@@ -47,8 +47,8 @@ def _to_stderr(message: str) -> None:
 
 
 def _plan_tiny_scenes() -> None:
+    from ..scenarios.scenario import scenario_from_dict
     from .plan import plan
-    from .scenario import scenario_from_dict
 
     wall = {"bounds": [0, 0, 20, 20], "start": [1, 1], "goal": [19, 19],
             "obstacles": [[[4, 0], [6, 0], [6, 15], [4, 15]], [[12, 5], [14, 5], [14, 20], [12, 20]]]}

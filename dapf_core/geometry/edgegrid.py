@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .geometry import ORIENT_ERRBOUND, _orient_exact
+from .predicates import ORIENT_ERRBOUND, _orient_exact
 
 FREE, BLOCKED, UNSURE = 0, 1, 2
 _UNSURE_SIGN = 2  # what _orient returns when the float filter cannot decide

@@ -30,8 +30,8 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from .field import grid_spacing
-from .freespace import FreeSpace
+from ..geometry.freespace import FreeSpace
+from .potential import grid_spacing
 
 Node = tuple[int, int]
 Passage = tuple[Node, Node, tuple[tuple[float, float], ...]]  # node a, node b, via points a -> b

@@ -7,18 +7,18 @@ from dataclasses import replace
 
 import numpy as np
 
-from .budget import Budget
-from .dapf import dapf_descent, dapf_plan
-from .field import Field, FieldParams, GridMemo
-from .freespace import FreeSpace
-from .geometry import polyline_length
-from .gridpath import grid_shortest_path, neck_graph
+from ..budget import Budget
+from ..descent.dapf import dapf_descent, dapf_plan
+from ..descent.gridpath import grid_shortest_path, neck_graph
+from ..field.portals import NECK_CELLS
+from ..field.potential import Field, FieldParams, GridMemo
+from ..geometry.freespace import FreeSpace
+from ..geometry.predicates import polyline_length
+from ..result import PlanResult, found_path, not_found
+from ..scenarios.params import Pruning
+from ..scenarios.scenario import Scenario
 from .join import shortest_union
-from .params import Pruning
-from .portals import NECK_CELLS
 from .prune import TautMemo, neck_waypoints, prune, pull_through, tighten
-from .result import PlanResult, found_path, not_found
-from .scenario import Scenario
 
 _LINK_NECKS = 10.0  # neck points up to this many neck widths apart may be joined (a slit's two mouths)
 # A tight path at most this many times the straight start-goal distance (a lower bound on every
