@@ -9,10 +9,11 @@ from shapely.geometry import LineString, Point, Polygon
 
 from dapf_core.budget import Budget, TimeLimitReached
 from dapf_core.descent.classic import steepest_moves, steepest_walk
-from dapf_core.field.potential import Field, FieldParams
+from dapf_core.field.potential import Field
 from dapf_core.geometry.predicates import polyline_length
 from dapf_core.run.plan import plan
 from dapf_core.run.planners import BY_NAME, PLANNER_NAMES, PLANNERS
+from dapf_core.scenarios.params import FieldParams
 from dapf_core.scenarios.random import random_scenario
 from dapf_core.scenarios.scenario import load_scenario
 

@@ -1,10 +1,12 @@
 import numpy as np
 import pytest
 
-from dapf_core.field.potential import FieldParams, compute_field, rule_dh
+from dapf_core.field.potential import compute_field
+from dapf_core.field.spacing import rule_dh
 from dapf_core.geometry.freespace import build_free_space
 from dapf_core.geometry.predicates import polyline_length
 from dapf_core.run.plan import plan
+from dapf_core.scenarios.params import FieldParams
 from dapf_core.scenarios.random import random_scenario
 from dapf_core.scenarios.scenario import load_scenario
 
@@ -112,7 +114,7 @@ def test_blocked_nodes_footprints_never_touch_obstacles():
 def test_blocked_mask_is_exactly_the_nodes_whose_cell_touches_an_obstacle(make):
     import shapely
 
-    from dapf_core.field.potential import blocked_mask, build_grid
+    from dapf_core.field.grid import blocked_mask, build_grid
 
     s = make()
     fs = build_free_space(s)

@@ -8,8 +8,9 @@ import shapely
 from numba import njit
 
 from dapf_core.descent.dapf import _value
-from dapf_core.field.potential import FieldParams, compute_field, perimeter_points
+from dapf_core.field.potential import compute_field, perimeter_points
 from dapf_core.geometry.freespace import build_free_space
+from dapf_core.scenarios.params import FieldParams
 from dapf_core.scenarios.scenario import scenario_from_dict
 
 SCENE = scenario_from_dict({

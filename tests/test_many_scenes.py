@@ -7,8 +7,8 @@ import pytest
 import shapely
 from shapely.geometry import Point, Polygon, box
 
-from dapf_core.field.potential import FieldParams
 from dapf_core.run.plan import plan
+from dapf_core.scenarios.params import FieldParams
 from dapf_core.scenarios.random import random_scenario
 from dapf_core.scenarios.scenario import scenario_from_dict
 

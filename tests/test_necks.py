@@ -12,11 +12,12 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from dapf_core.budget import UNLIMITED
-from dapf_core.field.potential import FieldParams, GridMemo
+from dapf_core.field.memo import GridMemo
 from dapf_core.geometry.freespace import build_free_space
 from dapf_core.paths.pipeline import CERTIFIED, dapf_pipeline
 from dapf_core.run.plan import plan
 from dapf_core.scenarios.necks import FAMILIES, neck_scene
+from dapf_core.scenarios.params import FieldParams
 from dapf_core.scenarios.random import random_scenario
 from dapf_core.scenarios.scenario import Scenario, scenario_from_dict
 from dapf_core.visibility import graph as visibility

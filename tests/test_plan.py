@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from dapf_core.field.potential import FieldParams
 from dapf_core.geometry.freespace import build_free_space
 from dapf_core.run.plan import PlanCache, plan
 from dapf_core.run.planners import PLANNER_NAMES
+from dapf_core.scenarios.params import FieldParams
 from dapf_core.scenarios.random import random_scenario
 from dapf_core.scenarios.scenario import load_scenario
 

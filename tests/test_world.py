@@ -8,8 +8,9 @@ from dapf.scene import dashes
 from dapf.style import CAMERA_PRESETS, check_camera
 from dapf.surface import drape, surface_grid
 from dapf.world import fit_camera, project, ray_heightfield, to_scenario, to_scene
-from dapf_core.field.potential import FieldParams, compute_field
+from dapf_core.field.potential import compute_field
 from dapf_core.geometry.freespace import build_free_space
+from dapf_core.scenarios.params import FieldParams
 from dapf_core.scenarios.scenario import load_scenario
 
 from .conftest import STATIC, examples

@@ -20,10 +20,14 @@ import numpy as np
 from numba import njit
 
 from ..budget import UNLIMITED, Budget
+from ..field.grid import Grid, make_grid
+from ..field.memo import GridMemo
 from ..field.portals import grid_portals, route_passages
-from ..field.potential import Field, FieldParams, Grid, GridMemo, compute_field, goal_start_terms, make_grid, rule_dh
+from ..field.potential import Field, compute_field, goal_start_terms
+from ..field.spacing import rule_dh
 from ..geometry.freespace import FreeSpace
 from ..result import PlanResult, found_path, not_found
+from ..scenarios.params import FieldParams
 from ..scenarios.scenario import Scenario
 from ..visibility.graph import VisibilityGraph
 from .heap import heap_pop, heap_push

@@ -31,7 +31,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from ..geometry.freespace import FreeSpace
-from .potential import grid_spacing
+from .grid import grid_spacing
 
 Node = tuple[int, int]
 Passage = tuple[Node, Node, tuple[tuple[float, float], ...]]  # node a, node b, via points a -> b

@@ -1,4 +1,4 @@
-"""The paper's potential field (eqs. 1-9) on a grid, and the grid's exact blocked mask.
+"""The paper's potential field (eqs. 1-9) on the DAPF grid.
 
 V_total = K_g r_g + K_r / r_r + sum over obstacle perimeter points of K_o / r_o  (eqs. 1-4).
 The obstacle sum is a convolution of a point-count image with a 1/r kernel, done by FFT with
@@ -7,36 +7,30 @@ goal and start terms (`goal_start_terms`, one formula) are evaluated where they 
 by rows or sub-grids for the surface (`Field.rows`, `Field.sample`), node by node in the
 compiled descent. Two presets:
 
-- ``paper``: eqs. 7-9 as printed. Its flaw, measured: the 1/r sum over every perimeter point
-  is a dome over the whole scene several times larger than the whole attractive drop (0.8),
-  so the descent hugs the bounds or fills basins; raw paths are many times optimal.
+- ``paper``: eqs. 7-9 as printed (the README's Measured section says what it does to the paths).
 - ``short`` (default): the same sources and the same K_o, with the kernel cut off after
   `cutoff_cells` cells (K_o (1/r - 1/R) for r < R, 0 beyond) and scaled so that one cell of
-  repulsion next to an edge is worth about one cell of attraction. The obstacles then shape
-  the descent only near them, which is how the paper's results say DAPF behaves.
+  repulsion next to an edge is worth about one cell of attraction, so obstacles shape the
+  descent only near them.
 
-dh follows eq. 5 read as dh = 0.085 * 3500 / O (as printed, 0.085 O / 3500, it would be about a
-thousandth of a unit: no grid), capped at diag / 150, lowered for
-the narrowest gap between obstacles, and raised to respect the grid cell cap.
+The grid is `grid.py`, its spacing dh `spacing.py`.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
-from typing import Any
 
 import numpy as np
-import shapely
 from numba import njit
 
 from ..geometry.freespace import FreeSpace
 from ..scenarios.params import FieldParams
 from ..scenarios.scenario import Scenario
-
-GAP_CELLS = 160_000  # the narrowest-gap rule refines the grid up to this many nodes, no further
+from .grid import grid_spacing, make_grid, ring_edges
+from .memo import GridMemo
+from .spacing import rule_dh
 
 
 def goal_start_terms(x, y, k_g, gx, gy, k_r, sx, sy, clamp):
@@ -106,221 +100,12 @@ class Field:
         return np.column_stack([self.xs[ij[:, 1]], self.ys[ij[:, 0]]])
 
 
-def grid_spacing(xs: np.ndarray, ys: np.ndarray, default: float = 1.0) -> tuple[float, float]:
-    """(dx, dy) of a grid's node coordinates (`default` along an axis with a single node)."""
-    return (float(xs[1] - xs[0]) if len(xs) > 1 else default, float(ys[1] - ys[0]) if len(ys) > 1 else default)
 
 
-Grid = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]  # xs, ys, blocked, component labels
 
 
-class GridMemo:
-    """The DAPF work that depends only on bounds, obstacles and parameters, kept across plans
-    (one per PlanCache, emptied with it): grid spacings, grids, portals, perimeter points and
-    obstacle terms. Each `*_of` method returns the kept value or computes and keeps it.
-    """
-
-    def __init__(self) -> None:
-        self._spacings: dict[tuple[float | None, int], tuple[float, str]] = {}
-        self._grids: dict[float, Grid] = {}
-        self._portals: dict[float, tuple[list, np.ndarray]] = {}
-        self._points: dict[tuple[float, int | None], tuple[np.ndarray, int]] = {}
-        self._terms: dict[tuple, np.ndarray] = {}
-        self.route: tuple[tuple, np.ndarray] | None = None  # (start, goal) and the exact route between them
-        self.route_graph: Any = None  # the VisibilityGraph the route came from (kept for the goal's descent)
-        self.necks: dict[float, np.ndarray] = {}  # neck waypoints for pull-through, by neck width
-        self.neck_graphs: dict[tuple, Any] = {}  # neck points as grid vertices (gridpath.py), by grid
-
-    def spacing_of(self, params: FieldParams, compute: Callable[[], tuple[float, str]]) -> tuple[float, str]:
-        """(dh, why) for these parameters' dh and cell cap."""
-        return _kept(self._spacings, (params.dh, params.max_cells), compute)
-
-    def grid_of(self, dh: float, compute: Callable[[], Grid]) -> Grid:
-        return _kept(self._grids, float(dh), compute)
-
-    def portals_of(self, dh: float, compute: Callable[[], tuple[list, np.ndarray]]) -> tuple[list, np.ndarray]:
-        """(portals, merged labels) of the grid with spacing dh."""
-        return _kept(self._portals, float(dh), compute)
-
-    def points_of(self, dh: float, p: int | None, compute: Callable[[], tuple[np.ndarray, int]]) -> tuple[np.ndarray, int]:
-        """(perimeter points, points per obstacle) for spacing dh and the parameter p."""
-        return _kept(self._points, (float(dh), p), compute)
-
-    def term_of(self, key: tuple, compute: Callable[[], np.ndarray]) -> np.ndarray:
-        """The summed obstacle term for a grid and kernel described by `key`."""
-        return _kept(self._terms, key, compute)
 
 
-def _kept(store: dict, key, compute):
-    if key not in store:
-        store[key] = compute()
-    return store[key]
-
-
-def rule_dh(scenario: Scenario, free_space: FreeSpace, params: FieldParams) -> tuple[float, str]:
-    """Grid spacing from eq. 5 (read as 0.085 * 3500 / O) and its clamps; returns (dh, why)."""
-    diag = math.hypot(scenario.width, scenario.height)
-    floor = math.sqrt(scenario.width * scenario.height / params.max_cells)
-    if params.dh is not None:
-        return max(float(params.dh), floor), "given" if params.dh >= floor else "given, raised to the cell cap"
-    n = len(scenario.obstacles)
-    dh, why = diag / 150.0, "cap diag/150"
-    # Eq. 5 is in the paper's units (a 750 x 750 space): scaled with the scene.
-    unit = math.sqrt(scenario.width * scenario.height) / 750.0
-    if n and 0.085 * 3500.0 / n * unit < dh:
-        dh, why = 0.085 * 3500.0 / n * unit, "eq. 5: 0.085*3500/O" + (f", x{unit:.3g} for the scene's size" if unit != 1 else "")
-    gap = narrowest_gap(free_space, search=2.5 * dh)
-    if gap is not None and gap / 2.5 < dh:
-        # Refined for a gap, but not beyond GAP_CELLS nodes: narrower necks are portals.
-        gap_floor = math.sqrt(scenario.width * scenario.height / min(GAP_CELLS, params.max_cells))
-        if gap / 2.5 >= gap_floor:
-            dh, why = gap / 2.5, f"narrowest gap {gap:.3g}"
-        elif gap_floor < dh:
-            dh, why = gap_floor, f"narrowest gap {gap:.3g}, held at {GAP_CELLS} cells (narrower necks are portals)"
-    if dh < floor:
-        dh, why = floor, f"cell cap {params.max_cells}"
-    return dh, why
-
-
-def narrowest_gap(free_space: FreeSpace, search: float) -> float | None:
-    """Smallest distance (< search) between two separate merged obstacles inside the bounds."""
-    union = free_space.obstacles
-    parts = [g for g in getattr(union, "geoms", [union]) if not g.is_empty]
-    if len(parts) < 2:
-        return None
-    tree = shapely.STRtree(parts)
-    i, j = tree.query(parts, predicate="dwithin", distance=search)
-    keep = i < j
-    if not keep.any():
-        return None
-    gaps = shapely.distance(np.asarray(parts, dtype=object)[i[keep]], np.asarray(parts, dtype=object)[j[keep]])
-    gaps = gaps[gaps > 0]
-    return float(gaps.min()) if len(gaps) else None
-
-
-def build_grid(scenario: Scenario, dh: float) -> tuple[np.ndarray, np.ndarray]:
-    """Node coordinates: spacing at most dh, nodes on all four bounds."""
-    x0, y0, x1, y1 = scenario.bounds
-    nx = int(math.ceil((x1 - x0) / dh)) + 1
-    ny = int(math.ceil((y1 - y0) / dh)) + 1
-    return np.linspace(x0, x1, nx), np.linspace(y0, y1, ny)
-
-
-def blocked_mask(free_space: FreeSpace, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
-    """A node is blocked when its closed cell footprint touches an obstacle.
-
-    Then every 8-neighbour move between free nodes stays inside two free footprints, so grid
-    paths are collision-free by construction. Tested as: node inside the obstacles grown by
-    the footprint (their exact Minkowski sum with the cell box, a hair larger). Convex parts are
-    filled row by row from their grown interval on each grid row; other parts go through
-    shapely in one vectorised call.
-    """
-    union = free_space.obstacles
-    blocked = np.zeros((len(ys), len(xs)), dtype=bool)
-    if union.is_empty:
-        return blocked
-    hx, hy = (d / 2 * (1 + 1e-9) for d in grid_spacing(xs, ys, default=0.0))
-    parts = [g for g in getattr(union, "geoms", [union]) if not g.is_empty]
-    rings = [np.asarray(part.exterior.coords)[:-1] for part in parts]
-    convex = _convex(rings) & (shapely.get_num_interior_rings(parts) == 0)
-    other = [part for part, ok in zip(parts, convex) if not ok]
-    convex_rings = [ring for ring, ok in zip(rings, convex) if ok]
-    if convex_rings:
-        _stamp_convex(blocked, xs, ys, convex_rings, hx, hy)
-    if other:
-        grown = minkowski_box(shapely.MultiPolygon(other) if len(other) > 1 else other[0], hx, hy)
-        candidate = np.zeros_like(blocked)
-        for x0, y0, x1, y1 in shapely.bounds(list(getattr(grown, "geoms", [grown]))):
-            j0, j1 = np.searchsorted(xs, x0, "left"), np.searchsorted(xs, x1, "right")
-            i0, i1 = np.searchsorted(ys, y0, "left"), np.searchsorted(ys, y1, "right")
-            candidate[i0:i1, j0:j1] = True
-        ii, jj = np.nonzero(candidate & ~blocked)
-        shapely.prepare(grown)
-        blocked[ii, jj] |= shapely.intersects_xy(grown, xs[jj], ys[ii])
-    return blocked
-
-
-def _convex(rings: list[np.ndarray]) -> np.ndarray:
-    """(len(rings),) bool: does each closed ring (no repeated end point) turn one way only?"""
-    p0, p1, sizes, first = _ring_edges(rings)
-    d = p1 - p0
-    e = d[np.r_[np.arange(1, len(d)), 0]]  # the edge after each one, within its ring:
-    e[first + sizes - 1] = d[first]  # a ring's last edge is followed by its first
-    cross = d[:, 0] * e[:, 1] - d[:, 1] * e[:, 0]
-    ring = np.repeat(np.arange(len(rings)), sizes)
-    left = np.bincount(ring, cross < 0, minlength=len(rings)) == 0
-    right = np.bincount(ring, cross > 0, minlength=len(rings)) == 0
-    return left | right
-
-
-def _ring_edges(rings: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """All rings' edges in a row: (start points, end points, ring sizes, each ring's first edge)."""
-    sizes = np.array([len(r) for r in rings])
-    first = np.cumsum(sizes) - sizes
-    p0 = np.concatenate(rings)
-    nxt = np.arange(1, len(p0) + 1)
-    nxt[first + sizes - 1] = first  # each ring's closing edge returns to its first vertex
-    return p0, p0[nxt], sizes, first
-
-
-def _stamp_convex(blocked: np.ndarray, xs: np.ndarray, ys: np.ndarray, rings: list[np.ndarray], hx: float, hy: float) -> None:
-    """Mark the nodes whose box [-hx, hx] x [-hy, hy] meets one of the convex polygons `rings`.
-
-    Scanlines, all parts and rows at once: on the row at height y the grown polygon spans
-    [min xl - hx, max xr + hx], xl/xr the polygon's left/right ends over heights y - hy .. y + hy;
-    for a convex polygon those extremes lie at the two heights or at its leftmost/rightmost
-    vertex. Each row's span goes into a difference array; one cumulative sum fills them.
-    """
-    p0, p1, sizes, first = _ring_edges(rings)
-    ymin = np.minimum.reduceat(p0[:, 1], first)
-    ymax = np.maximum.reduceat(p0[:, 1], first)
-    left = first + np.array([np.argmin(r[:, 0]) for r in rings])
-    right = first + np.array([np.argmax(r[:, 0]) for r in rings])
-    i0, i1 = np.searchsorted(ys, ymin - hy, "left"), np.searchsorted(ys, ymax + hy, "right")
-    rows = np.maximum(i1 - i0, 0)
-    poly = np.repeat(np.arange(len(rings)), rows)
-    if not len(poly):
-        return
-    row = i0[poly] + np.arange(len(poly)) - np.repeat(np.cumsum(rows) - rows, rows)
-    y_lo = np.clip(ys[row] - hy, ymin[poly], ymax[poly])
-    y_hi = np.clip(ys[row] + hy, ymin[poly], ymax[poly])
-    xl, xr = np.full(len(poly), np.inf), np.full(len(poly), -np.inf)
-    for m in range(int(sizes.max())):  # edge m of each ring (shorter rings repeat their last one)
-        e = first[poly] + np.minimum(m, sizes[poly] - 1)
-        ax, ay, bx, by = p0[e, 0], p0[e, 1], p1[e, 0], p1[e, 1]
-        flat = ay == by
-        slope = np.where(flat, 0.0, (bx - ax) / np.where(flat, 1.0, by - ay))
-        for y in (y_lo, y_hi):
-            spans = (np.minimum(ay, by) <= y) & (y <= np.maximum(ay, by))
-            x = ax + (y - ay) * slope
-            xl = np.where(spans, np.minimum(xl, np.where(flat, np.minimum(ax, bx), x)), xl)
-            xr = np.where(spans, np.maximum(xr, np.where(flat, np.maximum(ax, bx), x)), xr)
-    for vertex, pick, out in ((left, np.minimum, xl), (right, np.maximum, xr)):
-        vx, vy = p0[vertex[poly], 0], p0[vertex[poly], 1]
-        within = (y_lo <= vy) & (vy <= y_hi)
-        out[within] = pick(out[within], vx[within])
-    j0 = np.searchsorted(xs, xl - hx, "left")
-    j1 = np.searchsorted(xs, xr + hx, "right")
-    keep = j0 < j1
-    width = len(xs) + 1
-    size = len(ys) * width
-    diff = np.bincount(row[keep] * width + j0[keep], minlength=size) - np.bincount(row[keep] * width + j1[keep], minlength=size)
-    blocked |= np.cumsum(diff.reshape(len(ys), width), axis=1)[:, :-1] > 0
-
-
-def minkowski_box(geometry, hx: float, hy: float):
-    """Exact Minkowski sum of polygons with the box [-hx, hx] x [-hy, hy]."""
-    rings = []
-    for poly in getattr(geometry, "geoms", [geometry]):
-        for ring in [poly.exterior, *poly.interiors]:
-            rings.append(np.asarray(ring.coords))
-    offsets = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
-    hulls = []
-    for coords in rings:
-        seg = np.stack([coords[:-1], coords[1:]], axis=1)  # (m, 2, 2)
-        pts = (seg[:, :, None, :] + offsets[None, None]).reshape(len(seg), 8, 2)
-        hulls.append(shapely.convex_hull(shapely.multipoints(pts)))
-    return shapely.unary_union([geometry, *np.concatenate(hulls)])
 
 
 def perimeter_points(scenario: Scenario, spacing: float, per_obstacle: int | None) -> tuple[np.ndarray, int]:
@@ -332,7 +117,7 @@ def perimeter_points(scenario: Scenario, spacing: float, per_obstacle: int | Non
     if not scenario.obstacles:
         return np.zeros((0, 2)), 0
     rings = [np.asarray(ring, dtype=float) for ring in scenario.obstacles]
-    p0, p1, sizes, edge_first = _ring_edges(rings)
+    p0, p1, sizes, edge_first = ring_edges(rings)
     edge = np.hypot(*(p1 - p0).T)
     ring_of_edge = np.repeat(np.arange(len(rings)), sizes)
     lengths = np.bincount(ring_of_edge, edge, minlength=len(rings))
@@ -403,10 +188,6 @@ def _scatter(ii, jj, counts, weight, out):
                 out[a, b] += c * weight[a - i + ry, b - j + rx]
 
 
-def make_grid(scenario: Scenario, free_space: FreeSpace, dh: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Node coordinates and blocked mask for spacing dh: (xs, ys, blocked)."""
-    xs, ys = build_grid(scenario, dh)
-    return xs, ys, blocked_mask(free_space, xs, ys)
 
 
 def compute_field(

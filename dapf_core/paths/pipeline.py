@@ -10,12 +10,13 @@ import numpy as np
 from ..budget import Budget
 from ..descent.dapf import dapf_descent, dapf_plan
 from ..descent.gridpath import grid_shortest_path, neck_graph
+from ..field.memo import GridMemo
 from ..field.portals import NECK_CELLS
-from ..field.potential import Field, FieldParams, GridMemo
+from ..field.potential import Field
 from ..geometry.freespace import FreeSpace
 from ..geometry.predicates import polyline_length
 from ..result import PlanResult, found_path, not_found
-from ..scenarios.params import Pruning
+from ..scenarios.params import FieldParams, Pruning
 from ..scenarios.scenario import Scenario
 from .join import shortest_union
 from .prune import TautMemo, neck_waypoints, prune, pull_through, tighten

@@ -7,10 +7,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from ..field.potential import Field, FieldParams, GridMemo
+from ..field.memo import GridMemo
+from ..field.potential import Field
 from ..geometry.freespace import FreeSpace, build_free_space
 from ..result import PlanResult
-from ..scenarios.params import Pruning, check_pruning
+from ..scenarios.params import FieldParams, Pruning, check_pruning
 from ..scenarios.scenario import Scenario
 from ..visibility.graph import VisibilityGraph
 from .planners import PLANNERS, RUNS, PlanContext, RunOutput

@@ -17,11 +17,11 @@ from typing import Any, Literal
 
 from ..budget import Budget, TimeLimitReached
 from ..descent.classic import classic_plan
-from ..field.potential import FieldParams, GridMemo
+from ..field.memo import GridMemo
 from ..geometry.freespace import FreeSpace
 from ..paths.pipeline import dapf_pipeline
 from ..result import PlanResult, not_found
-from ..scenarios.params import Pruning
+from ..scenarios.params import FieldParams, Pruning
 from ..scenarios.scenario import Scenario
 from ..visibility.graph import VisibilityGraph
 
