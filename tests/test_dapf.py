@@ -201,7 +201,7 @@ def test_grid_labels_equal_scipy_ndimage_label():
     """The compiled 8-connected labelling numbers the parts like ndimage.label (raster order)."""
     from scipy import ndimage
 
-    from dapf_core.descent.dapf import _label_free
+    from dapf_core.descent.labels import _label_free
 
     rng = np.random.default_rng(0)
     for k in range(40):

@@ -7,7 +7,7 @@ import pytest
 import shapely
 from numba import njit
 
-from dapf_core.descent.dapf import _value
+from dapf_core.descent.walk import node_value
 from dapf_core.field.potential import compute_field, perimeter_points
 from dapf_core.geometry.freespace import build_free_space
 from dapf_core.scenarios.params import FieldParams
@@ -86,7 +86,7 @@ def _compiled_values(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, 
     out = np.empty((ny, nx))
     for i in range(ny):
         for j in range(nx):
-            out[i, j] = _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, nx + 2,
+            out[i, j] = node_value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, nx + 2,
                                (i + 1) * (nx + 2) + j + 1)
     return out
 

@@ -27,7 +27,8 @@ from ..field.potential import Field
 from ..geometry.freespace import FreeSpace
 from ..result import PlanResult, found_path, not_found
 from ..scenarios.scenario import Scenario
-from .dapf import _value, attach_node
+from .dapf import attach_node
+from .walk import node_value
 
 _OFFSETS = ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1))
 
@@ -101,13 +102,13 @@ def _steepest(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, 
     into `out`; returns how many. Neighbours in _OFFSETS' order, a move only when strictly lower."""
     offsets = (1, -1, width, -width, width + 1, width - 1, -width + 1, -width - 1)
     u = s
-    here = _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, u)
+    here = node_value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, u)
     out[0] = u
     n = 1
     while u != g and n < len(out):
         best, low = u, here
         for off in offsets:
-            v = _value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, u + off)
+            v = node_value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, u + off)
             if v < low:
                 best, low = u + off, v
         if best == u:

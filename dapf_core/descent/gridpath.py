@@ -31,8 +31,9 @@ from ..field.portals import _sides
 from ..field.potential import Field
 from ..geometry.freespace import FreeSpace
 from ..geometry.predicates import polyline_length
-from .dapf import DescentSetup, padded_grid
+from .dapf import DescentSetup
 from .heap import heap_pop, heap_push
+from .walk import padded_grid
 
 _SLICE = 1 << 17  # pops between budget checks
 _HEAP, _DONE, _STARTED, _FULL = 0, 1, 2, 3  # state: heap size first (heap.py)
