@@ -132,7 +132,7 @@ def test_compiled_edge_grid_agrees_with_the_exact_path(obstacles, seed):
     on_vertices = slice(300, None)  # ring vertices are free: the caller may say so
     assert np.array_equal(fs.segments_free(a[on_vertices], b[on_vertices], ends_free=True), exact[on_vertices])
     points = np.vstack([a, b, rng.uniform(-1, 11, size=(200, 2))])
-    assert np.array_equal(fs.points_free(points), fs._points_free_exact(points))
+    assert np.array_equal(fs.points_free(points), fs.points_free_exact(points))
 
 
 def test_compiled_test_defers_pinch_points_and_float_doubt_to_the_exact_path():

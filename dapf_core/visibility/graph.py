@@ -35,7 +35,7 @@ class VisibilityGraph:
         self.free_space = free_space
         # Pinch points (several ring vertices at one place, e.g. obstacles touching at a corner)
         # are nodes too: a path may pass through one from one free sector into another.
-        pinch = free_space._location[1]
+        pinch = free_space.vertex_location[1]
         ring = np.flatnonzero(free_space.reflex | pinch)
         coords = free_space.vertices[ring]
         nodes, node_of = np.unique(coords, axis=0, return_inverse=True) if len(ring) else (np.zeros((0, 2)), ring)

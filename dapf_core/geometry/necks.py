@@ -1,0 +1,80 @@
+"""Necks: the places where the free space narrows below a width (pinch points and gaps).
+
+The narrowest place of a gap between two polygons is always at a vertex of one of them, so a
+neck is found as a ring vertex and the nearest point of a ring edge near it. The field's
+spacing (`narrowest_gap`), the grid's portals and pull-through all start from here.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import shapely
+
+if TYPE_CHECKING:
+    from .freespace import FreeSpace
+
+
+def necks(fs: FreeSpace, width: float) -> tuple[np.ndarray, np.ndarray]:
+    """((K, 2) points, (K, 2) directions across) of every gap narrower than `width`: the
+    pinch points, and the midpoint between a ring vertex and the nearest point of a ring
+    edge near it (the narrowest place of a gap between polygons is always at a vertex of
+    one of them). The direction is the neck's crossing line (from one obstacle to the other;
+    at a pinch, a line between its free sectors): the two mouths lie on either side of it."""
+    verts, nxt = fs.vertices, fs.next_index
+    if len(verts) == 0:
+        return np.zeros((0, 2)), np.zeros((0, 2))
+    vi, ei = fs.edge_tree.query(shapely.points(verts), predicate="dwithin", distance=width)
+    keep = (ei != vi) & (nxt[ei] != vi)  # not the vertex's own edges
+    vi, ei = vi[keep], ei[keep]
+    v, a, b = verts[vi], verts[ei], verts[nxt[ei]]
+    d = b - a
+    t = np.clip(np.einsum("ij,ij->i", v - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0.0, 1.0)
+    q = a + t[:, None] * d
+    mid = (v + q) / 2.0
+    # A neck's midpoint lies inside the free region; one on its boundary is a short edge's,
+    # unless the gap is too narrow for any float between its sides (one ulp): then it
+    # rounds onto a side, and the whole crossing segment must be free.
+    rounded = (np.all(mid == v, axis=1) | np.all(mid == q, axis=1)) & np.any(v != q, axis=1)
+    keep = shapely.contains_xy(fs.region, mid[:, 0], mid[:, 1]) | rounded
+    mid, v, q = mid[keep], v[keep], q[keep]
+    keep = fs.segments_free(v, np.where(rounded[keep][:, None], q, mid))
+    points = np.concatenate([fs.pinch_points, mid[keep]])
+    across = np.concatenate([pinch_across(fs), (q - v)[keep]])
+    if not len(points):
+        return points, across
+    # Near-duplicates (the same gap seen from both sides) are one neck.
+    _, first = np.unique(np.round(points / max(width / 4, 1e-12)), axis=0, return_index=True)
+    first = np.sort(first)
+    return points[first], across[first]
+
+
+def pinch_across(fs: FreeSpace) -> np.ndarray:
+    """(P, 2) per pinch point: a crossing line, normal to the bisector of one ring vertex's
+    free sector there minus another's (which points from one free sector to the other)."""
+    location, pinch = fs.vertex_location
+    if not pinch.any():
+        return np.zeros((0, 2))
+    idx = np.flatnonzero(pinch)
+    order = np.lexsort((idx, location[idx]))  # by location (the order of pinch_points), then vertex
+    idx = idx[order]
+    loc = location[idx]
+    first = np.r_[True, loc[1:] != loc[:-1]]
+    one, other = idx[first], idx[np.flatnonzero(first) + 1]
+    towards = bisector(fs, one) - bisector(fs, other)
+    return np.column_stack([-towards[:, 1], towards[:, 0]])
+
+
+def bisector(fs: FreeSpace, vi: np.ndarray) -> np.ndarray:
+    """(n, 2) unit-ish direction into the free sector at ring vertices vi."""
+    v = fs.vertices[vi]
+    dn = fs.vertices[fs.next_index[vi]] - v
+    dp = fs.vertices[fs.prev_index[vi]] - v
+    dn /= np.hypot(*dn.T)[:, None]
+    dp /= np.hypot(*dp.T)[:, None]
+    b = dn + dp
+    flat = np.hypot(*b.T) < 1e-12
+    b[flat] = np.column_stack([-dn[flat, 1], dn[flat, 0]])  # straight: the left normal
+    b[fs.reflex[vi] & ~flat] *= -1.0
+    return b
