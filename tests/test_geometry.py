@@ -5,8 +5,7 @@ from fractions import Fraction
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
-from dapf_core.geometry.edgegrid import orient_points
-from dapf_core.geometry.predicates import orient
+from dapf_core.geometry.predicates import orient, orient_points
 
 from .conftest import examples
 

@@ -17,10 +17,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .predicates import ORIENT_ERRBOUND, _orient_exact
+from .predicates import UNSURE_SIGN, orient_or_unsure
 
 FREE, BLOCKED, UNSURE = 0, 1, 2
-_UNSURE_SIGN = 2  # what _orient returns when the float filter cannot decide
 _MAX_SIDE = 2048  # cells per grid side at most
 
 
@@ -141,31 +140,6 @@ def _bucket(verts, nxt, x0, y0, cell, rows, cols, cursor, out, write):
                 cursor[k] += 1
 
 
-def orient_points(a, b, c) -> int:
-    """Exact sign of the turn a -> b -> c for three single points: the compiled float filter
-    (`_orient`), then exact rationals where it cannot tell."""
-    ax, ay, bx, by, cx, cy = float(a[0]), float(a[1]), float(b[0]), float(b[1]), float(c[0]), float(c[1])
-    sign = _orient(ax, ay, bx, by, cx, cy)
-    return int(sign) if sign != _UNSURE_SIGN else _orient_exact(ax, ay, bx, by, cx, cy)
-
-
-@njit(cache=True, nogil=True)
-def _orient(ax, ay, bx, by, cx, cy):
-    """Sign of a -> b -> c (+1, -1, 0), or 2 when Shewchuk's float filter cannot tell."""
-    dxa, dyb, dya, dxb = ax - cx, by - cy, ay - cy, bx - cx
-    left = dxa * dyb
-    right = dya * dxb
-    det = left - right
-    bound = ORIENT_ERRBOUND * (abs(left) + abs(right))
-    if det > bound:
-        return 1
-    if det < -bound:
-        return -1
-    if (dxa == 0.0 or dyb == 0.0) and (dya == 0.0 or dxb == 0.0):
-        return 0
-    return _UNSURE_SIGN
-
-
 @njit(cache=True, nogil=True)
 def _strictly_between(px, py, ax, ay, bx, by):
     """For p collinear with segment ab: strictly inside it (not at an end)?"""
@@ -182,15 +156,15 @@ def _into_blocked(verts, nxt, prv, turn, vi, wx, wy):
         return 0
     nx_, ny_ = verts[nxt[vi], 0], verts[nxt[vi], 1]
     px, py = verts[prv[vi], 0], verts[prv[vi], 1]
-    o_vnw = _orient(vx, vy, nx_, ny_, wx, wy)
-    if o_vnw == _UNSURE_SIGN:
-        return _UNSURE_SIGN
+    o_vnw = orient_or_unsure(vx, vy, nx_, ny_, wx, wy)
+    if o_vnw == UNSURE_SIGN:
+        return UNSURE
     t = turn[vi]
     if t == 0:
         return 1 if o_vnw < 0 else 0
-    o_vwp = _orient(vx, vy, wx, wy, px, py)
-    if o_vwp == _UNSURE_SIGN:
-        return _UNSURE_SIGN
+    o_vwp = orient_or_unsure(vx, vy, wx, wy, px, py)
+    if o_vwp == UNSURE_SIGN:
+        return UNSURE
     if t > 0:  # free angle < 180: blocked outside it
         return 0 if (o_vnw >= 0 and o_vwp >= 0) else 1
     # free angle > 180: blocked inside the wedge (o_vpw = -o_vwp, o_vwn = -o_vnw, exact signs)
@@ -202,7 +176,7 @@ def _sector(verts, nxt, prv, turn, pinch, vi, wx, wy):
     """A sector test's verdict for one pair: 1 blocked, 0 not, 2 unsure (pinch points always)."""
     hit = _into_blocked(verts, nxt, prv, turn, vi, wx, wy)
     if pinch[vi]:
-        return _UNSURE_SIGN  # several rings there: decided over all of them by the exact path
+        return UNSURE  # several rings there: decided over all of them by the exact path
     return hit
 
 
@@ -211,16 +185,16 @@ def _pair(verts, nxt, prv, turn, pinch, e, ax, ay, bx, by):
     """Does boundary edge e show segment a-b blocked? 1 yes, 0 no, 2 unsure (FreeSpace._blocked_pairs)."""
     px, py = verts[e, 0], verts[e, 1]
     qx, qy = verts[nxt[e], 0], verts[nxt[e], 1]
-    o_abp = _orient(ax, ay, bx, by, px, py)
-    o_abq = _orient(ax, ay, bx, by, qx, qy)
-    if o_abp != _UNSURE_SIGN and o_abp != 0 and o_abp == o_abq:
+    o_abp = orient_or_unsure(ax, ay, bx, by, px, py)
+    o_abq = orient_or_unsure(ax, ay, bx, by, qx, qy)
+    if o_abp != UNSURE_SIGN and o_abp != 0 and o_abp == o_abq:
         return 0  # the edge lies strictly on one side of the segment's line
-    o_pqa = _orient(px, py, qx, qy, ax, ay)
-    o_pqb = _orient(px, py, qx, qy, bx, by)
-    if o_pqa != _UNSURE_SIGN and o_pqa != 0 and o_pqa == o_pqb:
+    o_pqa = orient_or_unsure(px, py, qx, qy, ax, ay)
+    o_pqb = orient_or_unsure(px, py, qx, qy, bx, by)
+    if o_pqa != UNSURE_SIGN and o_pqa != 0 and o_pqa == o_pqb:
         return 0  # the segment lies strictly on one side of the edge's line
-    if o_abp == _UNSURE_SIGN or o_abq == _UNSURE_SIGN or o_pqa == _UNSURE_SIGN or o_pqb == _UNSURE_SIGN:
-        return _UNSURE_SIGN
+    if o_abp == UNSURE_SIGN or o_abq == UNSURE_SIGN or o_pqa == UNSURE_SIGN or o_pqb == UNSURE_SIGN:
+        return UNSURE
     if o_abp * o_abq < 0 and o_pqa * o_pqb < 0:
         return 1  # proper crossing
     unsure = False
@@ -229,7 +203,7 @@ def _pair(verts, nxt, prv, turn, pinch, e, ax, ay, bx, by):
             hit = _sector(verts, nxt, prv, turn, pinch, e, bx if k == 0 else ax, by if k == 0 else ay)
             if hit == 1:
                 return 1
-            unsure |= hit == _UNSURE_SIGN
+            unsure |= hit == UNSURE
     for k in range(2):
         ex, ey = (ax, ay) if k == 0 else (bx, by)
         ox, oy = (bx, by) if k == 0 else (ax, ay)
@@ -238,10 +212,10 @@ def _pair(verts, nxt, prv, turn, pinch, e, ax, ay, bx, by):
             hit = _sector(verts, nxt, prv, turn, pinch, e, ox, oy)
             if hit == 1:
                 return 1
-            unsure |= hit == _UNSURE_SIGN
+            unsure |= hit == UNSURE
         if o_end == 0 and o_other < 0 and _strictly_between(ex, ey, px, py, qx, qy):
             return 1  # an end strictly inside the edge, the other end on its blocked side
-    return _UNSURE_SIGN if unsure else 0
+    return UNSURE if unsure else 0
 
 
 @njit(cache=True, nogil=True)
@@ -265,8 +239,8 @@ def _point_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_s
                 bx, by = verts[nxt[e], 0], verts[nxt[e], 1]
                 if py < min(ay, by) or py > max(ay, by) or px > max(ax, bx):
                     continue
-                o = _orient(ax, ay, bx, by, px, py)
-                if o == _UNSURE_SIGN:
+                o = orient_or_unsure(ax, ay, bx, by, px, py)
+                if o == UNSURE_SIGN:
                     return UNSURE
                 if o == 0 and min(ax, bx) <= px:
                     return FREE  # on the boundary (closed region)
@@ -328,6 +302,6 @@ def segment_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_
                 hit = _pair(verts, nxt, prv, turn, pinch, e, ax, ay, bx, by)
                 if hit == 1:
                     return BLOCKED
-                if hit == _UNSURE_SIGN:
+                if hit == UNSURE:
                     status = UNSURE
     return status

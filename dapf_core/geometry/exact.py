@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import shapely
 
-from .predicates import ORIENT_ERRBOUND, orient, strictly_between
+from .predicates import orient, orient_filter, strictly_between
 
 if TYPE_CHECKING:
     from .freespace import FreeSpace
@@ -54,10 +54,8 @@ def segments_free_exact(fs: FreeSpace, a: np.ndarray, b: np.ndarray) -> np.ndarr
     sa, sb = a[seg], b[seg]
     signs, certain = [], np.ones(len(seg), dtype=bool)
     for u, v, w in ((sa, sb, p), (sa, sb, q), (p, q, sa), (p, q, sb)):
-        left = (u[:, 0] - w[:, 0]) * (v[:, 1] - w[:, 1])
-        right = (u[:, 1] - w[:, 1]) * (v[:, 0] - w[:, 0])
-        det = left - right
-        certain &= np.abs(det) > ORIENT_ERRBOUND * (np.abs(left) + np.abs(right))
+        det, sure = orient_filter(u[:, 0], u[:, 1], v[:, 0], v[:, 1], w[:, 0], w[:, 1])
+        certain &= sure
         signs.append(det > 0)
     crossing = certain & (signs[0] != signs[1]) & (signs[2] != signs[3])
     blocked = np.zeros(len(a), dtype=bool)

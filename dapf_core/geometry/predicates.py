@@ -1,7 +1,9 @@
-"""Exact 2D orientation predicates, vectorised: a float filter with an exact rational fallback.
+"""Exact 2D orientation predicates: one float filter with an exact rational fallback.
 
 Every collision decision in dapf reduces to signs of orient2d, so these signs must be exact
-for the float inputs given (Shewchuk's error bound decides which need the slow exact path).
+for the float inputs given. Shewchuk's error bound decides which need the slow exact path;
+it lives here once, in numpy (`orient_filter`, `orient`) and compiled for the kernels
+(`orient_or_unsure`, `orient_points`).
 """
 
 from __future__ import annotations
@@ -9,9 +11,19 @@ from __future__ import annotations
 from fractions import Fraction
 
 import numpy as np
+from numba import njit
 
 # Shewchuk's ccwerrboundA = (3 + 16 eps) eps for eps = 2**-53.
 ORIENT_ERRBOUND = (3.0 + 16.0 * 2.0**-53) * 2.0**-53
+UNSURE_SIGN = 2  # what `orient_or_unsure` returns when the float filter cannot decide
+
+
+def orient_filter(ax, ay, bx, by, cx, cy) -> tuple[np.ndarray, np.ndarray]:
+    """(float determinant of a -> b -> c, certain): its sign is exact wherever `certain` holds."""
+    left = np.subtract(ax, cx, dtype=float) * np.subtract(by, cy, dtype=float)
+    right = np.subtract(ay, cy, dtype=float) * np.subtract(bx, cx, dtype=float)
+    det = np.atleast_1d(left - right)
+    return det, np.abs(det) > ORIENT_ERRBOUND * (np.abs(left) + np.abs(right))
 
 
 def orient(ax, ay, bx, by, cx, cy) -> np.ndarray:
@@ -21,15 +33,13 @@ def orient(ax, ay, bx, by, cx, cy) -> np.ndarray:
     filter runs on the operands as given (no broadcast copies): this is called thousands of
     times per plan on a few values, so per-call overhead is most of its cost.
     """
-    dxa, dyb = np.subtract(ax, cx, dtype=float), np.subtract(by, cy, dtype=float)
-    dya, dxb = np.subtract(ay, cy, dtype=float), np.subtract(bx, cx, dtype=float)
-    left = dxa * dyb
-    right = dya * dxb
-    det = np.atleast_1d(left - right)
+    det, certain = orient_filter(ax, ay, bx, by, cx, cy)
     sign = np.sign(det).astype(np.int8)
-    uncertain = np.abs(det) <= ORIENT_ERRBOUND * (np.abs(left) + np.abs(right))
+    uncertain = ~certain
     if uncertain.any():
         # Exactly zero when each product has an exactly-zero factor (float subtraction is exact at 0).
+        dxa, dyb = np.subtract(ax, cx, dtype=float), np.subtract(by, cy, dtype=float)
+        dya, dxb = np.subtract(ay, cy, dtype=float), np.subtract(bx, cx, dtype=float)
         exact_zero = ((dxa == 0) | (dyb == 0)) & ((dya == 0) | (dxb == 0))
         sign[uncertain & exact_zero] = 0
         slow = np.flatnonzero(uncertain & ~exact_zero)
@@ -37,16 +47,41 @@ def orient(ax, ay, bx, by, cx, cy) -> np.ndarray:
             flat = [np.broadcast_to(np.asarray(v, dtype=float), sign.shape).ravel() for v in (ax, ay, bx, by, cx, cy)]
             out = sign.ravel()
             for k in slow:
-                out[k] = _orient_exact(*(float(v[k]) for v in flat))
+                out[k] = orient_exact(*(float(v[k]) for v in flat))
             sign = out.reshape(sign.shape)
     return sign
 
 
-def _orient_exact(ax: float, ay: float, bx: float, by: float, cx: float, cy: float) -> int:
+def orient_exact(ax: float, ay: float, bx: float, by: float, cx: float, cy: float) -> int:
     det = (Fraction(ax) - Fraction(cx)) * (Fraction(by) - Fraction(cy)) - (Fraction(ay) - Fraction(cy)) * (
         Fraction(bx) - Fraction(cx)
     )
     return (det > 0) - (det < 0)
+
+
+@njit(cache=True, nogil=True)
+def orient_or_unsure(ax, ay, bx, by, cx, cy):
+    """Sign of a -> b -> c (+1, -1, 0) for floats, compiled, or UNSURE_SIGN when the filter cannot tell."""
+    dxa, dyb, dya, dxb = ax - cx, by - cy, ay - cy, bx - cx
+    left = dxa * dyb
+    right = dya * dxb
+    det = left - right
+    bound = ORIENT_ERRBOUND * (abs(left) + abs(right))
+    if det > bound:
+        return 1
+    if det < -bound:
+        return -1
+    if (dxa == 0.0 or dyb == 0.0) and (dya == 0.0 or dxb == 0.0):
+        return 0
+    return UNSURE_SIGN
+
+
+def orient_points(a, b, c) -> int:
+    """Exact sign of the turn a -> b -> c for three single points: the compiled filter, then
+    exact rationals where it cannot tell."""
+    ax, ay, bx, by, cx, cy = float(a[0]), float(a[1]), float(b[0]), float(b[1]), float(c[0]), float(c[1])
+    sign = orient_or_unsure(ax, ay, bx, by, cx, cy)
+    return int(sign) if sign != UNSURE_SIGN else orient_exact(ax, ay, bx, by, cx, cy)
 
 
 def strictly_between(px, py, ax, ay, bx, by) -> np.ndarray:

@@ -20,9 +20,8 @@ from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from ..budget import UNLIMITED, Budget
-from ..geometry.edgegrid import _orient, orient_points
 from ..geometry.freespace import FreeSpace
-from ..geometry.predicates import orient, polyline_length
+from ..geometry.predicates import UNSURE_SIGN, orient, orient_or_unsure, orient_points, polyline_length
 
 
 def prune(path: np.ndarray, free_space: FreeSpace, budget: Budget = UNLIMITED) -> np.ndarray:
@@ -158,8 +157,8 @@ _KEEP_B, _UNSURE_WAY = -1, -2
 def _taut_way(ax, ay, bx, by, cx, cy, corners, out):
     """_taut_candidate_exact in compiled form: writes the way's inner points to `out` and returns
     their count, or _KEEP_B, or _UNSURE_WAY when an orientation sign is in doubt."""
-    side = _orient(ax, ay, cx, cy, bx, by)
-    if side == 2:
+    side = orient_or_unsure(ax, ay, cx, cy, bx, by)
+    if side == UNSURE_SIGN:
         return _UNSURE_WAY
     if side == 0:
         return 0  # a, b, c collinear: b is dropped when a sees c
@@ -171,10 +170,10 @@ def _taut_way(ax, ay, bx, by, cx, cy, corners, out):
         px, py = corners[k, 0], corners[k, 1]
         if px < lox or px > hix or py < loy or py > hiy:
             continue
-        s_ac = _orient(ax, ay, cx, cy, px, py)
-        s_cb = _orient(cx, cy, bx, by, px, py)
-        s_ba = _orient(bx, by, ax, ay, px, py)
-        if s_ac == 2 or s_cb == 2 or s_ba == 2:
+        s_ac = orient_or_unsure(ax, ay, cx, cy, px, py)
+        s_cb = orient_or_unsure(cx, cy, bx, by, px, py)
+        s_ba = orient_or_unsure(bx, by, ax, ay, px, py)
+        if s_ac == UNSURE_SIGN or s_cb == UNSURE_SIGN or s_ba == UNSURE_SIGN:
             return _UNSURE_WAY
         if s_ac * side > 0 and s_cb * side >= 0 and s_ba * side >= 0:
             inner[m] = k
@@ -201,8 +200,8 @@ def _taut_way(ax, ay, bx, by, cx, cy, corners, out):
             k = order[t] if sweep == 0 else order[m + 1 - t]
             while size - base >= 2:
                 p, q = hull[size - 2], hull[size - 1]
-                o = _orient(pts[p, 0], pts[p, 1], pts[q, 0], pts[q, 1], pts[k, 0], pts[k, 1])
-                if o == 2:
+                o = orient_or_unsure(pts[p, 0], pts[p, 1], pts[q, 0], pts[q, 1], pts[k, 0], pts[k, 1])
+                if o == UNSURE_SIGN:
                     return _UNSURE_WAY
                 if o <= 0:
                     size -= 1

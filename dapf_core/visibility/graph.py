@@ -18,8 +18,9 @@ from numba import njit
 
 from ..budget import UNLIMITED, Budget
 from ..descent.heap import heap_pop, heap_push
-from ..geometry.edgegrid import BLOCKED, FREE, _orient, segment_status
+from ..geometry.edgegrid import BLOCKED, FREE, segment_status
 from ..geometry.freespace import FreeSpace
+from ..geometry.predicates import UNSURE_SIGN, orient_or_unsure
 from ..result import PlanResult, found_path, not_found
 
 _UNKNOWN, _VISIBLE, _BLOCKED, _DOUBT = 0, 1, 2, 3  # cached pair states (_DOUBT: float filter unsure)
@@ -227,9 +228,9 @@ def _tangent(verts, nxt, prv, node_ring, node_pinch, k, nodes, wx, wy):
         return True
     r = node_ring[k]
     vx, vy = nodes[k, 0], nodes[k, 1]
-    o_p = _orient(vx, vy, wx, wy, verts[prv[r], 0], verts[prv[r], 1])
-    o_n = _orient(vx, vy, wx, wy, verts[nxt[r], 0], verts[nxt[r], 1])
-    if o_p == 2 or o_n == 2:
+    o_p = orient_or_unsure(vx, vy, wx, wy, verts[prv[r], 0], verts[prv[r], 1])
+    o_n = orient_or_unsure(vx, vy, wx, wy, verts[nxt[r], 0], verts[nxt[r], 1])
+    if o_p == UNSURE_SIGN or o_n == UNSURE_SIGN:
         return True
     return o_p * o_n >= 0
 
