@@ -8,10 +8,8 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-import shapely
-
 from ..geometry.freespace import FreeSpace
+from ..geometry.necks import narrowest_gap
 from ..scenarios.params import FieldParams
 from ..scenarios.scenario import Scenario
 
@@ -41,19 +39,3 @@ def rule_dh(scenario: Scenario, free_space: FreeSpace, params: FieldParams) -> t
     if dh < floor:
         dh, why = floor, f"cell cap {params.max_cells}"
     return dh, why
-
-
-def narrowest_gap(free_space: FreeSpace, search: float) -> float | None:
-    """Smallest distance (< search) between two separate merged obstacles inside the bounds."""
-    union = free_space.obstacles
-    parts = [g for g in getattr(union, "geoms", [union]) if not g.is_empty]
-    if len(parts) < 2:
-        return None
-    tree = shapely.STRtree(parts)
-    i, j = tree.query(parts, predicate="dwithin", distance=search)
-    keep = i < j
-    if not keep.any():
-        return None
-    gaps = shapely.distance(np.asarray(parts, dtype=object)[i[keep]], np.asarray(parts, dtype=object)[j[keep]])
-    gaps = gaps[gaps > 0]
-    return float(gaps.min()) if len(gaps) else None

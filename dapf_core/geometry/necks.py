@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
+from scipy.spatial import cKDTree
 
 if TYPE_CHECKING:
     from .freespace import FreeSpace
@@ -78,3 +79,30 @@ def bisector(fs: FreeSpace, vi: np.ndarray) -> np.ndarray:
     b[flat] = np.column_stack([-dn[flat, 1], dn[flat, 0]])  # straight: the left normal
     b[fs.reflex[vi] & ~flat] *= -1.0
     return b
+
+
+def neck_waypoints(free_space: FreeSpace, width: float, near: float) -> np.ndarray:
+    """(K, 2) candidate waypoints for `pull_through`: the neck points of gaps narrower than
+    `width` and the obstacle corners within `near` of one (the way into a neck and out)."""
+    necks = free_space.neck_points(width)
+    corners = free_space.vertices[free_space.reflex]
+    if not len(necks) or not len(corners):
+        return necks
+    close = np.isfinite(cKDTree(necks).query(corners, distance_upper_bound=near)[0])
+    return np.vstack([necks, np.unique(corners[close], axis=0)])
+
+
+def narrowest_gap(free_space: FreeSpace, search: float) -> float | None:
+    """Smallest distance (< search) between two separate merged obstacles inside the bounds."""
+    union = free_space.obstacles
+    parts = [g for g in getattr(union, "geoms", [union]) if not g.is_empty]
+    if len(parts) < 2:
+        return None
+    tree = shapely.STRtree(parts)
+    i, j = tree.query(parts, predicate="dwithin", distance=search)
+    keep = i < j
+    if not keep.any():
+        return None
+    gaps = shapely.distance(np.asarray(parts, dtype=object)[i[keep]], np.asarray(parts, dtype=object)[j[keep]])
+    gaps = gaps[gaps > 0]
+    return float(gaps.min()) if len(gaps) else None

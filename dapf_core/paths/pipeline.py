@@ -14,12 +14,15 @@ from ..field.memo import GridMemo
 from ..field.portals import NECK_CELLS
 from ..field.potential import Field
 from ..geometry.freespace import FreeSpace
+from ..geometry.necks import neck_waypoints
 from ..geometry.predicates import polyline_length
 from ..result import PlanResult, found_path, not_found
 from ..scenarios.params import FieldParams, Pruning
 from ..scenarios.scenario import Scenario
 from .join import shortest_union
-from .prune import TautMemo, neck_waypoints, prune, pull_through, tighten
+from .prune import prune
+from .pull import pull_through
+from .tighten import TautMemo, tighten
 
 _LINK_NECKS = 10.0  # neck points up to this many neck widths apart may be joined (a slit's two mouths)
 # A tight path at most this many times the straight start-goal distance (a lower bound on every
