@@ -27,10 +27,11 @@ from numba import njit
 from scipy.spatial import cKDTree
 
 from ..budget import UNLIMITED, Budget
-from ..field.portals import _sides
+from ..field.portals import nearest_seeing_nodes
 from ..field.potential import Field
 from ..geometry.freespace import FreeSpace
 from ..geometry.predicates import polyline_length
+from .chain import parent_chain
 from .dapf import DescentSetup
 from .heap import heap_pop, heap_push
 from .walk import padded_grid
@@ -61,7 +62,7 @@ def neck_graph(field: Field, points: np.ndarray, free_space: FreeSpace, link: fl
         def quadrant(k: np.ndarray, ni: np.ndarray, nj: np.ndarray) -> np.ndarray:
             return 2 * (xs[nj] >= points[k, 0]) + (ys[ni] >= points[k, 1])
 
-        sides = _sides(points, xs, ys, field.blocked, quadrant, free_space, check, min_keys=1)
+        sides = nearest_seeing_nodes(points, xs, ys, field.blocked, quadrant, free_space, check, min_keys=1)
         nodes = np.array([(k, i, j) for k, seen in sides.items() for i, j in seen], dtype=np.int64).reshape(-1, 3)
     pairs = cKDTree(points).query_pairs(link, output_type="ndarray").reshape(-1, 2) if len(points) else np.zeros((0, 2), int)
     if len(pairs):
@@ -124,12 +125,8 @@ def grid_shortest_path(setup: DescentSetup, start, goal, necks: NeckGraph | None
             heap_n = np.concatenate([heap_n, np.empty(len(heap_n), dtype=np.int64)])
     if state[_DONE] != _REACHED:
         return None
-    chain = [padded.goal]
-    while parent[chain[-1]] >= 0:
-        chain.append(int(parent[chain[-1]]))
-    chain.reverse()
     points: list = []
-    for n, u in enumerate(chain):
+    for n, u in enumerate(parent_chain(parent, padded.goal).tolist()):
         if n and via_of[u] >= 0:
             points.extend(vias[via_of[u]])
         if u >= size:

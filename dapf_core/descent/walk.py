@@ -15,6 +15,7 @@ from numba import njit
 
 from ..budget import UNLIMITED, Budget
 from ..field.potential import Field, goal_start_terms
+from .chain import parent_chain
 from .heap import heap_pop, heap_push
 from .trace import DescentFrom, DescentTrace, Escape
 
@@ -79,12 +80,8 @@ class PaddedGrid(NamedTuple):
 
     def chain(self, parent: np.ndarray) -> np.ndarray:
         """The (i, j) nodes from the start to the goal, following `parent` (the start's is < 0)."""
-        chain = [self.goal]
-        while parent[chain[-1]] >= 0:
-            chain.append(int(parent[chain[-1]]))
-        chain.reverse()
-        chain_arr = np.array(chain, dtype=np.int64)
-        return np.column_stack([chain_arr // self.width - 1, chain_arr % self.width - 1])
+        chain = parent_chain(parent, self.goal)
+        return np.column_stack([chain // self.width - 1, chain % self.width - 1])
 
 
 def padded_grid(field: Field, start: tuple[int, int], goal: tuple[int, int], portals=()) -> PaddedGrid:

@@ -59,7 +59,7 @@ def grid_portals(
         rx, ry = xs[nj] - points[k, 0], ys[ni] - points[k, 1]
         return (line[k, 0] * ry - line[k, 1] * rx > 0).astype(np.int64)
 
-    for k, nodes in _sides(points, xs, ys, blocked, side, free_space, check, min_keys=2).items():
+    for k, nodes in nearest_seeing_nodes(points, xs, ys, blocked, side, free_space, check, min_keys=2).items():
         portals.append((nodes[0], nodes[1], (tuple(points[k].tolist()),)))  # type: ignore[arg-type]
     return portals, merged_labels(labels, portals)
 
@@ -80,7 +80,7 @@ def route_passages(
     def label(k: np.ndarray, ni: np.ndarray, nj: np.ndarray) -> np.ndarray:
         return labels[ni, nj]
 
-    seen = _sides(route, xs, ys, blocked, label, free_space, check, min_keys=1) if len(xs) > 1 and len(ys) > 1 else {}
+    seen = nearest_seeing_nodes(route, xs, ys, blocked, label, free_space, check, min_keys=1) if len(xs) > 1 and len(ys) > 1 else {}
     start, goal = ends
     joined: dict[int, list[Node]] = {k: list(v) for k, v in seen.items()}
     if start is not None:
@@ -108,7 +108,7 @@ def route_passages(
     return passages, merged_labels(labels, passages), (start, goal), (lead_in, lead_out)
 
 
-def _sides(points, xs, ys, blocked, key, free_space, check, min_keys: int) -> dict[int, list[Node]]:
+def nearest_seeing_nodes(points, xs, ys, blocked, key, free_space, check, min_keys: int) -> dict[int, list[Node]]:
     """Per point seen from at least `min_keys` kinds of node (`key(point, i, j)`: a grid label,
     or a side of a neck): the nearest node of each kind around it that sees it by a free
     segment, from the first reach that shows that many."""

@@ -59,6 +59,11 @@ class EdgeGrid:
         return (self.vertices, self.next_index, self.prev_index, self.turn, self.pinch, self.origin[0],
                 self.origin[1], self.cell, self.shape[0], self.shape[1], self.cell_start, self.cell_edges)
 
+    def scratch(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(stamp, mark, cells): the scratch one kernel passes to every `segment_status` call."""
+        return (np.full(len(self.vertices), -1, dtype=np.int64), np.zeros(1, dtype=np.int64),
+                np.empty(self.shape[0] * self.shape[1], dtype=np.int64))
+
 
 def build_edge_grid(vertices: np.ndarray, next_index: np.ndarray, prev_index: np.ndarray, turn: np.ndarray,
                     pinch: np.ndarray) -> EdgeGrid:
@@ -124,20 +129,32 @@ def _column_range(x0, cell, cols, ax, bx, pad):
 
 
 @njit(cache=True, nogil=True)
+def cells_along(x0, y0, cell, rows, cols, ax, ay, bx, by, out):
+    """Write the numbers r * cols + c of the cells segment a-b may meet (padded for rounding)
+    into `out` (at least rows * cols long: each cell is listed once) and return their count.
+    The one walk over the edge grid's cells: bucketing edges and testing segments both use it."""
+    pad = _pad(x0, y0, cell, ax, ay, bx, by)
+    c0, c1 = _column_range(x0, cell, cols, ax, bx, pad)
+    n = 0
+    for c in range(c0, c1 + 1):
+        r0, r1 = _column_rows(x0, y0, cell, rows, cols, ax, ay, bx, by, c, pad)
+        for r in range(r0, r1 + 1):
+            out[n] = r * cols + c
+            n += 1
+    return n
+
+
+@njit(cache=True, nogil=True)
 def _bucket(verts, nxt, x0, y0, cell, rows, cols, cursor, out, write):
     """Count (write=False: cursor[cell] += 1) or list (write=True) each edge in the cells it may meet."""
+    cells = np.empty(rows * cols, dtype=np.int64)
     for e in range(len(verts)):
-        ax, ay = verts[e, 0], verts[e, 1]
-        bx, by = verts[nxt[e], 0], verts[nxt[e], 1]
-        pad = _pad(x0, y0, cell, ax, ay, bx, by)
-        c0, c1 = _column_range(x0, cell, cols, ax, bx, pad)
-        for c in range(c0, c1 + 1):
-            r0, r1 = _column_rows(x0, y0, cell, rows, cols, ax, ay, bx, by, c, pad)
-            for r in range(r0, r1 + 1):
-                k = r * cols + c
-                if write:
-                    out[cursor[k]] = e
-                cursor[k] += 1
+        n = cells_along(x0, y0, cell, rows, cols, verts[e, 0], verts[e, 1], verts[nxt[e], 0], verts[nxt[e], 1], cells)
+        for t in range(n):
+            k = cells[t]
+            if write:
+                out[cursor[k]] = e
+            cursor[k] += 1
 
 
 @njit(cache=True, nogil=True)
@@ -262,18 +279,20 @@ def _points_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_
 def _segments_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, cell_edges, a, b, ends_free, out):
     stamp = np.full(len(verts), -1, dtype=np.int64)
     mark = np.zeros(1, dtype=np.int64)
+    cells = np.empty(rows * cols, dtype=np.int64)
     for i in range(len(a)):
         out[i] = segment_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, cell_edges,
-                                a[i, 0], a[i, 1], b[i, 0], b[i, 1], ends_free, stamp, mark)
+                                a[i, 0], a[i, 1], b[i, 0], b[i, 1], ends_free, stamp, mark, cells)
 
 
 @njit(cache=True, nogil=True)
 def segment_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, cell_edges, ax, ay, bx, by,
-                   ends_free, stamp, mark):
+                   ends_free, stamp, mark, cells):
     """FREE / BLOCKED / UNSURE for one closed segment a-b (EdgeGrid.arrays() first, then the ends).
 
     `stamp` (one int64 per edge) and `mark` (an int64 counter array of one) dedupe edges seen
-    in several cells; pass the same pair to every call of one kernel.
+    in several cells; `cells` (rows * cols int64) is scratch for `cells_along`. Pass the same
+    three to every call of one kernel (`scratch`).
     """
     status = FREE
     for k in range(0 if ends_free else 2):
@@ -288,20 +307,16 @@ def segment_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_
         return status
     mark[0] += 1
     here = mark[0]
-    pad = _pad(x0, y0, cell, ax, ay, bx, by)
-    c0, c1 = _column_range(x0, cell, cols, ax, bx, pad)
-    for c in range(c0, c1 + 1):
-        r0, r1 = _column_rows(x0, y0, cell, rows, cols, ax, ay, bx, by, c, pad)
-        for r in range(r0, r1 + 1):
-            k = r * cols + c
-            for m in range(cell_start[k], cell_start[k + 1]):
-                e = cell_edges[m]
-                if stamp[e] == here:
-                    continue
-                stamp[e] = here
-                hit = _pair(verts, nxt, prv, turn, pinch, e, ax, ay, bx, by)
-                if hit == 1:
-                    return BLOCKED
-                if hit == UNSURE:
-                    status = UNSURE
+    for t in range(cells_along(x0, y0, cell, rows, cols, ax, ay, bx, by, cells)):
+        k = cells[t]
+        for m in range(cell_start[k], cell_start[k + 1]):
+            e = cell_edges[m]
+            if stamp[e] == here:
+                continue
+            stamp[e] = here
+            hit = _pair(verts, nxt, prv, turn, pinch, e, ax, ay, bx, by)
+            if hit == 1:
+                return BLOCKED
+            if hit == UNSURE:
+                status = UNSURE
     return status

@@ -142,13 +142,12 @@ class VisibilityGraph:
             entries = (np.empty(64, dtype=np.int64), np.empty(64, dtype=np.int64), np.empty(64, dtype=np.float64))
             count = np.zeros(2, dtype=np.int64)  # heap size, entries made
             counts = np.zeros(3, dtype=np.int64)  # expansions, tests, visible edges
-            stamp = np.full(len(grid.vertices), -1, dtype=np.int64)
-            mark = np.zeros(1, dtype=np.int64)
+            scratch = grid.scratch()
             state = 0
             while state == 0:
                 budget.check()
                 state, heap, entries = _astar(
-                    *grid.arrays(), stamp, mark, self.nodes, self.node_ring, self.node_pinch,
+                    *grid.arrays(), *scratch, self.nodes, self.node_ring, self.node_pinch,
                     np.ascontiguousarray(inside, dtype=np.int64), float(s[0]), float(s[1]), float(g[0]), float(g[1]),
                     float(bound), self._cache, keys[:, 0].copy(), keys[:, 1].copy(), values, score, parent, closed,
                     heap, entries, count, counts, _ROUND_POPS)
@@ -236,7 +235,7 @@ def _tangent(verts, nxt, prv, node_ring, node_pinch, k, nodes, wx, wy):
 
 
 @njit(cache=True, nogil=True)
-def _astar(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, cell_edges, stamp, mark,
+def _astar(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, cell_edges, stamp, mark, cells,
            nodes, node_ring, node_pinch, inside, sx, sy, gx, gy, bound, cache, doubt_u, doubt_v, doubt_free,
            score, parent, closed, heap, entries, count, counts, pops):
     """Up to `pops` pops of lazy A* (heuristic: the straight distance to g); state in the arrays.
@@ -274,7 +273,7 @@ def _astar(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, c
             if state == _UNKNOWN:
                 counts[1] += 1
                 status = segment_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start,
-                                        cell_edges, ux, uy, vx, vy, ends_free, stamp, mark)
+                                        cell_edges, ux, uy, vx, vy, ends_free, stamp, mark, cells)
                 state = _VISIBLE if status == FREE else _BLOCKED if status == BLOCKED else _DOUBT
                 if hi < n and len(cache):
                     cache[lo, hi] = state
