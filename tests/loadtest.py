@@ -118,6 +118,7 @@ def run_load(scenario, sessions: int = 20, seconds: float = 10.0, rate: float = 
     before = rss_mb()
     clients = [Client(k, url) for k in range(sessions)]
     probes: list[float] = []
+    served = 0  # page loads answered with the page
     try:
         # One at a time, so each client is known to own the session that appeared when it joined:
         # its drags must name that tab's scene (viser drops a message naming another tab's).
@@ -148,7 +149,7 @@ def run_load(scenario, sessions: int = 20, seconds: float = 10.0, rate: float = 
         while time.perf_counter() < t_end:
             t0 = time.perf_counter()
             with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=30) as response:
-                response.read()
+                served += response.status == 200 and b"<html" in response.read().lower()
             probes.append(time.perf_counter() - t0)
             time.sleep(0.5)
         for t in threads:
@@ -196,6 +197,8 @@ def run_load(scenario, sessions: int = 20, seconds: float = 10.0, rate: float = 
     return {
         "sessions_held": held, "events_sent": sum(c.sent for c in clients), "events_received": handled,
         "replans": replans, "sessions_with_own_last_state": correct, "errors": errors,
+        "http_probes": len(probes),
+        "http_probes_served": served,
         "http_probe_ms_max": max(probes) * 1000 if probes else math.nan,
         "http_probe_ms_median": sorted(probes)[len(probes) // 2] * 1000 if probes else math.nan,
         "rss_mb_before": before, "rss_mb_connected": connected, "rss_mb_after_drags": during,

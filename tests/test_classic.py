@@ -39,10 +39,12 @@ def is_local_minimum(field, point) -> bool:
 
 
 def test_classic_is_registered_after_the_graph_in_its_own_style():
-    assert PLANNER_NAMES[-1] == "classic" and PLANNER_NAMES.index("vg") == len(PLANNERS) - 2
+    assert PLANNER_NAMES.index("classic") > PLANNER_NAMES.index("vg")  # drawn over the optimum it is compared with
     classic = BY_NAME["classic"]
-    assert (classic.label, classic.color, classic.line, classic.run) == ("classic potential field", (240, 228, 66), "dotted",
-                                                                         "classic")
+    others = [p for p in PLANNERS if p.name != "classic"]
+    # A style of its own: no other planner shares its colour or its line, so the picture tells them apart.
+    assert all(p.color != classic.color for p in others) and all(p.line != classic.line for p in others)
+    assert "classic" in classic.label and plan(load_scenario(STATIC / "u_trap.json")).classic.stats["steps"] > 0
 
 
 @pytest.mark.parametrize("name", ["u_trap", "l_shape"])

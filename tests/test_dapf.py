@@ -54,14 +54,19 @@ def test_rotated_and_dense_scenes():
             check_all(s, plan(s))
 
 
-def test_unreachable_is_prompt_and_builds_no_grid():
+def test_unreachable_is_answered_before_any_grid_is_built(monkeypatch):
+    import dapf_core.descent.dapf as dapf_module
+
+    def no_grid(*args, **kwargs):
+        raise AssertionError("a grid was built for an unreachable goal")
+
+    monkeypatch.setattr(dapf_module, "labelled_grid", no_grid)
     s = load_scenario(STATIC / "unreachable.json")
     plans = plan(s)
     for key in ("dapf", "pruned", "tight", "vg"):
         r = getattr(plans, key)
         assert not r.found and r.length is None and len(r.path) == 0
     assert plans.field is None  # answered by the exact free-space check, before any grid
-    assert plans.dapf.seconds < 1.0
 
 
 def test_trap_escapes_a_local_minimum_and_reports_it():

@@ -3,7 +3,7 @@
 The textbook method: from the start, move to the lowest of the 8 neighbours while one is lower;
 stop where none is (a local minimum). It descends exactly DAPF's potential, on DAPF's grid:
 V_total = K_g r_g + K_r / r_r + sum K_o / r_o (eqs. 1-4, the same preset and gains, r_g measured
-from the goal's grid node; evaluated a tile at a time near the walk), so what tells the two
+from the goal's grid node; evaluated node by node as the walk goes), so what tells the two
 apart is the memory that lets DAPF climb out of a basin (dapf.py), and DAPF's portals through
 necks narrower than the grid, which the classic walk does not take. Where the attraction and the repulsion
 balance in front of an obstacle (a U, an L, the gap between two squares) the walk stops:

@@ -1,4 +1,5 @@
-"""A compiled binary min-heap of (key, id) pairs in two arrays, for the descent and the VG search.
+"""A compiled binary min-heap of (key, id) pairs in two arrays, for the descent, the grid's
+shortest path and the VG's A*.
 
 Ties on the key pop the smaller id first, as Python's heapq does with (key, id) tuples, so
 a compiled walk pops in the same order as a heapq one. The heap's size lives in count[0].

@@ -1,8 +1,8 @@
 """Getting the compiled inner loops ready: numba compiles them once after install, then loads them.
 
-The kernels (edgegrid.py, dapf.py, visibility.py, field.py, prune.py, heap.py) are compiled by
-numba on first use with `cache=True`, so later processes load machine code from `__pycache__`
-(or numba's user cache when the package directory is read-only). `prepare` plans two tiny
+Every kernel of the package (the functions decorated `@njit(cache=True)`) is compiled by numba
+on first use, so later processes load machine code from `__pycache__` (or numba's user cache
+when the package directory is read-only). `prepare` plans two tiny
 scenes that reach every kernel with the argument types real plans use, and calls `notice`
 once if numba really compiles (a first run after install or after a source change: seconds),
 never when it only loads its cache.
