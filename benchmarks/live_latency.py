@@ -73,7 +73,7 @@ def main() -> None:
                     continue
                 serial = session.serial
                 with done:
-                    done.wait_for(lambda: serial in shown, timeout=30)
+                    done.wait_for(lambda serial=serial: serial in shown, timeout=30)
                 latencies[kind].append(shown[serial] - t0)
                 time.sleep(0.05)
             session.replanner.idle(30)

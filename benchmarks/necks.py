@@ -2,7 +2,7 @@
 
     python benchmarks/necks.py [--scenes 100] [--seed 0] [--only slit,maze]
 
-Families (dapf_core/neck_scenes.py): walls with one slit (one ulp to a few units, straight or
+Families (dapf_core/scenarios/necks.py, registered in scenarios/families.py): walls with one slit (one ulp to a few units, straight or
 bent), thin-walled rooms with doors, pinches between nested obstacles, thin-walled mazes; all
 at random scales (1e-3 .. 1e6) and offsets (up to 1e7). Prints, per family: how often DAPF's
 `found` agrees with the exact free space's connectivity, tight / VG length (median, worst), on
@@ -28,14 +28,14 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from dapf_core.run.plan import plan  # noqa: E402
-from dapf_core.scenarios.necks import FAMILIES, neck_scene  # noqa: E402
+from dapf_core.scenarios.families import NECK_FAMILIES, family_scene  # noqa: E402
 from dapf_core.scenarios.random import random_scenario  # noqa: E402
 
 
 def measure(family: str, seeds: range) -> dict:
     agree, free, ratios, own, seconds, tight_s, obstacles, routed, grid = 0, 0, [], [], [], [], 0, 0, 0
     for seed in seeds:
-        s = neck_scene(family, seed)
+        s = family_scene(family, seed)
         plans = plan(s)
         connected = plans.free_space.connected(s.start, s.goal)
         agree += plans.dapf.found == connected
@@ -65,7 +65,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenes", type=int, default=100)
     parser.add_argument("--seed", type=int, default=0, help="first seed; scene k of a family uses seed + k")
-    parser.add_argument("--only", default=",".join(FAMILIES))
+    parser.add_argument("--only", default=",".join(NECK_FAMILIES))
     args = parser.parse_args(argv)
     print(f"load average before: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
     print("| family | scenes | found agrees | paths free | routed | tight/VG med | tight/VG worst | tight from grid "

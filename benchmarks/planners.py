@@ -32,7 +32,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from dapf_core.field.potential import FieldParams  # noqa: E402
 from dapf_core.geometry.freespace import build_free_space  # noqa: E402
 from dapf_core.run.plan import plan  # noqa: E402
-from dapf_core.scenarios.random import random_scenario  # noqa: E402
+from dapf_core.scenarios.families import family_scene  # noqa: E402
 from dapf_core.scenarios.scenario import load_scenario  # noqa: E402
 from dapf_core.visibility.graph import VisibilityGraph  # noqa: E402
 
@@ -41,10 +41,10 @@ TRAPS = ["u_trap", "wall_gap", "narrow_passage", "l_shape", "maze", "goal_touchi
 
 def families(scenes: int):
     for n in (50, 100, 150, 200):
-        yield f"paper N={n}", [random_scenario(n, 100 + k) for k in range(scenes)]
+        yield f"paper N={n}", [family_scene("paper", 100 + k, n) for k in range(scenes)]
     for n in (100, 200):
-        yield f"dense N={n}", [random_scenario(n, 200 + k, side=(20, 40)) for k in range(scenes)]
-    yield "rotated N=100", [random_scenario(100, 300 + k, rotated=True) for k in range(scenes)]
+        yield f"dense N={n}", [family_scene("dense", 200 + k, n) for k in range(scenes)]
+    yield "rotated N=100", [family_scene("rotated", 300 + k, 100) for k in range(scenes)]
     root = Path(__file__).resolve().parent.parent / "static_scenarios"
     yield "traps", [load_scenario(root / f"{t}.json") for t in TRAPS]
 
@@ -72,7 +72,7 @@ def main() -> None:
     print(f"{'family':<14} {'field':<6} {'raw med':>8} {'pruned med/max':>15} {'tight med/max':>14} {'minima':>7} "
           f"{'dapf ms':>8} {'vg ms':>7} {'cold ms':>8} {'drag ms':>8} {'epf ms':>8} {'epf/cold':>8} {'epf/dapf':>8} "
           f"{'jit ms':>8} {'jit/cold':>8} {'jit/dapf':>8}")
-    plan(random_scenario(5, 1))  # loads the compiled kernels once, outside every timing
+    plan(family_scene("paper", 1, 5))  # loads the compiled kernels once, outside every timing
     wanted = {f.strip() for f in args.only.split(",")} if args.only else None
     nan = float("nan")
     for name, scenes in families(args.scenes):

@@ -16,7 +16,7 @@ from dapf_core.field.memo import GridMemo
 from dapf_core.geometry.freespace import build_free_space
 from dapf_core.paths.pipeline import CERTIFIED, dapf_pipeline
 from dapf_core.run.plan import plan
-from dapf_core.scenarios.necks import FAMILIES, neck_scene
+from dapf_core.scenarios.families import NECK_FAMILIES, family_scene
 from dapf_core.scenarios.params import FieldParams
 from dapf_core.scenarios.random import random_scenario
 from dapf_core.scenarios.scenario import Scenario, scenario_from_dict
@@ -43,12 +43,12 @@ def check_complete(s: Scenario) -> None:
     assert plans.tight.length <= 1.10 * vg * (1 + 1e-9)
 
 
-@pytest.mark.parametrize("family", FAMILIES)
+@pytest.mark.parametrize("family", NECK_FAMILIES)
 @settings(max_examples=examples(100), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 2**32 - 1))
 def test_generated_neck_scenes_are_complete(family, seed):
     """10 scenes per family in the quick profile, 100 in the thorough one (make test)."""
-    check_complete(neck_scene(family, seed))
+    check_complete(family_scene(family, seed))
 
 
 def slit(x0: float, right: float, offset: float = 0.0) -> Scenario:
@@ -93,7 +93,7 @@ def test_tight_takes_the_near_door_from_the_grid(family, seed):
     """Scenes where the descents take a far door (their tight/VG 1.85, 1.82, 2.08, 1.77): tight
     is the grid's shortest path, pruned and tightened (within 1% of the VG), free by the exact
     test; `pruned` is still the descents' own."""
-    s = neck_scene(family, seed)
+    s = family_scene(family, seed)
     plans = plan(s)
     tight, vg = plans.tight, plans.vg
     assert tight.stats["descent_from"] == "grid" and tight.stats["descent_length"] > 1.5 * vg.length
@@ -111,7 +111,7 @@ def test_the_grid_candidate_does_not_ask_the_vg(family, seed, monkeypatch):
     """On scenes whose grid joins start and goal without the route's passages, DAPF's whole
     pipeline (both descents, pruning, tightening, the grid's shortest path) runs with the VG
     disabled and gives the same tight path."""
-    s = neck_scene(family, seed)
+    s = family_scene(family, seed)
     before = plan(s)
     assert not before.dapf.stats["routed"]
 

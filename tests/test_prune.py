@@ -4,8 +4,7 @@ import numpy as np
 import pytest
 
 from dapf_core.geometry.freespace import build_free_space
-from dapf_core.paths.tighten import _KEEP_B, _UNSURE_WAY
-from dapf_core.paths.tighten import _taut_candidate, _taut_candidate_exact, _taut_way
+from dapf_core.paths.tighten import _KEEP_B, _UNSURE_WAY, _taut_candidate, _taut_candidate_exact, _taut_way
 from dapf_core.scenarios.random import random_scenario
 from dapf_core.scenarios.scenario import load_scenario
 

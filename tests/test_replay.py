@@ -154,9 +154,9 @@ def test_a_tight_path_from_the_grid_is_told_apart_from_the_descents():
     """Maze seed 73: the descents take a far door; the stats box and the narration say that
     pruned is the goal's descent's and tight the grid's shortest path, with both lengths."""
     from dapf.style import stats_html
-    from dapf_core.scenarios.necks import neck_scene
+    from dapf_core.scenarios.families import family_scene
 
-    plans = plan(neck_scene("maze", 73), trace=True)
+    plans = plan(family_scene("maze", 73), trace=True)
     assert plans.tight.stats["descent_from"] == "grid" and plans.pruned.stats["descent_from"] == "goal"
     html = stats_html(plans)
     assert "pruned comes from <b>the goal's descent</b>, tight from <b>the grid's shortest path</b>" in html

@@ -14,7 +14,8 @@ ulp wide survives the mapping. Families:
   leaving a far opening so the pinch is a shortcut.
 - ``maze``: a perfect maze of thin walls on 4 x 4 to 10 x 10 cells, some walls ending a neck
   (ulps to 1 unit) short of the next one.
-Used by the generated tests and `benchmarks/necks.py`.
+Registered in families.py (with the paper's families); the generated tests and
+`benchmarks/necks.py` draw from there.
 """
 
 from __future__ import annotations
@@ -25,7 +26,6 @@ import numpy as np
 
 from .scenario import Scenario, scenario_from_dict, scenario_to_dict
 
-FAMILIES = ("slit", "rooms", "pinch", "maze")
 SIZE = 750.0
 
 
@@ -229,11 +229,3 @@ def _scene(name, f: _Frame, obstacles, start, goal, rng: np.random.Generator, cl
         "obstacles": [[list(v) for v in ring] for ring in obstacles],
     }
     return scenario_from_dict(scenario_to_dict(scenario_from_dict(doc, source=name)), source=name)
-
-
-def neck_scene(family: str, seed: int) -> Scenario:
-    """One seeded scene of a family (see FAMILIES)."""
-    build = {"slit": slit_scene, "rooms": rooms_scene, "pinch": pinch_scene, "maze": maze_scene}.get(family)
-    if build is None:
-        raise ValueError(f"family: unknown {family!r} (known: {', '.join(FAMILIES)})")
-    return build(seed)
