@@ -12,9 +12,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from dapf_core.budget import UNLIMITED
-from dapf_core.field.memo import GridMemo
 from dapf_core.geometry.freespace import build_free_space
-from dapf_core.paths.pipeline import CERTIFIED, dapf_pipeline
+from dapf_core.paths.pipeline import CERTIFIED, PipelineMemo, dapf_pipeline
 from dapf_core.run.plan import plan
 from dapf_core.scenarios.families import NECK_FAMILIES, family_scene
 from dapf_core.scenarios.params import FieldParams
@@ -119,7 +118,7 @@ def test_the_grid_candidate_does_not_ask_the_vg(family, seed, monkeypatch):
         raise AssertionError("DAPF asked the visibility graph")
 
     monkeypatch.setattr(visibility.VisibilityGraph, "shortest_path", refuse)
-    _, _, _, tight = dapf_pipeline(s, build_free_space(s), FieldParams.from_scenario(s), GridMemo(), "tight", UNLIMITED)
+    _, _, _, tight = dapf_pipeline(s, build_free_space(s), FieldParams.from_scenario(s), PipelineMemo(), "tight", UNLIMITED)
     assert tight.stats["descent_from"] == "grid"
     np.testing.assert_array_equal(tight.path, before.tight.path)
 

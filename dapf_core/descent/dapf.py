@@ -89,8 +89,18 @@ class DescentSetup(NamedTuple):
         return np.vstack([start, self.lead_in, walk, self.lead_out, goal])
 
 
+class DescentMemo(GridMemo):
+    """A GridMemo plus the exact route a routed descent follows and the graph it came from (the
+    descent from the goal reuses the start's route, reversed)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.route: tuple[tuple, np.ndarray] | None = None  # (start, goal) and the exact route between them
+        self.route_graph: VisibilityGraph | None = None
+
+
 def dapf_plan(
-    scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: GridMemo | None = None,
+    scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: DescentMemo | None = None,
     budget: Budget = UNLIMITED, trace: DescentFrom | None = None,
 ) -> tuple[PlanResult, Field | None]:
     """Field + descent on one grid (`dapf_descent` without its setup)."""
@@ -99,7 +109,7 @@ def dapf_plan(
 
 
 def dapf_descent(
-    scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: GridMemo | None = None,
+    scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: DescentMemo | None = None,
     budget: Budget = UNLIMITED, trace: DescentFrom | None = None,
 ) -> tuple[PlanResult, Field | None, DescentSetup | None]:
     """Field + descent on one grid, with passages (portals.py) where it does not resolve a neck.
@@ -119,7 +129,7 @@ def dapf_descent(
         return not_found("goal is not reachable from start", time.perf_counter() - t0, local_minima=0), None, None
     if tuple(start) == tuple(goal):  # already there: no grid, no walk
         return found_path(np.array([start, goal], dtype=float), time.perf_counter() - t0, local_minima=0, minima=[]), None, None
-    memo = memo if memo is not None else GridMemo()
+    memo = memo if memo is not None else DescentMemo()
     dh, why = memo.spacing_of(params, lambda: rule_dh(scenario, free_space, params))
     budget.check()
     xs, ys, blocked, labels = memo.grid_of(dh, partial(labelled_grid, scenario, free_space, dh))
@@ -164,7 +174,7 @@ def dapf_descent(
     return (replace(result, traces=(recorded,)) if recorded is not None else result), field, setup
 
 
-def _route(free_space: FreeSpace, memo: GridMemo, start, goal, budget: Budget) -> np.ndarray:
+def _route(free_space: FreeSpace, memo: DescentMemo, start, goal, budget: Budget) -> np.ndarray:
     """The exact shortest free path start -> goal (the visibility graph and the last route
     kept in `memo`: the descent from the goal reuses the start's, reversed)."""
     key = (tuple(map(float, start)), tuple(map(float, goal)))

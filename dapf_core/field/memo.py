@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
 
 import numpy as np
 
@@ -14,7 +13,9 @@ from .grid import Grid
 class GridMemo:
     """The DAPF work that depends only on bounds, obstacles and parameters, kept across plans
     (one per PlanCache, emptied with it): grid spacings, grids, portals, perimeter points and
-    obstacle terms. Each `*_of` method returns the kept value or computes and keeps it.
+    obstacle terms. Each `*_of` method returns the kept value or computes and keeps it. The
+    layers above keep their own state in subclasses (descent/dapf.py's DescentMemo, the
+    pipeline's PipelineMemo), so none of it is parked here.
     """
 
     def __init__(self) -> None:
@@ -23,10 +24,6 @@ class GridMemo:
         self._portals: dict[float, tuple[list, np.ndarray]] = {}
         self._points: dict[tuple[float, int | None], tuple[np.ndarray, int]] = {}
         self._terms: dict[tuple, np.ndarray] = {}
-        self.route: tuple[tuple, np.ndarray] | None = None  # (start, goal) and the exact route between them
-        self.route_graph: Any = None  # the VisibilityGraph the route came from (kept for the goal's descent)
-        self.necks: dict[float, np.ndarray] = {}  # neck waypoints for pull-through, by neck width
-        self.neck_graphs: dict[tuple, Any] = {}  # neck points as grid vertices (gridpath.py), by grid
 
     def spacing_of(self, params: FieldParams, compute: Callable[[], tuple[float, str]]) -> tuple[float, str]:
         """(dh, why) for these parameters' dh and cell cap."""

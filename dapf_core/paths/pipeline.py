@@ -8,9 +8,8 @@ from dataclasses import replace
 import numpy as np
 
 from ..budget import Budget
-from ..descent.dapf import dapf_descent, dapf_plan
-from ..descent.gridpath import grid_shortest_path, neck_graph
-from ..field.memo import GridMemo
+from ..descent.dapf import DescentMemo, dapf_descent, dapf_plan
+from ..descent.gridpath import NeckGraph, grid_shortest_path, neck_graph
 from ..field.portals import NECK_CELLS
 from ..field.potential import Field
 from ..geometry.freespace import FreeSpace
@@ -30,8 +29,18 @@ _LINK_NECKS = 10.0  # neck points up to this many neck widths apart may be joine
 CERTIFIED = 1.05
 
 
+class PipelineMemo(DescentMemo):
+    """A DescentMemo plus what the post-processing keeps with the obstacles: the neck waypoints
+    for pull-through (by neck width) and those points as grid vertices (by grid)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.necks: dict[float, np.ndarray] = {}
+        self.neck_graphs: dict[tuple, NeckGraph] = {}
+
+
 def dapf_pipeline(
-    scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: GridMemo, pruning: Pruning, budget: Budget,
+    scenario: Scenario, free_space: FreeSpace, params: FieldParams, memo: PipelineMemo, pruning: Pruning, budget: Budget,
     trace: bool = False,
 ) -> tuple[PlanResult, Field | None, PlanResult, PlanResult]:
     """DAPF (one or two descents) with its pruning and tightening, all within one budget.

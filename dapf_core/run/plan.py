@@ -7,9 +7,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from ..field.memo import GridMemo
 from ..field.potential import Field
 from ..geometry.freespace import FreeSpace, build_free_space
+from ..paths.pipeline import PipelineMemo
 from ..result import PlanResult
 from ..scenarios.params import FieldParams, Pruning, check_pruning
 from ..scenarios.scenario import Scenario
@@ -54,17 +54,17 @@ class PlanCache:
         self._key: tuple | None = None
         self.free_space: FreeSpace | None = None
         self.graph: VisibilityGraph | None = None
-        self.grids = GridMemo()
+        self.grids = PipelineMemo()
         self.hits = 0  # plans that reused everything (tests read it)
 
-    def prepare(self, scenario: Scenario) -> tuple[FreeSpace, VisibilityGraph, GridMemo]:
+    def prepare(self, scenario: Scenario) -> tuple[FreeSpace, VisibilityGraph, PipelineMemo]:
         """The free space, graph and grid memo of `scenario`'s obstacles (rebuilt when they changed)."""
         key = (tuple(scenario.bounds), scenario.obstacles)
         if key != self._key or self.free_space is None or self.graph is None:
             self._key = key
             self.free_space = build_free_space(scenario)
             self.graph = VisibilityGraph(self.free_space)
-            self.grids = GridMemo()
+            self.grids = PipelineMemo()
             self.grids.route_graph = self.graph  # DAPF's routed passages search the same graph
         else:
             self.hits += 1
@@ -99,7 +99,7 @@ def plan(
     if cache is not None:
         free_space, graph, memo = cache.prepare(scenario)
     else:
-        free_space, graph, memo = build_free_space(scenario), None, GridMemo()  # the second descent reuses the grid
+        free_space, graph, memo = build_free_space(scenario), None, PipelineMemo()  # the second descent reuses the grid
     done: dict[str, RunOutput] = {}  # each run sees the runs before it (classic descends DAPF's field)
     ctx = PlanContext(scenario, free_space, params, pruning, time_limit, memo, graph, time.perf_counter() - t0, done,
                       trace)

@@ -17,9 +17,8 @@ from typing import Any, Literal
 
 from ..budget import Budget, TimeLimitReached
 from ..descent.classic import classic_plan
-from ..field.memo import GridMemo
 from ..geometry.freespace import FreeSpace
-from ..paths.pipeline import dapf_pipeline
+from ..paths.pipeline import PipelineMemo, dapf_pipeline
 from ..result import PlanResult, not_found
 from ..scenarios.params import FieldParams, Pruning
 from ..scenarios.scenario import Scenario
@@ -39,7 +38,7 @@ class PlanContext:
     params: FieldParams
     pruning: Pruning
     time_limit: float | None
-    memo: GridMemo
+    memo: PipelineMemo
     graph: VisibilityGraph | None
     build_seconds: float
     earlier: Mapping[str, RunOutput] = dataclass_field(default_factory=dict)
