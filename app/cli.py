@@ -230,7 +230,8 @@ def _bench(args: argparse.Namespace) -> int:
         if problem:
             return _error(f"--counts: {problem}")
 
-    from dapf_core.experiment.bench import CSV_NAME, REPORT_NAME, run_bench
+    from dapf_core.experiment.bench import run_bench
+    from dapf_core.experiment.runs import CSV_NAME, REPORT_NAME
 
     out = Path(args.out)
     bar = None

@@ -7,7 +7,9 @@ import statistics
 import pytest
 
 from dapf.cli import main
-from dapf_core.experiment.bench import CSV_NAME, PLOTS, REPORT_NAME, run_bench
+from dapf_core.experiment.bench import run_bench
+from dapf_core.experiment.report import PLOTS
+from dapf_core.experiment.runs import CSV_NAME, REPORT_NAME
 from dapf_core.run.planners import PLANNER_NAMES
 
 from .conftest import STALLS
@@ -137,7 +139,7 @@ def test_report_sets_dapf_beside_the_classic_field(tiny):
 
 
 def test_contrast_counts_scene_by_scene():
-    from dapf_core.experiment.bench import classic_contrast, contrast
+    from dapf_core.experiment.report import classic_contrast, contrast
 
     rows = [{"n": 5, "scene": f"s{k}", "planner": p, "found": f} for k, (d, c) in enumerate([(True, False), (True, True), (False, True)])
             for p, f in (("dapf", d), ("classic", c))]
