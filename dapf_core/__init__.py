@@ -8,9 +8,15 @@ The public API, imported on first use so that `import dapf_core` stays cheap::
 
 `plan(scenario, params=None, *, pruning="tight", time_limit=None, cache=None) -> Plans` runs
 every registered planner (`PLANNERS`); `Plans` maps each name to a `PlanResult` (found, path,
-length, seconds, stats, reason). Scenarios are loaded, parsed and saved as JSON, or generated
-in the paper's setting with `random_scenario`; invalid input raises `ScenarioError` (source,
-field, problem) and invalid parameters `ParameterError` (field, problem).
+length, seconds, stats, reason) and carries the `Field` DAPF descended and, with `trace=True`,
+each descent's `DescentTrace`. Scenarios are loaded, parsed and saved as JSON, edited by pure
+functions (`translate_obstacle`, `add_square`, ...), or drawn from seeded families
+(`family_scene`, `random_scenario`); invalid input raises `ScenarioError` (source, field,
+problem) and invalid parameters `ParameterError` (field, problem). The building blocks are
+public too: `build_free_space` -> `FreeSpace` (the exact free space and its segment test),
+`VisibilityGraph`, `compute_field`. The sub-packages follow the data flow: scenarios ->
+geometry -> field -> descent -> paths, with visibility beside them, run/ on top and
+experiment/ (the paper's benchmark) over that; `reference/` holds the textbook versions.
 """
 
 from __future__ import annotations
@@ -20,42 +26,76 @@ from typing import TYPE_CHECKING, Any
 
 __version__ = "0.2.0"
 
-_EXPORTS = {
-    "plan": "run.plan", "Plans": "run.plan", "PlanCache": "run.plan",
-    "PlanResult": "result",
-    "FieldParams": "scenarios.params", "FieldPreset": "scenarios.params", "Pruning": "scenarios.params",
-    "ParameterError": "scenarios.params",
-    "FIELD_PRESETS": "scenarios.params", "PRUNING_OPTIONS": "scenarios.params",
-    "Scenario": "scenarios.scenario", "ScenarioError": "scenarios.scenario", "load_scenario": "scenarios.scenario",
-    "parse_scenario": "scenarios.scenario", "save_scenario": "scenarios.scenario", "dump_scenario": "scenarios.scenario",
-    "random_scenario": "scenarios.random",
-    "PLANNERS": "run.planners", "Planner": "run.planners",
-    "bundled_scenarios": "scenarios.bundled", "bundled_scenario": "scenarios.bundled",
+_MODULES = {
+    "run.plan": ("plan", "Plans", "PlanCache"),
+    "run.planners": ("PLANNERS", "Planner", "PlanContext", "RunOutput"),
+    "run.compiled": ("prepare_compiled",),
+    "result": ("PlanResult",),
+    "budget": ("Budget", "TimeLimitReached"),
+    "scenarios.params": ("FieldParams", "FieldPreset", "Pruning", "ParameterError", "FIELD_PRESETS", "PRUNING_OPTIONS",
+                         "check_pruning"),
+    "scenarios.scenario": ("Scenario", "ScenarioError", "load_scenario", "parse_scenario", "save_scenario", "dump_scenario"),
+    "scenarios.edit": ("translate_obstacle", "remove_obstacle", "clear_obstacles", "add_square", "default_square_side",
+                       "free_spot"),
+    "scenarios.random": ("random_scenario", "placement_problem"),
+    "scenarios.families": ("FAMILIES", "Family", "family_scene"),
+    "scenarios.bundled": ("bundled_scenarios", "bundled_scenario", "DEFAULT_SCENARIO"),
+    "geometry.freespace": ("FreeSpace", "build_free_space"),
+    "field.potential": ("Field", "compute_field"),
+    "descent.trace": ("DescentTrace", "Escape"),
+    "visibility.graph": ("VisibilityGraph", "GraphLayer"),
+    "experiment.bench": ("run_bench",),
+    "experiment.runs": ("CSV_NAME", "REPORT_NAME"),
 }
-__all__ = [
-    "FIELD_PRESETS", "PLANNERS", "PRUNING_OPTIONS", "FieldParams", "FieldPreset", "ParameterError", "PlanCache",
-    "PlanResult", "Planner", "Plans", "Pruning", "Scenario", "ScenarioError", "__version__", "bundled_scenario",
-    "bundled_scenarios", "dump_scenario", "load_scenario", "parse_scenario", "plan", "random_scenario", "save_scenario",
+_EXPORTS = {name: module for module, names in _MODULES.items() for name in names}
+_RENAMED = {"prepare_compiled": "prepare"}  # public name -> the module's own name
+__all__ = [  # the public names: every key of _EXPORTS and the version (tests/test_packaging.py checks)
+    "Budget", "CSV_NAME", "DEFAULT_SCENARIO", "DescentTrace", "Escape", "FAMILIES", "FIELD_PRESETS", "Family",
+    "Field", "FieldParams", "FieldPreset", "FreeSpace", "GraphLayer", "PLANNERS", "PRUNING_OPTIONS",
+    "ParameterError", "PlanCache", "PlanContext", "PlanResult", "Planner", "Plans", "Pruning", "REPORT_NAME",
+    "RunOutput", "Scenario", "ScenarioError", "TimeLimitReached", "VisibilityGraph", "__version__", "add_square",
+    "build_free_space", "bundled_scenario", "bundled_scenarios", "check_pruning", "clear_obstacles", "compute_field",
+    "default_square_side", "dump_scenario", "family_scene", "free_spot", "load_scenario", "parse_scenario",
+    "placement_problem", "plan", "prepare_compiled", "random_scenario", "remove_obstacle", "run_bench",
+    "save_scenario", "translate_obstacle",
 ]
 
 if TYPE_CHECKING:
+    from .budget import Budget, TimeLimitReached
+    from .descent.trace import DescentTrace, Escape
+    from .experiment.bench import run_bench
+    from .experiment.runs import CSV_NAME, REPORT_NAME
+    from .field.potential import Field, compute_field
+    from .geometry.freespace import FreeSpace, build_free_space
     from .result import PlanResult
+    from .run.compiled import prepare as prepare_compiled
     from .run.plan import PlanCache, Plans, plan
-    from .run.planners import PLANNERS, Planner
-    from .scenarios.bundled import bundled_scenario, bundled_scenarios
-    from .scenarios.params import FIELD_PRESETS, PRUNING_OPTIONS, FieldParams, FieldPreset, ParameterError, Pruning
-    from .scenarios.random import random_scenario
+    from .run.planners import PLANNERS, PlanContext, Planner, RunOutput
+    from .scenarios.bundled import DEFAULT_SCENARIO, bundled_scenario, bundled_scenarios
+    from .scenarios.edit import add_square, clear_obstacles, default_square_side, free_spot, remove_obstacle, translate_obstacle
+    from .scenarios.families import FAMILIES, Family, family_scene
+    from .scenarios.params import (
+        FIELD_PRESETS,
+        PRUNING_OPTIONS,
+        FieldParams,
+        FieldPreset,
+        ParameterError,
+        Pruning,
+        check_pruning,
+    )
+    from .scenarios.random import placement_problem, random_scenario
     from .scenarios.scenario import Scenario, ScenarioError, dump_scenario, load_scenario, parse_scenario, save_scenario
+    from .visibility.graph import GraphLayer, VisibilityGraph
 
 
 def __getattr__(name: str) -> Any:
     module = _EXPORTS.get(name)
     if module is None:
         raise AttributeError(f"module 'dapf_core' has no attribute {name!r}")
-    value = getattr(import_module(f".{module}", __name__), name)
+    value = getattr(import_module(f".{module}", __name__), _RENAMED.get(name, name))
     globals()[name] = value
     return value
 
 
 def __dir__() -> list[str]:
-    return sorted(__all__)
+    return __all__

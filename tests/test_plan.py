@@ -65,3 +65,16 @@ def test_a_thousand_obstacles_plan_end_to_end():
     assert plans.tight.length <= 1.02 * plans.vg.length
     moved = s.with_changes(start=(s.start[0] + 3.0, s.start[1] + 2.0))
     same_plans(plan(moved, cache=cache), plan(moved))
+
+
+def test_the_facade_names_every_public_name_once_and_each_resolves():
+    import dapf_core
+
+    assert dapf_core.__all__ == sorted([*dapf_core._EXPORTS, "__version__"])
+    for name in dapf_core.__all__:
+        assert getattr(dapf_core, name) is not None, name
+    # What results carry is public: a plan's field, free space and graph types are the facade's own.
+    plans = dapf_core.plan(dapf_core.bundled_scenario("u_trap"), trace=True)
+    assert isinstance(plans.field, dapf_core.Field)
+    assert isinstance(plans.dapf.traces[0], dapf_core.DescentTrace)
+    assert isinstance(plans.free_space, dapf_core.FreeSpace) and isinstance(plans.graph, dapf_core.VisibilityGraph)
