@@ -13,8 +13,8 @@ seen from neither side as one neck) is a way through. Pruned and tightened, that
 It is Dijkstra's search ordered by distance plus the straight distance to the goal's node (A*:
 that bound is consistent here, no edge being shorter than the segment between its ends), so it
 settles an ellipse around start and goal rather than the whole grid. Compiled (`_search`) and
-run in slices with the budget checked between them, like the descent: Python would spend
-microseconds per node on a grid of 1e5 - 1e6 nodes.
+run in slices with the budget checked between them, like the descent (the README's Measured
+section gives what compiling it buys).
 """
 
 from __future__ import annotations
