@@ -1,7 +1,7 @@
-"""Descent traces: what the compiled walk records agrees with an independent replay of Fig. 2,
-holds the raw path in order, counts the escapes the result reports and places them in the traps."""
+"""Descent traces: what the compiled walk records agrees with the library's plain reading of Fig. 2
+(dapf_core/reference/descent.py), holds the raw path in order, counts the escapes the result
+reports and places them in the traps."""
 
-import heapq
 import json
 import subprocess
 import sys
@@ -11,45 +11,14 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from shapely.geometry import Point, Polygon
 
-from dapf_core.dapf import attach_node
-from dapf_core.field import Field
+from dapf_core.dapf import attach_node, dapf_descent
+from dapf_core.field import Field, FieldParams
 from dapf_core.generate import random_scenario
 from dapf_core.plan import plan
+from dapf_core.reference import dapf_descent as reference_descent
 from dapf_core.scenario import load_scenario
 
 from .conftest import STATIC, examples
-
-
-def reference_walk(potential: np.ndarray, start: tuple[int, int], goal: tuple[int, int]):
-    """Fig. 2 with memory in plain Python (heapq, ties by padded node number as the compiled heap):
-    returns the (ix, iy) visits in order and, per visit, the step of its parent."""
-    ny, nx = potential.shape
-    width = nx + 2
-
-    def padded(i, j):
-        return (i + 1) * width + j + 1
-
-    parent = {padded(*start): -1}
-    heap = [(potential[start], padded(*start))]
-    step_of: dict[int, int] = {}
-    visits, parents = [], []
-    while heap:
-        _, u = heapq.heappop(heap)
-        i, j = u // width - 1, u % width - 1
-        step_of[u] = len(visits)
-        visits.append((j, i))
-        parents.append(step_of[parent[u]] if parent[u] >= 0 else -1)
-        if (i, j) == goal:
-            break
-        for di, dj in ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1)):
-            w = u + di * width + dj
-            if w in parent:
-                continue
-            parent[w] = u
-            a, b = i + di, j + dj
-            if 0 <= a < ny and 0 <= b < nx and np.isfinite(potential[a, b]):
-                heapq.heappush(heap, (potential[a, b], w))
-    return np.array(visits), np.array(parents)
 
 
 def traced(scenario):
@@ -59,7 +28,7 @@ def traced(scenario):
     return plans, by_source
 
 
-@pytest.mark.parametrize("name", ["u_trap", "l_shape", "paper_n50", "maze"])
+@pytest.mark.parametrize("name", ["u_trap", "l_shape", "paper_n50", "maze", "pinch_wall", "empty"])
 def test_the_trace_is_the_walk_of_fig2_step_by_step(name):
     scenario = load_scenario(STATIC / f"{name}.json")
     plans, traces = traced(scenario)
@@ -67,9 +36,11 @@ def test_the_trace_is_the_walk_of_fig2_step_by_step(name):
     trace = traces["start"]
     s = attach_node(field, plans.free_space, scenario.start)
     g = attach_node(field, plans.free_space, scenario.goal)
-    if plans.dapf.stats.get("routed") or field.obstacle_term is None:
-        pytest.skip("passages or no obstacle term: the plain reference does not apply")
-    visits, parents = reference_walk(field.potential, s, g)
+    setup = dapf_descent(scenario, plans.free_space, FieldParams.from_scenario(scenario))[2]  # its passages
+    assert setup is not None and (setup.start, setup.goal) == (s, g)
+    ref = reference_descent(field.potential, s, g, [(a, b) for a, b, _ in setup.passages])
+    visits = np.array([(j, i) for i, j in ref.visits])  # the trace's nodes are (ix, iy)
+    parents = np.array(ref.parents)
     assert tuple(trace.visits[0]) == (s[1], s[0])  # it starts at the start's node
     assert trace.reached and tuple(trace.visits[-1]) == (g[1], g[0])
     np.testing.assert_array_equal(trace.visits, visits)
