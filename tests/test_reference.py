@@ -30,7 +30,7 @@ from .conftest import STATIC, assert_path_valid, examples
 
 BUNDLED = sorted(p.stem for p in STATIC.glob("*.json"))
 ROUTED = [("slit", 2), ("slit", 4), ("rooms", 1), ("rooms", 10)]  # start and goal joined by route passages
-NECKS = [("slit", 0), ("slit", 9), ("rooms", 0), ("pinch", 3), ("pinch", 11), ("maze", 4)]  # neck portals only
+NECKS = [("slit", 0), ("slit", 9), ("rooms", 0), ("pinch", 8), ("pinch", 11), ("maze", 5), ("maze", 10)]  # neck portals only
 
 
 def descent_of(scenario, backwards: bool = False):
@@ -76,7 +76,7 @@ def check_descent(scenario, backwards: bool = False):
     np.testing.assert_array_equal(nodes, np.array(ref.path()))
     assert visited == len(ref.visits) and len(minima) == len(ref.minima) == result.stats["local_minima"]
     np.testing.assert_array_equal(minima.reshape(-1, 2), np.array([m.x_l for m in ref.minima]).reshape(-1, 2))
-    return result, setup
+    return result, setup, ref
 
 
 @pytest.mark.parametrize("name", BUNDLED)
@@ -89,22 +89,30 @@ def test_descent_from_the_goal_is_fig2_too(name):
     check_descent(load_scenario(STATIC / f"{name}.json"), backwards=True)
 
 
+def crossings(setup: DescentSetup, ref: reference.Descent) -> int:
+    """How many passages the reference's path steps across (0: the case would not test them)."""
+    path = ref.path()
+    steps = set(zip(path[:-1], path[1:]))
+    return sum((a, b) in steps or (b, a) in steps for a, b in pairs(setup.passages))
+
+
 @pytest.mark.parametrize(("family", "seed"), ROUTED)
 def test_routed_descents_are_fig2_with_route_passages(family, seed):
-    result, setup = check_descent(neck_scene(family, seed))
-    assert result.stats["routed"] and setup.passages
+    result, setup, ref = check_descent(neck_scene(family, seed))
+    assert result.stats["routed"] and crossings(setup, ref) >= 1
 
 
 @pytest.mark.parametrize(("family", "seed"), NECKS)
 def test_descents_through_neck_portals_are_fig2(family, seed):
-    result, setup = check_descent(neck_scene(family, seed))
-    assert not result.stats["routed"] and setup.passages
-    ref = reference.dapf_descent(setup.field.potential, setup.start, setup.goal, pairs(setup.passages))
-    path = ref.path()
-    steps = set(zip(path[:-1], path[1:]))
-    took = [p for p in pairs(setup.passages) if p in steps or p[::-1] in steps]
-    alone = reference.dapf_descent(setup.field.potential, setup.start, setup.goal)
-    assert took or alone.reached, "the passages make no difference here: a poor case"
+    result, setup, ref = check_descent(neck_scene(family, seed))
+    assert not result.stats["routed"] and crossings(setup, ref) >= 1
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_descents_of_seeded_random_scenes_are_fig2(seed):
+    scenario = random_scenario(60, seed=seed, rotated=seed == 2)
+    check_descent(scenario)
+    check_descent(scenario, backwards=True)
 
 
 def random_field(seed: int, ny: int, nx: int, tied: bool) -> Field:
