@@ -75,8 +75,8 @@ def dapf_descent(V: np.ndarray, x_s: Node, x_T: Node, passages: Iterable[tuple[N
 
     across: dict[Node, list[Node]] = {}  # a passage's end -> the nodes at its other ends
     for a, b in passages:
-        across.setdefault(tuple(a), []).append(tuple(b))  # type: ignore[arg-type]
-        across.setdefault(tuple(b), []).append(tuple(a))  # type: ignore[arg-type]
+        across.setdefault(a, []).append(b)
+        across.setdefault(b, []).append(a)
 
     visits: list[Node] = []
     parents: list[int] = []
