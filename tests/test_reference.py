@@ -6,6 +6,7 @@ pruning: the same kept waypoints; the grid's A*: the same path (ties are determi
 the lower vertex number first), its length checked against scipy's Dijkstra. On the bundled
 scenes, neck scenes that route, and random grids with ties and random passages."""
 
+import doctest
 from dataclasses import replace
 
 import numpy as np
@@ -152,6 +153,12 @@ def test_descent_on_random_grids_with_ties_and_passages(seed, tied, ny, nx, n_po
 
 
 # The classic walk
+
+
+def test_the_students_first_experiment_runs_as_written():
+    """The example in dapf_core/reference/__init__.py: the classic walk sticks in the U, DAPF escapes."""
+    failed, tried = doctest.testmod(reference, verbose=False)
+    assert tried >= 8 and failed == 0
 
 
 @pytest.mark.parametrize("name", ["u_trap", "l_shape", "maze", "paper_n50", "narrow_passage", "wall_gap", "empty"])

@@ -16,7 +16,23 @@ order of the paper:
 
 They take plain arrays, tuples and callables (a potential grid, a blocked mask, nodes, node
 pairs, a `segment_free(a, b)` test) and return plain data; nothing here imports the rest of
-dapf_core.
+dapf_core. A first experiment: a U of obstacle points open towards the start, where the
+classic walk gets stuck and DAPF climbs out (tests/test_reference.py runs it)::
+
+    >>> import numpy as np
+    >>> from dapf_core import reference
+    >>> xs = ys = np.arange(41) * 0.25  # node (i, j) sits at (xs[j], ys[i])
+    >>> wall = [(x, 3.0) for x in xs[16:25]] + [(6.0, y) for y in ys[12:29]] + [(x, 7.0) for x in xs[16:25]]
+    >>> V = reference.potential(xs, ys, goal=(9.0, 5.0), start=(1.0, 5.0), obstacle_points=wall,
+    ...                         K_g=1.0, K_r=0.1, K_o=0.05, r_min=0.125)
+    >>> for x, y in wall:
+    ...     V[round(y / 0.25), round(x / 0.25)] = np.inf  # the wall itself is blocked
+    >>> walk, reached = reference.classic_walk(V, (20, 4), (20, 36))  # from (1, 5) to (9, 5)
+    >>> reached, walk[-1]  # stuck inside the U, at (5.5, 5)
+    (False, (20, 22))
+    >>> descent = reference.dapf_descent(V, (20, 4), (20, 36))
+    >>> descent.reached, [m.x_l for m in descent.minima]  # the same minimum, escaped
+    (True, [(20, 22)])
 """
 
 from .classic import classic_walk, potential
