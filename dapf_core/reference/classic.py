@@ -7,7 +7,9 @@ without lines 7-9, and without their memory: DAPF's descent (descent.py) differs
 what it does at the local minimum.
 
 `potential` is the field both walk on: V_total = V_g + V_r + V_o (eqs. 1-4), written as the
-direct sum over the obstacles' perimeter points.
+direct sum over the obstacles' perimeter points. dapf_core.field computes the same sum as a
+convolution (preset "paper"; the default "short" preset cuts each 1/r off after a few cells),
+with gains from eqs. 7-9.
 """
 
 from __future__ import annotations
@@ -44,7 +46,7 @@ def potential(xs: np.ndarray, ys: np.ndarray, goal, start, obstacle_points, K_g:
               r_min: float) -> np.ndarray:
     """V_total (ny, nx) at the nodes (xs[j], ys[i]) (eq. 4): V_g = K_g r_g (eq. 1) pulls to the
     goal, V_o = K_o / r_o (eq. 2) pushes from each obstacle perimeter point, V_r = K_r / r_r
-    (eq. 3) from the start. Distances below r_min count as r_min (no division by zero)."""
+    (eq. 3) from the start. r_o and r_r below r_min count as r_min (no division by zero)."""
     V = np.zeros((len(ys), len(xs)))
     for i, y in enumerate(ys):
         for j, x in enumerate(xs):
