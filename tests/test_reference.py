@@ -293,9 +293,10 @@ def test_grid_search_is_a_star_over_the_grid_passages_and_necks(case):
     assert found is not None
     world = np.vstack([scenario.start, setup.lead_in, found.points, setup.lead_out, scenario.goal])
     assert_path_valid(scenario, world)
-    assert found.length <= np.hypot(*np.diff(setup.path(scenario.start, scenario.goal, descend(
-        setup.field, setup.start, setup.goal, portals=setup.passages)[0])[1 + len(setup.lead_in):
-        -1 - len(setup.lead_out)], axis=0).T).sum() + 1e-9  # no longer than the descent's raw path
+    # The descent's walk is a way over the same graph: the shortest one is no longer.
+    raw = setup.path(scenario.start, scenario.goal, descend(setup.field, setup.start, setup.goal, portals=setup.passages)[0])
+    walk = raw[1 + len(setup.lead_in) : len(raw) - 1 - len(setup.lead_out)]
+    assert found.length <= np.hypot(*np.diff(walk, axis=0).T).sum() * (1 + 1e-12)
 
 
 @settings(max_examples=examples(100), deadline=None)
