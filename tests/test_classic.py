@@ -7,8 +7,7 @@ import numpy as np
 import pytest
 from shapely.geometry import LineString, Point, Polygon
 
-from dapf_core.budget import Budget, TimeLimitReached
-from dapf_core.descent.classic import steepest_moves, steepest_walk
+from dapf_core import reference
 from dapf_core.field.potential import Field
 from dapf_core.geometry.predicates import polyline_length
 from dapf_core.run.plan import plan
@@ -130,56 +129,20 @@ def field_of(potential):
                  obstacle_term=np.where(blocked, 0.0, potential))
 
 
-def test_steepest_moves_go_to_the_lowest_strictly_lower_neighbour():
+def test_the_walk_goes_to_the_lowest_strictly_lower_neighbour_and_stops_where_none_is():
+    from dapf_core.descent.classic import compiled_walk
+
     v = np.array([[5.0, 4.0, 3.0],
                   [4.0, 2.0, 1.0],
                   [3.0, np.inf, 1.0]])
-    moves = steepest_moves(v)
-    assert moves[0, 0] == 4  # to (1, 1), value 2: the lowest of its neighbours
-    assert moves[1, 1] == 5  # to (1, 2), value 1: the first of two equal lowest (E before SE)
-    assert moves[1, 2] == -1 and moves[2, 2] == -1  # flat: no strictly lower neighbour, a minimum
-    assert moves[2, 1] == -1  # blocked nodes never move
-    for tile in (1, 2, 32):
-        nodes, reached = steepest_walk(field_of(v), (0, 0), (1, 2), tile=tile)
-        assert reached and nodes.tolist() == [[0, 0], [1, 1], [1, 2]]
-        nodes, reached = steepest_walk(field_of(v), (0, 0), (2, 2), tile=tile)
-        assert not reached and nodes[-1].tolist() == [1, 2]
+    for walk in (lambda f, a, b: compiled_walk(f, a, b), lambda f, a, b: reference.classic_walk(f.potential, a, b)):
+        nodes, reached = walk(field_of(v), (0, 0), (1, 2))
+        assert reached and np.asarray(nodes).tolist() == [[0, 0], [1, 1], [1, 2]]  # the lowest, then E before SE
+        nodes, reached = walk(field_of(v), (0, 0), (2, 2))
+        assert not reached and np.asarray(nodes)[-1].tolist() == [1, 2]  # flat at 1: a minimum, never the blocked node
 
 
-def follow(moves, start, goal):
-    """The walk on a whole grid's moves, for comparison with the tiled one."""
-    ny, nx = moves.shape
-    u, g, chain = start[0] * nx + start[1], goal[0] * nx + goal[1], []
-    while True:
-        chain.append(u)
-        if u == g or moves.flat[u] < 0:
-            return [list(divmod(c, nx)) for c in chain], u == g
-        u = int(moves.flat[u])
-
-
-@pytest.mark.parametrize("n, seed", [(50, 2), (200, 0), (200, 5)])
-def test_the_tiled_walk_is_the_walk_on_the_whole_grid(n, seed):
-    from dapf_core.descent.dapf import attach_node
-
-    s = random_scenario(n, seed)
-    plans = plan(s)
-    field = plans.field
-    a, b = attach_node(field, plans.free_space, s.start), attach_node(field, plans.free_space, s.goal)
-    whole = follow(steepest_moves(field.potential), a, b)
-    for tile in (5, 32, 10**6):
-        nodes, reached = steepest_walk(field, a, b, tile=tile)
-        assert (nodes.tolist(), reached) == whole, tile
-
-
-def test_the_walk_checks_its_budget():
-    field = field_of(np.add.outer(np.zeros(3), -np.arange(3000.0)))  # a long slope eastwards
-    with pytest.raises(TimeLimitReached):
-        steepest_walk(field, (1, 0), (1, 2999), Budget(1.0, deadline=0.0))
-    nodes, reached = steepest_walk(field, (1, 0), (1, 2999))
-    assert reached and len(nodes) == 3000
-
-
-def test_the_compiled_walk_is_the_tiled_walk_step_for_step():
+def test_the_compiled_walk_is_the_reference_walk_step_for_step():
     from dapf_core.descent.classic import compiled_walk
     from dapf_core.descent.dapf import attach_node, dapf_plan
     from dapf_core.geometry.freespace import build_free_space
@@ -189,6 +152,6 @@ def test_the_compiled_walk_is_the_tiled_walk_step_for_step():
         fs = build_free_space(s)
         field = dapf_plan(s, fs, FieldParams())[1]
         a, b = attach_node(field, fs, s.start), attach_node(field, fs, s.goal)
-        tiled, reached = steepest_walk(field, a, b)
+        textbook, reached = reference.classic_walk(field.potential, a, b)
         fast, fast_reached = compiled_walk(field, a, b)
-        assert fast.tolist() == tiled.tolist() and fast_reached == reached
+        assert fast.tolist() == [list(n) for n in textbook] and fast_reached == reached

@@ -30,76 +30,11 @@ from ..scenarios.scenario import Scenario
 from .dapf import attach_node
 from .walk import node_value
 
-_OFFSETS = ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1))
-
-
-def steepest_moves(potential: np.ndarray) -> np.ndarray:
-    """(ny, nx) potential (+inf where blocked) -> (ny, nx) int64: the flat index of each node's
-    lowest 8-neighbour when that one is strictly lower than the node, else -1 (a local minimum,
-    or a blocked node). Ties go to the first neighbour in a fixed order (E, W, N, S, diagonals)."""
-    ny, nx = potential.shape
-    padded = np.full((ny + 2, nx + 2), np.inf)
-    padded[1:-1, 1:-1] = potential
-    # The node itself first: argmin keeps the first of equal values, so a neighbour is taken
-    # only when strictly lower.
-    around = np.stack([padded[1 + di : ny + 1 + di, 1 + dj : nx + 1 + dj] for di, dj in ((0, 0), *_OFFSETS)])
-    pick = np.argmin(around, axis=0)
-    step = np.array([0, *(di * nx + dj for di, dj in _OFFSETS)], dtype=np.int64)
-    target = np.arange(ny * nx, dtype=np.int64).reshape(ny, nx) + step[pick]
-    target[(pick == 0) | ~np.isfinite(potential)] = -1
-    return target
-
-
-def tile_moves(field: Field, ti: int, tj: int, size: int) -> tuple[int, int, np.ndarray]:
-    """`steepest_moves` of the nodes of tile (ti, tj) (size x size nodes), as global flat indices.
-
-    The potential is evaluated on the tile and a one-node rim (`Field.sample`), so the walk pays
-    for the nodes near it, not for the whole grid. Returns (first row, first column, moves).
-    """
-    ny, nx = field.shape
-    i0, j0 = ti * size, tj * size
-    i1, j1 = min(i0 + size, ny), min(j0 + size, nx)
-    r0, c0 = max(i0 - 1, 0), max(j0 - 1, 0)
-    rows, cols = np.arange(r0, min(i1 + 1, ny)), np.arange(c0, min(j1 + 1, nx))
-    local = steepest_moves(field.sample(rows, cols))[i0 - r0 : i1 - r0, j0 - c0 : j1 - c0]
-    width = len(cols)
-    moves = np.where(local < 0, -1, (local // width + r0) * nx + local % width + c0)
-    return i0, j0, moves
-
-
-def steepest_walk(
-    field: Field, start: tuple[int, int], goal: tuple[int, int], budget: Budget = UNLIMITED, tile: int = 32,
-) -> tuple[np.ndarray, bool]:
-    """Steepest descent on `field` from node `start`; returns (the (k, 2) nodes walked, start
-    first, and whether the walk reached `goal`). It stops at the goal or where no neighbour is
-    lower. The potential falls strictly at every step, so no node repeats; the walk is also
-    capped at the number of nodes. Moves are worked out a tile at a time, as the walk enters it."""
-    ny, nx = field.shape
-    tiles: dict[tuple[int, int], tuple[int, int, np.ndarray]] = {}
-    u, g = start[0] * nx + start[1], goal[0] * nx + goal[1]
-    chain = [u]
-    for step in range(1, ny * nx + 1):
-        if u == g:
-            break
-        if not step & 1023:
-            budget.check()
-        i, j = divmod(u, nx)
-        key = (i // tile, j // tile)
-        if key not in tiles:
-            tiles[key] = tile_moves(field, key[0], key[1], tile)
-        i0, j0, moves = tiles[key]
-        u = int(moves[i - i0, j - j0])
-        if u < 0:
-            break
-        chain.append(u)
-    nodes = np.array(chain, dtype=np.int64)
-    return np.column_stack([nodes // nx, nodes % nx]), chain[-1] == g
-
 
 @njit(cache=True, nogil=True)
 def _steepest(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, s, g, out):
-    """The walk of `steepest_walk`, compiled, on the descent's padded grid (dapf.descend): nodes go
-    into `out`; returns how many. Neighbours in _OFFSETS' order, a move only when strictly lower."""
+    """The classic walk (`dapf_core.reference.classic_walk`), compiled, on the descent's padded grid: nodes go
+    into `out`; returns how many. Neighbours E, W, N, S, then the diagonals (the reference's EIGHT), a move only when strictly lower."""
     offsets = (1, -1, width, -width, width + 1, width - 1, -width + 1, -width - 1)
     u = s
     here = node_value(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, width, u)
@@ -120,7 +55,7 @@ def _steepest(blocked, term, has_term, xs, ys, k_g, gx, gy, k_r, sx, sy, clamp, 
 
 
 def compiled_walk(field: Field, start: tuple[int, int], goal: tuple[int, int]) -> tuple[np.ndarray, bool]:
-    """`steepest_walk`, compiled: the same nodes in the same order (tested), for the app's drags.
+    """The classic walk from node `start`: the reference's nodes in the same order (tested), compiled.
     The potential falls at every step, so the walk ends within the grid's node count."""
     ny, nx = field.shape
     width = nx + 2
