@@ -35,9 +35,11 @@ def _neck(build: Callable[[int], Scenario]) -> Callable[[int, int], Scenario]:
 FAMILIES: dict[str, Family] = {f.name: f for f in (
     Family("paper", "the paper's setting: N squares of side 10-30 in 750 x 750, start and goal in opposite corners",
            lambda seed, n: random_scenario(n, seed), 200),
-    Family("dense", "N larger squares (side 20-40): narrower gaps, more traps", lambda seed, n: random_scenario(n, seed, side=(20, 40)),
+    Family("dense", "N larger squares (side 20-40): narrower gaps, more traps",
+           lambda seed, n: random_scenario(n, seed, side=(20, 40), name=f"dense_n{n}_s{seed}"),
            200),
-    Family("rotated", "N rectangles (aspect 1-3) at random angles", lambda seed, n: random_scenario(n, seed, rotated=True), 100),
+    Family("rotated", "N rectangles (aspect 1-3) at random angles",
+           lambda seed, n: random_scenario(n, seed, rotated=True, name=f"rotated_n{n}_s{seed}"), 100),
     Family("slit", "a wall across the scene with one slit, one ulp to a few units wide, straight or Z", _neck(necks.slit_scene)),
     Family("rooms", "thin-walled rooms with doors 1-5 wide or narrower, some clutter", _neck(necks.rooms_scene)),
     Family("pinch", "a wall of pieces meeting at one point (corners, nested, an apex), touching or ulps short",

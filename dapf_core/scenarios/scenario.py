@@ -275,15 +275,25 @@ def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
 
 def parse_scenario(text: str | bytes, source: str = "scenario") -> Scenario:
     """Parse JSON text strictly (no NaN/Infinity, no duplicate keys) into a Scenario."""
+    doc = strict_json(text, source)
+    try:
+        return scenario_from_dict(doc, source)
+    except RecursionError:
+        raise _fail(source, "file", "JSON nested too deeply") from None
+
+
+def strict_json(text: str | bytes, source: str, max_bytes: int = MAX_FILE_BYTES) -> Any:
+    """Decode a JSON document strictly (UTF-8, no NaN/Infinity, no duplicate keys, at most
+    `max_bytes`), or raise ScenarioError(source, "file", why): what every file format here reads."""
     if isinstance(text, bytes):
-        if len(text) > MAX_FILE_BYTES:
-            raise _fail(source, "file", f"{len(text)} bytes exceed the limit {MAX_FILE_BYTES}")
+        if len(text) > max_bytes:
+            raise _fail(source, "file", f"{len(text)} bytes exceed the limit {max_bytes}")
         try:
             text = text.decode("utf-8")
         except UnicodeDecodeError as exc:
             raise _fail(source, "file", f"not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    if len(text) > MAX_FILE_BYTES:
-        raise _fail(source, "file", f"{len(text)} characters exceed the limit {MAX_FILE_BYTES}")
+    if len(text) > max_bytes:
+        raise _fail(source, "file", f"{len(text)} characters exceed the limit {max_bytes}")
     if not text.strip():
         raise _fail(source, "file", "empty file")
 
@@ -306,10 +316,7 @@ def parse_scenario(text: str | bytes, source: str = "scenario") -> Scenario:
         raise _fail(source, "file", "JSON nested too deeply") from None
     except ValueError as exc:  # NaN/Infinity constants, duplicate keys, oversized integers
         raise _fail(source, "file", f"not valid JSON ({str(exc).splitlines()[0]})") from None
-    try:
-        return scenario_from_dict(doc, source)
-    except RecursionError:
-        raise _fail(source, "file", "JSON nested too deeply") from None
+    return doc
 
 
 def load_scenario(path: str | os.PathLike[str]) -> Scenario:
