@@ -1,9 +1,11 @@
 """The replay's timeline: a traced plan cut into events, and what the picture shows after any of them.
 
-Events, in order: each node taken by the descent from the start, then by the descent from the
-goal (when it ran), each sight line of the pruning (Fig. 4: from a kept waypoint to the farthest
-point of the raw path it sees), each pass of the tightening, and the end. `Timeline.at(k)` says what is on
-screen once k events are done. Pure: no viser, so it is tested on its own.
+Events, in order: each step of the classic field's walk (the textbook method, to where it
+stops; when asked for), each node taken by the descent from the start, then by the descent
+from the goal (when it ran), each sight line of the pruning (Fig. 4: from a kept waypoint to
+the farthest point of the raw path it sees), each pass of the tightening, and the end.
+`Timeline.at(k)` says what is on screen once k events are done. Pure: no viser, so it is
+tested on its own.
 """
 
 from __future__ import annotations
@@ -20,21 +22,34 @@ SLOW_EVENT_SECONDS = 0.6
 DESCENT_SECONDS = 10.0  # a descent from the start takes about this long at speed 1
 HOLD_SECONDS = 1.5  # the picture at the end of a descent stays this long before the next phase
 MIN_RATE, MAX_RATE = 20.0, 5000.0  # nodes per second at speed 1
+CLASSIC_SECONDS = 4.0  # the classic walk takes about this long at speed 1
+
+
+def classic_walk(plans: Plans) -> np.ndarray:
+    """(k, 2) the classic field's walk from the start: its path when it arrived, else the points
+    to where it stopped (`stats.walk`); empty when it did not run."""
+    classic = plans.results.get("classic")
+    if classic is None:
+        return np.zeros((0, 2))
+    walk = classic.path if classic.found else np.asarray(classic.stats.get("walk", []), dtype=float)
+    return np.asarray(walk, dtype=float).reshape(-1, 2)
 
 
 @dataclass(frozen=True)
 class Frame:
     """What the replay shows once `done` events are done.
 
-    `steps` is how many nodes each descent has taken (by source); `current` the descent being
-    played (None after them). `pruned_segments` is how many sight lines of the pruned path are
+    `classic_steps` is how many points of the classic walk are drawn (0 before it, all of them
+    after its phase); `steps` is how many nodes each descent has taken (by source); `current` the
+    descent being played (None after them). `pruned_segments` is how many sight lines of the pruned path are
     drawn: -1 before the pruning. `tightened` is how many tightening passes are shown (the
     path after the last of them is drawn; `tight`: any), `final` whether it is the end (the
     ordinary drawing of every path); `text` is the narration.
     """
 
     done: int
-    phase: str  # "start", "goal", "prune", "tighten", "done"
+    phase: str  # "classic", "start", "goal", "prune", "tighten", "done"
+    classic_steps: int
     steps: dict[str, int]
     current: str | None
     pruned_segments: int
@@ -48,15 +63,18 @@ class Frame:
 
 
 class Timeline:
-    """The events of one traced plan (`plans.dapf.traces`; a plan without traces has none)."""
+    """The events of one traced plan (`plans.dapf.traces`; a plan without traces has none), led
+    by the classic field's walk when `classic`."""
 
-    def __init__(self, plans: Plans):
+    def __init__(self, plans: Plans, classic: bool = False):
         self.plans = plans
         self.traces: dict[str, DescentTrace] = {t.source: t for t in plans.dapf.traces}
         self.pruned = plans.pruned.path if plans.pruned.found else np.zeros((0, 2))
         self.tight_path = plans.tight.path if plans.tight.found else np.zeros((0, 2))
         self.source = str(plans.pruned.stats.get("descent_from", "start")) if plans.pruned.found else "start"
-        self.phases: list[tuple[str, int]] = [(s, self.traces[s].steps) for s in ("start", "goal") if s in self.traces]
+        self.classic_walk = classic_walk(plans) if classic else np.zeros((0, 2))
+        self.phases: list[tuple[str, int]] = [("classic", len(self.classic_walk) - 1)] if len(self.classic_walk) >= 2 else []
+        self.phases += [(s, self.traces[s].steps) for s in ("start", "goal") if s in self.traces]
         if len(self.pruned) >= 2:
             self.phases.append(("prune", len(self.pruned) - 1))
         passes = plans.tight.stats.get("tightening") if plans.tight.found else None
@@ -89,8 +107,10 @@ class Timeline:
         """How long the next event lasts at speed 1: descents fast, pruning and tightening slow;
         the step after a descent's last one waits HOLD_SECONDS, so its arrival can be read."""
         phase, index = self._event_phase(done)
-        if done > 0 and index == 0 and self._event_phase(done - 1)[0] in self.traces:
+        if done > 0 and index == 0 and self._event_phase(done - 1)[0] in (*self.traces, "classic"):
             return HOLD_SECONDS
+        if phase == "classic":
+            return CLASSIC_SECONDS / max(1, len(self.classic_walk) - 1)
         return 1.0 / self.descent_rate if phase in self.traces else SLOW_EVENT_SECONDS
 
     def frames(self, count: int) -> list[int]:
@@ -110,10 +130,13 @@ class Timeline:
         done = int(max(0, min(done, self.total)))
         phase, within = self.phase_of(done)
         steps: dict[str, int] = {}
+        classic_steps = 0
         left = done
         for name, n in self.phases:
             if name in self.traces:
                 steps[name] = min(left, n)
+            elif name == "classic":
+                classic_steps = min(left, n) + 1  # the start's point, then one per step
             left = max(0, left - n)
         pruned_segments, tightened, final = -1, 0, False
         if phase == "prune":
@@ -123,7 +146,8 @@ class Timeline:
             tightened = within if phase == "tighten" else len(self.passes)
             final = phase == "done"
         current = phase if phase in self.traces else None
-        return Frame(done, phase, steps, current, pruned_segments, tightened, final, self._text(phase, within, steps))
+        text = self._classic_text(within) if phase == "classic" else self._text(phase, within, steps)
+        return Frame(done, phase, classic_steps, steps, current, pruned_segments, tightened, final, text)
 
     # ---- narration ---------------------------------------------------------------------------
     def _text(self, phase: str, within: int, steps: dict[str, int]) -> str:
@@ -158,6 +182,16 @@ class Timeline:
             parts.append(f"optimal {plans.vg.length:.1f}")
         return "done: " + ", ".join(parts)
 
+    def _classic_text(self, within: int) -> str:
+        """'classic field: stepping downhill, step k of n', then where it stopped and why."""
+        steps = len(self.classic_walk) - 1
+        if within < steps:
+            return f"classic potential field: stepping to the lowest neighbour, step {within} of {steps}"
+        if self.plans.classic.found:
+            return f"classic potential field: reached the goal after {steps} steps"
+        x, y = self.classic_walk[-1]
+        return f"classic potential field: stuck at ({x:.1f}, {y:.1f}) after {steps} steps: no lower neighbour"
+
     def _source_name(self) -> str:
         return {"start": "start's", "goal": "goal's", "both": "joined"}.get(self.source, self.source) + " descent"
 
@@ -169,10 +203,11 @@ class Timeline:
         for m, e in enumerate(trace.escapes, 1):
             climbing = e.step < step and (e.spill_step is None or step <= e.spill_step + 1)
             if climbing:
-                where = "" if e.spill_at is None else " spilling over at ({:.1f}, {:.1f})".format(*trace.point(e.spill_at))
                 x, y = trace.point(e.at)
-                return (f"{who}: local minimum {m} of {total} at ({x:.1f}, {y:.1f}): filling the basin,{where}"
-                        f" (step {step} of {trace.steps})")
+                what = "filling the basin"  # the rim is said when the walk gets there, not before
+                if e.spill_at is not None and e.spill_step is not None and step > e.spill_step:
+                    what = "spilling over its rim at ({:.1f}, {:.1f})".format(*trace.point(e.spill_at))
+                return f"{who}: local minimum {m} of {total} at ({x:.1f}, {y:.1f}): {what} (step {step} of {trace.steps})"
         escaped = sum(e.step < step for e in trace.escapes)
         if step >= trace.steps:
             end = "reached the goal" if trace.source == "start" else "reached the start"

@@ -8,7 +8,7 @@ import pytest
 
 from dapf.replay import ReplayClock
 from dapf.session import Session
-from dapf.timeline import Timeline
+from dapf.timeline import HOLD_SECONDS, Timeline
 from dapf_core.run.plan import plan
 from dapf_core.scenarios.scenario import load_scenario
 
@@ -63,7 +63,11 @@ def test_the_narration_announces_each_minimum_while_the_basin_fills(u_trap):
     assert "rolling downhill" in before.text and "escaped 0 of 1" in before.text
     filling = t.at((e.step + e.spill_step) // 2)
     x, y = start.point(e.spill_at)
-    assert "local minimum 1 of 1" in filling.text and f"spilling over at ({x:.1f}, {y:.1f})" in filling.text
+    # While the basin fills the rim is not given away; it is named once the walk is over it.
+    assert "local minimum 1 of 1" in filling.text and "filling the basin" in filling.text
+    assert f"{x:.1f}, {y:.1f}" not in filling.text
+    spilling = t.at(e.spill_step + 1)
+    assert f"spilling over its rim at ({x:.1f}, {y:.1f})" in spilling.text
     after = t.at(e.spill_step + 5)
     assert "escaped 1 of 1" in after.text
     assert "reached the goal" in t.at(start.steps).text
@@ -181,3 +185,22 @@ def test_each_descent_holds_its_arrival_and_an_open_scene_says_what_did_not_happ
     assert any("no local minimum on the way" in x for x in texts) and not any("0 of 0" in x for x in texts)
     if empty.plans.tight.length == pytest.approx(empty.plans.pruned.length):
         assert any("already taut" in x for x in texts) and not any("pulled taut" in x for x in texts)
+
+
+def test_the_classic_phase_walks_the_classic_path_to_where_it_stops(u_trap):
+    _, plans = u_trap
+    t = Timeline(plans, classic=True)
+    walk = np.asarray(plans.classic.stats["walk"])
+    steps = len(walk) - 1
+    assert t.phases[0] == ("classic", steps) and [p for p, _ in t.phases[1:3]] == ["start", "goal"]
+    assert t.at(0).classic_steps == 1 and "step 0 of" in t.at(0).text
+    for k in (1, steps // 2, steps - 1):  # one more point of the walk per event, in the walk's order
+        frame = t.at(k)
+        assert frame.phase == "classic" and frame.classic_steps == k + 1 and frame.current is None
+    stuck = t.at(steps)
+    x, y = plans.classic.stats["stuck_at"]
+    assert stuck.classic_steps == steps + 1 and f"stuck at ({x:.1f}, {y:.1f})" in stuck.text and "no lower neighbour" in stuck.text
+    after = t.at(steps + 1)  # then DAPF descends the same field, the classic walk staying drawn
+    assert after.phase == "start" and after.classic_steps == steps + 1 and after.steps["start"] == 1
+    assert t.seconds_per_event(steps) == HOLD_SECONDS  # the stuck walk holds before DAPF starts
+    assert Timeline(plans).phases[0][0] == "start"  # without it, the replay starts with DAPF
