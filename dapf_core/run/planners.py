@@ -5,7 +5,8 @@ produces, by name: the DAPF run yields the raw descent and its pruned and tight 
 visibility graph one path, the classic potential field (classic.py) its steepest descent on the
 DAPF run's field. Runs go in the order their planners first appear; a run sees the outputs of
 the runs before it (`PlanContext.earlier`). `plan` (plan.py), `dapf plan`, the bench and the app iterate over
-`PLANNERS`, so a new planner is its own module plus one entry here.
+`PLANNERS`, so a new planner is its own module plus one entry here, or, from outside the
+package, one `register(planner, run)` call before planning (examples/04_add_a_planner.py).
 """
 
 from __future__ import annotations
@@ -117,12 +118,30 @@ def run_classic(ctx: PlanContext) -> RunOutput:
 
 RUNS: dict[str, Callable[[PlanContext], RunOutput]] = {"dapf": run_dapf, "vg": run_vg, "classic": run_classic}
 
-PLANNERS: tuple[Planner, ...] = (
+PLANNERS: list[Planner] = [  # grown in place by `register`, so every importer sees the new entry
     Planner("dapf", "DAPF raw", (213, 94, 0), "solid", "dapf"),  # vermillion
     Planner("pruned", "DAPF pruned", (200, 60, 160), "dashed", "dapf"),  # reddish purple, saturated for projectors
     Planner("tight", "DAPF tight", (255, 255, 255), "outlined", "dapf"),  # white, black outline
     Planner("vg", "visibility graph (optimal)", (86, 180, 233), "dashed", "vg"),  # sky blue
     Planner("classic", "classic potential field", (240, 228, 66), "dotted", "classic"),  # yellow
-)
-PLANNER_NAMES: tuple[str, ...] = tuple(p.name for p in PLANNERS)
+]
+PLANNER_NAMES: tuple[str, ...] = tuple(p.name for p in PLANNERS)  # the built-in planners (the bench's columns)
 BY_NAME: dict[str, Planner] = {p.name: p for p in PLANNERS}
+
+
+def register(planner: Planner, run: Callable[[PlanContext], RunOutput] | None = None) -> None:
+    """Add `planner` after the registered ones: `plan`, `dapf plan` (its table and --json) then answer it.
+
+    `run` is stored as the run `planner.run` names; omit it to share a registered run (a second
+    path of the same run's results). Raises ValueError for a taken name or run key, or an unknown run.
+    """
+    if planner.name in BY_NAME:
+        raise ValueError(f"planner: {planner.name!r} is already registered")
+    if run is not None and planner.run in RUNS:
+        raise ValueError(f"run: {planner.run!r} is already registered")
+    if run is None and planner.run not in RUNS:
+        raise ValueError(f"run: {planner.run!r} is not registered; pass its run function")
+    if run is not None:
+        RUNS[planner.run] = run
+    PLANNERS.append(planner)
+    BY_NAME[planner.name] = planner
