@@ -5,7 +5,7 @@ obstacles and the start. Read as heights, it is a landscape the descent rolls do
 turn `plans.field.potential` into a trimesh surface (two triangles per grid cell, coloured
 from low = purple to high = yellow) and add it, with the start and goal, to a viser scene.
 Without `--serve` the scene is built on a server on a free port and the script exits; with
-`--serve` it stays up on http://127.0.0.1:8080 until Ctrl+C.
+`--serve` it stays up on http://127.0.0.1:8080 (or `--port`) until Ctrl+C.
 """
 
 import argparse
@@ -18,7 +18,8 @@ import viser
 import dapf_core
 
 parser = argparse.ArgumentParser(description="Draw DAPF's potential field as a mesh in viser.")
-parser.add_argument("--serve", action="store_true", help="serve on http://127.0.0.1:8080 until Ctrl+C")
+parser.add_argument("--serve", action="store_true", help="serve on http://127.0.0.1:PORT until Ctrl+C")
+parser.add_argument("--port", type=int, default=8080, help="the port to serve on with --serve (default 8080)")
 args = parser.parse_args()
 
 scenario = dapf_core.bundled_scenario("u_trap")
@@ -44,7 +45,7 @@ mesh = trimesh.Trimesh(vertices, faces, vertex_colors=colors, process=False)
 print(f"field grid {field.shape[1]} x {field.shape[0]} nodes, drawn every {step}: "
       f"mesh of {len(mesh.vertices)} vertices and {len(mesh.faces)} triangles")
 
-server = viser.ViserServer(host="127.0.0.1", port=8080 if args.serve else 0, verbose=False)
+server = viser.ViserServer(host="127.0.0.1", port=args.port if args.serve else 0, verbose=False)
 server.scene.add_mesh_trimesh("/field", mesh)
 for name, point, color in (("start", scenario.start, (0, 158, 115)), ("goal", scenario.goal, (230, 159, 0))):
     i, j = np.abs(ys - point[1]).argmin(), np.abs(xs - point[0]).argmin()  # the nearest drawn node
@@ -53,7 +54,7 @@ for name, point, color in (("start", scenario.start, (0, 158, 115)), ("goal", sc
 print("scene built: /field, /start, /goal")
 
 if args.serve:
-    print("serving on http://127.0.0.1:8080 (Ctrl+C to stop)")
+    print(f"serving on http://127.0.0.1:{server.get_port()} (Ctrl+C to stop)", flush=True)  # the next free port if taken
     try:
         while True:
             time.sleep(1.0)
