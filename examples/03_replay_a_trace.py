@@ -23,7 +23,7 @@ for step in np.linspace(0, trace.steps - 1, 10).astype(int):
     behind = trace.points(trace.visits[trace.chain_to(step)])  # the raw path from the start to here
     length = float(np.hypot(*np.diff(behind, axis=0).T).sum())
     print(f"  step {step:5d}: at ({x:6.1f}, {y:6.1f}), path behind {length:7.1f} long, "
-          f"frontier {len(trace.frontier_at(step)):4d} nodes")
+          f"frontier {len(trace.frontier_at(step + 1)):4d} nodes")  # after taking this node
 
 for n, escape in enumerate(trace.escapes, 1):
     x, y = trace.point(escape.at)

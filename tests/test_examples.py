@@ -87,13 +87,25 @@ def check_family(out: str) -> None:
     assert vg_line[2:4] == ["1.0000", "1.0000"]
 
 
+def check_replay_in_viser(out: str) -> None:
+    steps = int(re.search(r"descent from the start: (\d+) steps, [1-9]\d* local minima escaped", out).group(1))
+    shown = [tuple(map(int, m)) for m in re.findall(
+        r"step (\d+): (\d+) nodes taken, (\d+) on the frontier, path behind (\d+) nodes", out)]
+    assert [s for s, *_ in shown] == [0, steps // 2, steps - 1]
+    for step, taken, frontier, behind in shown:
+        assert taken == step + 1 and 1 <= behind <= taken and frontier >= 1
+    assert shown[0][3] == 1 and "serving on" not in out
+
+
 CHECKS = {
     "01_plan_a_scenario.py": check_plan_table,
     "02_field_as_a_mesh.py": check_mesh,
     "03_replay_a_trace.py": check_replay,
     "04_add_a_planner.py": check_new_planner,
     "05_benchmark_a_family.py": check_family,
+    "06_replay_in_viser.py": check_replay_in_viser,
 }
+SERVING = ["02_field_as_a_mesh.py", "06_replay_in_viser.py"]
 
 
 def test_every_example_is_checked_and_short():
@@ -108,11 +120,12 @@ def test_example_runs_with_no_arguments(script):
     CHECKS[script.name](run(script))
 
 
-def test_field_mesh_serves_only_with_serve():
+@pytest.mark.parametrize("name", SERVING)
+def test_viser_examples_serve_with_serve_until_ctrl_c(name):
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
-    script = EXAMPLES / "02_field_as_a_mesh.py"
+    script = EXAMPLES / name
     proc = subprocess.Popen([sys.executable, str(script), "--serve", "--port", str(port)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
