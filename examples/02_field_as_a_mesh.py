@@ -46,6 +46,8 @@ print(f"field grid {field.shape[1]} x {field.shape[0]} nodes, drawn every {step}
       f"mesh of {len(mesh.vertices)} vertices and {len(mesh.faces)} triangles")
 
 server = viser.ViserServer(host="127.0.0.1", port=args.port if args.serve else 0, verbose=False)
+server.scene.set_up_direction("+z")  # scenario x, y on the ground, height up
+server.initial_camera.position, server.initial_camera.look_at = (5.0, -3.0, 8.0), (5.0, 5.0, 0.0)
 server.scene.add_mesh_trimesh("/field", mesh)
 for name, point, color in (("start", scenario.start, (0, 158, 115)), ("goal", scenario.goal, (230, 159, 0))):
     i, j = np.abs(ys - point[1]).argmin(), np.abs(xs - point[0]).argmin()  # the nearest drawn node

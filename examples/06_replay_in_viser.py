@@ -2,8 +2,8 @@
 
 The same record as 03, drawn: a slider picks a step of the U-trap's descent from the start,
 and the scene shows the nodes the walk has taken (grey), the frontier waiting to be taken
-(orange), the path behind the walk rebuilt from the parent chain (red) and, as white spheres,
-the local minima it escaped. Without `--serve` the scene is drawn at three steps on a server
+(orange), the path behind the walk rebuilt from the parent chain (red) and, as spheres,
+the local minima it escaped (green). Without `--serve` the scene is drawn at three steps on a server
 on a free port and the script exits; with `--serve` drag the slider on http://127.0.0.1:8080
 (or `--port`) until Ctrl+C.
 """
@@ -32,12 +32,14 @@ def scene_points(points: np.ndarray, height: float = 0.0) -> np.ndarray:
 
 
 server = viser.ViserServer(host="127.0.0.1", port=args.port if args.serve else 0, verbose=False)
+server.scene.set_up_direction("+z")  # scenario x, y on the ground, height up
+server.initial_camera.position, server.initial_camera.look_at = (5.0, -3.0, 8.0), (5.0, 5.0, 0.0)
 for k, ring in enumerate(scenario.obstacles):  # each obstacle's outline: its edges as segments
     ring = np.asarray(ring)
     edges = scene_points(np.stack([ring, np.roll(ring, -1, axis=0)], axis=1).reshape(-1, 2)).reshape(-1, 2, 3)
     server.scene.add_line_segments(f"/obstacles/{k}", edges, (40, 40, 40), thickness=0.04)
 for k, escape in enumerate(trace.escapes):
-    server.scene.add_icosphere(f"/minima/{k}", radius=0.1, color=(255, 255, 255),
+    server.scene.add_icosphere(f"/minima/{k}", radius=0.1, color=(0, 158, 115),
                                position=tuple(scene_points(np.array([trace.point(escape.at)]), 0.1)[0]))
 
 
