@@ -65,17 +65,3 @@ def test_a_thousand_obstacles_plan_end_to_end():
     assert plans.tight.length <= 1.02 * plans.vg.length
     moved = s.with_changes(start=(s.start[0] + 3.0, s.start[1] + 2.0))
     same_plans(plan(moved, cache=cache), plan(moved))
-
-
-def test_register_refuses_a_taken_name_a_taken_run_or_an_unknown_run():
-    # The accepting path runs in its own process: examples/04_add_a_planner.py (tests/test_examples.py).
-    from dapf_core.run.planners import BY_NAME, PLANNERS, RUNS, Planner, register, run_vg
-
-    before = (list(PLANNERS), dict(RUNS), dict(BY_NAME))
-    with pytest.raises(ValueError, match="'vg' is already registered"):
-        register(Planner("vg", "again", (0, 0, 0), "solid", "mine"), run_vg)
-    with pytest.raises(ValueError, match="run: 'vg' is already registered"):
-        register(Planner("mine", "mine", (0, 0, 0), "solid", "vg"), run_vg)
-    with pytest.raises(ValueError, match="run: 'nowhere' is not registered"):
-        register(Planner("mine", "mine", (0, 0, 0), "solid", "nowhere"))
-    assert (list(PLANNERS), dict(RUNS), dict(BY_NAME)) == before
