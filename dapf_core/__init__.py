@@ -28,9 +28,9 @@ __version__ = "0.2.0"
 
 _MODULES = {
     "run.plan": ("plan", "Plans", "PlanCache"),
-    "run.planners": ("PLANNERS", "Planner", "PlanContext", "RunOutput"),
+    "run.planners": ("PLANNERS", "Planner", "PlanContext", "RunOutput", "register"),
     "run.compiled": ("prepare_compiled",),
-    "result": ("PlanResult",),
+    "result": ("PlanResult", "found_path", "not_found"),
     "budget": ("Budget", "TimeLimitReached"),
     "scenarios.params": ("FieldParams", "FieldPreset", "Pruning", "ParameterError", "FIELD_PRESETS", "PRUNING_OPTIONS",
                          "check_pruning"),
@@ -49,15 +49,15 @@ _MODULES = {
 }
 _EXPORTS = {name: module for module, names in _MODULES.items() for name in names}
 _RENAMED = {"prepare_compiled": "prepare"}  # public name -> the module's own name
-__all__ = [  # the public names: every key of _EXPORTS and the version (tests/test_packaging.py checks)
+__all__ = [  # the public names: every key of _EXPORTS and the version (tests/test_plan.py checks)
     "Budget", "CSV_NAME", "DEFAULT_SCENARIO", "DescentTrace", "Escape", "FAMILIES", "FIELD_PRESETS", "Family",
     "Field", "FieldParams", "FieldPreset", "FreeSpace", "GraphLayer", "PLANNERS", "PRUNING_OPTIONS",
     "ParameterError", "PlanCache", "PlanContext", "PlanResult", "Planner", "Plans", "Pruning", "REPORT_NAME",
     "RunOutput", "Scenario", "ScenarioError", "TimeLimitReached", "VisibilityGraph", "__version__", "add_square",
     "build_free_space", "bundled_scenario", "bundled_scenarios", "check_pruning", "clear_obstacles", "compute_field",
-    "default_square_side", "dump_scenario", "family_scene", "free_spot", "load_scenario", "parse_scenario",
-    "placement_problem", "plan", "prepare_compiled", "random_scenario", "remove_obstacle", "run_bench",
-    "save_scenario", "translate_obstacle",
+    "default_square_side", "dump_scenario", "family_scene", "found_path", "free_spot", "load_scenario", "not_found",
+    "parse_scenario", "placement_problem", "plan", "prepare_compiled", "random_scenario", "register",
+    "remove_obstacle", "run_bench", "save_scenario", "translate_obstacle",
 ]
 
 if TYPE_CHECKING:
@@ -67,10 +67,10 @@ if TYPE_CHECKING:
     from .experiment.runs import CSV_NAME, REPORT_NAME
     from .field.potential import Field, compute_field
     from .geometry.freespace import FreeSpace, build_free_space
-    from .result import PlanResult
+    from .result import PlanResult, found_path, not_found
     from .run.compiled import prepare as prepare_compiled
     from .run.plan import PlanCache, Plans, plan
-    from .run.planners import PLANNERS, PlanContext, Planner, RunOutput
+    from .run.planners import PLANNERS, PlanContext, Planner, RunOutput, register
     from .scenarios.bundled import DEFAULT_SCENARIO, bundled_scenario, bundled_scenarios
     from .scenarios.edit import add_square, clear_obstacles, default_square_side, free_spot, remove_obstacle, translate_obstacle
     from .scenarios.families import FAMILIES, Family, family_scene

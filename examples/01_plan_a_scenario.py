@@ -7,9 +7,8 @@ what `dapf plan static_scenarios/u_trap.json` prints, written out in a dozen lin
 """
 
 import dapf_core
-from dapf_core.run.compiled import prepare
 
-prepare()  # compiles the inner loops on a first run after install (once), so the times below are the planners'
+dapf_core.prepare_compiled()  # compiles the inner loops on a first run after install (once), so the times below are the planners'
 scenario = dapf_core.bundled_scenario("u_trap")
 plans = dapf_core.plan(scenario)
 optimum = plans.vg.length

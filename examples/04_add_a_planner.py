@@ -2,8 +2,8 @@
 
 Every planner `plan` runs is an entry of the registry `dapf_core.PLANNERS` (a `Planner`: its
 key, label, colour and line style, and the run that produces it). A run is a function from a
-`PlanContext` (the scenario, its free space, the parameters, the runs done so far) to a
-`RunOutput` (the results by key). Here we write the simplest planner there is, the straight
+`dapf_core.PlanContext` (the scenario, its free space, the parameters, the runs done so far) to a
+`dapf_core.RunOutput` (the results by key). Here we write the simplest planner there is, the straight
 line from start to goal when nothing is in the way, register it, and plan two bundled
 scenarios: its answer is printed by `dapf plan`'s own table, beside the others.
 """
@@ -14,22 +14,20 @@ import numpy as np
 
 import dapf_core
 from dapf.cli import main as dapf_command
-from dapf_core.result import found_path, not_found
-from dapf_core.run.planners import PlanContext, RunOutput, register
 
 
-def run_straight(ctx: PlanContext) -> RunOutput:
+def run_straight(ctx: dapf_core.PlanContext) -> dapf_core.RunOutput:
     """The segment start -> goal if it lies in the free space, else no path (and why)."""
     t0 = time.perf_counter()
     start, goal = ctx.scenario.start, ctx.scenario.goal
     if ctx.free_space.segment_is_free(start, goal):
-        result = found_path(np.array([start, goal]), time.perf_counter() - t0)
+        result = dapf_core.found_path(np.array([start, goal]), time.perf_counter() - t0)
     else:
-        result = not_found("the straight line crosses an obstacle", time.perf_counter() - t0)
-    return RunOutput({"straight": result}, {})
+        result = dapf_core.not_found("the straight line crosses an obstacle", time.perf_counter() - t0)
+    return dapf_core.RunOutput({"straight": result}, {})
 
 
-register(dapf_core.Planner("straight", "straight line", (0, 114, 178), "solid", run="straight"), run_straight)
+dapf_core.register(dapf_core.Planner("straight", "straight line", (0, 114, 178), "solid", run="straight"), run_straight)
 print("registered:", ", ".join(p.name for p in dapf_core.PLANNERS))
 
 plans = dapf_core.plan(dapf_core.bundled_scenario("empty"))

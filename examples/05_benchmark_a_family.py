@@ -10,9 +10,8 @@ optimal) and its median time. `dapf bench` runs the paper's full experiment the 
 import statistics
 
 import dapf_core
-from dapf_core.run.compiled import prepare
 
-prepare()  # compile (first run after install) or load the inner loops now, outside every time below
+dapf_core.prepare_compiled()  # compile (first run after install) or load the inner loops now, outside every time below
 scenes = [dapf_core.random_scenario(40, seed) for seed in range(6)]
 
 ratios = {p.name: [] for p in dapf_core.PLANNERS}
