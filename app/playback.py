@@ -1,14 +1,16 @@
-"""Playback: a robot marker moving along a path at constant speed, on its own clock thread."""
+"""Playback: a robot marker moving along a path at constant speed, on its own clock."""
 
 from __future__ import annotations
 
 import threading
-import time
 from collections.abc import Callable
 
 import numpy as np
 
+from .clock import Clock
+
 FPS = 30
+HOLD_SECONDS = 0.5  # the robot stays at the goal this long before it goes
 
 
 class Playback:
@@ -21,52 +23,36 @@ class Playback:
     def __init__(self, show: Callable[[tuple[float, float, float] | None], None], seconds: float = 4.0):
         self._show = show
         self.seconds = seconds
-        self._token = 0
-        self._lock = threading.Lock()
         self._play_lock = threading.Lock()
-        self._thread: threading.Thread | None = None
+        self.clock = Clock(FPS, "dapf-play")
         self.plays = 0  # animations started
 
     @property
     def running(self) -> bool:
-        thread = self._thread
-        return thread is not None and thread.is_alive()
+        return self.clock.running
 
     def play(self, points: np.ndarray) -> None:
         """Animate along (k, 3) points; any running animation stops first (one robot at a time)."""
+        points = np.asarray(points, dtype=float)
+        along = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points[:, :2], axis=0), axis=1))]
+        frames = max(1, int(self.seconds * FPS))
+        frame = [0]
+
+        def tick(_: float) -> bool:
+            f = frame[0]
+            frame[0] += 1
+            if f <= frames:
+                d = along[-1] * f / frames
+                self._show(tuple(float(np.interp(d, along, points[:, i])) for i in range(3)))  # type: ignore[arg-type]
+            return f <= frames + int(HOLD_SECONDS * FPS)
+
         with self._play_lock:  # two Play clicks at once: one after the other
-            with self._lock:
-                self._token += 1
-                thread = threading.Thread(target=self._run, args=(self._token, np.asarray(points, dtype=float)),
-                                          daemon=True, name="dapf-play")
-                previous, self._thread = self._thread, thread
-                self.plays += 1
-            if previous is not None and previous.ident is not None:
-                previous.join(timeout=5.0)  # it sees the new token within a frame and removes its robot
-            thread.start()
+            self.plays += 1
+            self.clock.start(tick, after=lambda: self._show(None))  # the previous one removes its robot first
 
     def stop(self) -> None:
-        with self._lock:
-            self._token += 1
+        self.clock.stop()
 
     def wait(self, timeout: float | None = None) -> bool:
         """Wait for the current animation to end (for tests); True if it has."""
-        thread = self._thread
-        if thread is not None:
-            thread.join(timeout)
-        return not self.running
-
-    def _run(self, token: int, points: np.ndarray) -> None:
-        seg = np.linalg.norm(np.diff(points[:, :2], axis=0), axis=1)
-        along = np.r_[0.0, np.cumsum(seg)]
-        frames = max(1, int(self.seconds * FPS))
-        try:
-            for f in range(frames + 1):
-                if token != self._token:
-                    return
-                d = along[-1] * f / frames
-                self._show(tuple(float(np.interp(d, along, points[:, i])) for i in range(3)))  # type: ignore[arg-type]
-                time.sleep(1 / FPS)
-            time.sleep(0.5)
-        finally:
-            self._show(None)
+        return self.clock.wait(timeout)

@@ -1,6 +1,6 @@
 """Replaying the method: a clock over a Timeline, and the scene layer that draws its frames.
 
-`ReplayClock` plays, pauses, steps and seeks over a timeline's events on its own thread (like
+`ReplayClock` plays, pauses, steps and seeks over a timeline's events on its own `Clock` (like
 Playback), calling `show(done)` after each change. `ReplayLayer` draws a `Frame`: the cells each
 descent has taken tinted on the surface, the frontier, the current node, each escaped minimum and
 the rim it spilled over, then the raw paths, the pruning's sight lines and the tight path. Cells
@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 import threading
-import time
 from collections.abc import Callable, Collection
 from typing import Any, Literal, Protocol
 
@@ -21,6 +20,7 @@ import viser
 
 from dapf_core.scenario import Scenario
 
+from .clock import Clock
 from .style import COLORS, DESCENT_TINTS, FRONTIER_COLOR, GOAL_RAW_COLOR, MINIMUM_COLOR, ROBOT_COLOR, SPILL_COLOR
 from .timeline import Frame, Timeline
 
@@ -64,14 +64,12 @@ class ReplayClock:
         self.timeline: Timeline | None = None
         self.done = 0
         self.speed = 1.0
-        self._token = 0
         self._lock = threading.RLock()
-        self._thread: threading.Thread | None = None
+        self.clock = Clock(FPS, "dapf-replay", guard=self._lock)
 
     @property
     def playing(self) -> bool:
-        thread = self._thread
-        return thread is not None and thread.is_alive()
+        return self.clock.running
 
     def load(self, timeline: Timeline | None) -> None:
         """A new timeline (None: none), at its beginning, paused."""
@@ -85,16 +83,13 @@ class ReplayClock:
                 return
             if self.done >= self.timeline.total:
                 self.done = 0  # from the beginning again
-            self._token += 1
-            self._thread = threading.Thread(target=self._run, args=(self._token,), daemon=True, name="dapf-replay")
-            self._thread.start()
+            owed = [0.0]  # seconds of replay not yet turned into events
+            self.clock.start(lambda seconds: self._advance(owed, seconds))
 
     def pause(self) -> None:
         with self._lock:
-            self._token += 1
-            thread = self._thread
-        if thread is not None and thread is not threading.current_thread():
-            thread.join(timeout=5.0)
+            self.clock.stop()
+        self.clock.wait(5.0)
 
     def seek(self, done: int) -> None:
         """Show the state after `done` events (pausing a running replay)."""
@@ -110,30 +105,21 @@ class ReplayClock:
 
     def wait(self, timeout: float | None = None) -> bool:
         """Wait for a running replay to end (for tests and shots); True if it has."""
-        thread = self._thread
-        if thread is not None:
-            thread.join(timeout)
-        return not self.playing
+        return self.clock.wait(timeout)
 
-    def _run(self, token: int) -> None:
-        owed = 0.0  # seconds of replay not yet turned into events
-        last = time.perf_counter()
-        while True:
-            time.sleep(1.0 / FPS)
-            with self._lock:
-                if token != self._token or self.timeline is None:
-                    return
-                now = time.perf_counter()
-                owed += (now - last) * self.speed
-                last = now
-                before = self.done
-                while self.done < self.timeline.total and owed >= self.timeline.seconds_per_event(self.done):
-                    owed -= self.timeline.seconds_per_event(self.done)
-                    self.done += 1
-                if self.done != before:
-                    self._show(self.done)
-                if self.done >= self.timeline.total:
-                    return
+    def _advance(self, owed: list[float], seconds: float) -> bool:
+        """One tick (under the lock): the events `seconds` of replay pay for; False once at the end."""
+        timeline = self.timeline
+        if timeline is None:
+            return False
+        owed[0] += seconds * self.speed
+        before = self.done
+        while self.done < timeline.total and owed[0] >= timeline.seconds_per_event(self.done):
+            owed[0] -= timeline.seconds_per_event(self.done)
+            self.done += 1
+        if self.done != before:
+            self._show(self.done)
+        return self.done < timeline.total
 
 
 class ReplayLayer:
