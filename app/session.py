@@ -14,16 +14,15 @@ from __future__ import annotations
 import logging
 import os
 import threading
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from typing import Any
 
-from dapf_core import edit
-from dapf_core.bundled import bundled_scenario
-from dapf_core.generate import random_scenario
 from dapf_core.params import FieldParams, ParameterError, Pruning, check_pruning
 from dapf_core.plan import PlanCache, Plans, plan
-from dapf_core.scenario import Scenario, ScenarioError, dump_scenario, parse_scenario
+from dapf_core.scenario import Scenario, dump_scenario
 
+from . import scenarios
+from .edits import Edits
 from .playback import Playback
 from .replanner import Replanner
 from .tabview import PlanRequest, TabView
@@ -36,7 +35,7 @@ DEFAULT_TIME_LIMIT = 10.0  # seconds per planner per re-plan (`dapf serve --time
 PLANNING_SLOTS = threading.BoundedSemaphore(max(1, os.cpu_count() or 1))
 
 
-class Session:
+class Session(Edits):
     """One tab: its scenario, selection, parameters, last plans and the worker that plans them.
 
     Create it, then `attach` its views (they need the session's methods as callbacks).
@@ -93,10 +92,8 @@ class Session:
         unless the file names one. `origin` names it in the scenario choice (default: its name)."""
         with self._lock:
             self.original, self.origin, self.edited = scenario, origin or scenario.name, False
-            values = dict(scenario.params)
-            values.setdefault("field", self.values.get("field", "short"))
-            self.values = values
-            self.params = FieldParams.from_values(values)
+            self.values = scenarios.settings_for(scenario, self.values)
+            self.params = FieldParams.from_values(self.values)
             if self.view is not None:
                 self.view.show_settings(self.values, self.pruning)
             self._set_scenario(scenario, frame_camera)
@@ -124,162 +121,30 @@ class Session:
             self.edited = False
             self._set_scenario(self.original, frame_camera=False)
 
-    def load_with(self, load: Callable[[], Scenario], origin: str | None = None) -> bool:
-        """Show the scenario `load` returns (a file, a generated scene); its error keeps the current one."""
-        try:
-            scenario = load()
-        except KeyError as exc:
+    def load_with(self, loader: scenarios.Loader, origin: str | None = None) -> bool:
+        """Show the scenario `loader` returns (a file, a generated scene); its error keeps the current one."""
+        scenario = scenarios.load(loader)
+        if isinstance(scenario, str):
             with self._lock:
-                return self._refuse(str(exc.args[0]))
-        except (ScenarioError, ValueError, OverflowError, OSError) as exc:
-            with self._lock:
-                return self._refuse(str(exc))
+                return self._refuse(scenario)
         self.set_scenario(scenario, origin=origin)
         return True
 
     def choose_scenario(self, name: str) -> bool:
         """One of the bundled scenarios, by name (the current one again: reloaded)."""
-        return self.load_with(lambda: bundled_scenario(name))
+        return self.load_with(*scenarios.bundled(name))
 
     def generate(self, obstacles: int, seed: int) -> bool:
         """A random scene in the paper's setting."""
-        return self.load_with(lambda: random_scenario(int(obstacles), int(seed)),
-                              origin=f"random: {int(obstacles)} obstacles, seed {int(seed)}")
+        return self.load_with(*scenarios.generated(obstacles, seed))
 
     def upload(self, name: str, content: bytes) -> bool:
-        """A scenario file sent by the browser, parsed in memory; a bad one keeps the current one."""
-        source = os.path.basename(name.replace("\\", "/")) or "upload"
-        return self.load_with(lambda: parse_scenario(content, source=source), origin=f"{source} (uploaded)")
+        """A scenario file sent by the browser; a bad one keeps the current one."""
+        return self.load_with(*scenarios.uploaded(name, content))
 
     def download(self) -> None:
         if self.view is not None:
             self.view.send_file(f"{self.scenario.name}.json", dump_scenario(self.scenario).encode())
-
-    # ---- edits -----------------------------------------------------------------------------
-    def _refuse(self, text: str, persistent: bool = False) -> bool:
-        """A refused change; the last valid state stays. While the screen shows something invalid
-        (`persistent`: a handle dragged into an obstacle, paths of a failed plan) the message and
-        greyed paths stay until the next valid state; otherwise (a typed value, put back; a bad
-        file) the message is a notice and nothing is greyed."""
-        if self.view is None:
-            return False
-        if persistent:
-            self.error = text
-            self.view.show_error(text)
-            self.view.grey_paths()
-        else:
-            self.view.show_notice(text)
-        return False
-
-    def _edit(self, change: Callable[[], Scenario], persistent: bool = False) -> Scenario | None:
-        try:
-            return change()
-        except ScenarioError as exc:
-            self._refuse(f"{exc.field}: {exc.problem}" if exc.source == "edit" else str(exc), persistent)
-            return None
-
-    def move_endpoint(self, which: str, xy: Sequence[float], move_handle: bool = True) -> bool:
-        """Move start or goal (typed or by the API; `move_handle` False: by its drag handle, which
-        stays where the pointer left it); an invalid place is refused and the widget and the
-        marker go back to the last valid place."""
-        with self._lock:
-            # A drag's marker and typed coordinates follow the plans shown (show_plans), not each
-            # of its events: at hundreds of events a second the event side only validates.
-            shown = self.view if move_handle else None
-            target = (float(xy[0]), float(xy[1]))
-            if target == tuple(getattr(self.scenario, which)):  # unchanged: nothing to plan, no error to keep
-                self._clear_error()
-                if shown is not None:
-                    shown.show_endpoint(which, target, move_handle)
-                return True
-            scenario = self._edit(lambda: self.scenario.with_endpoint(which, target), persistent=not move_handle)
-            if scenario is None:
-                if shown is not None:
-                    shown.show_endpoint(which, getattr(self.scenario, which), move_handle)
-                return False
-            self.scenario = scenario
-            if shown is not None:
-                shown.show_endpoint(which, target, move_handle)
-            self._edited()
-            return True
-
-    def drag_endpoint(self, which: str, xy: Sequence[float]) -> bool:
-        """A drag event of start's or goal's handle: validated here (cheap), planned by the worker.
-        `drag_events` counts the events handled (a waiter seeing the count has seen their effect)."""
-        with self._lock:
-            moved = self.move_endpoint(which, xy, move_handle=False)
-            self.drag_events += 1
-            return moved
-
-    def move_obstacle(self, index: int, dx: float, dy: float, original: Any = None, dragging: bool = False) -> bool:
-        """Translate one obstacle by (dx, dy) from `original` (its ring when a drag began; default now)."""
-        with self._lock:
-            scenario = self._edit(lambda: edit.translate_obstacle(self.scenario, index, dx, dy, original), dragging)
-            if scenario is None:
-                return False
-            if scenario.obstacles != self.scenario.obstacles:  # a drag's end repeats its last move: nothing new
-                self.scenario = scenario
-                self._edited()
-            return True
-
-    def drag_obstacle(self, index: int, phase: str, dx: float = 0.0, dy: float = 0.0) -> bool:
-        """A drag of obstacle `index` ("start", "update" or "end") by (dx, dy) from where it began."""
-        with self._lock:
-            if phase == "start":
-                if not 0 <= index < len(self.scenario.obstacles):
-                    return False
-                self.select(index)
-                self._drag_ring = (index, self.scenario.obstacles[index])
-                return True
-            if self._drag_ring is None or self._drag_ring[0] != index:
-                return False
-            moved = self.move_obstacle(index, dx, dy, self._drag_ring[1], dragging=True)
-            if phase == "end" and not moved:
-                self._clear_error()  # dropped where it may not go: back at its last valid place, nothing invalid shown
-            if self.view is not None:
-                if phase == "end":
-                    self._drag_ring = None
-                    self.view.show_obstacles(self.scenario, self.selected)  # redrawn in place, offset reset
-                elif moved:
-                    self.view.show_obstacle_offset(index, dx, dy)
-            return moved
-
-    def add_obstacle(self, center: Sequence[float] | None = None) -> bool:
-        """Add a square at `center` (scenario units), or at a free spot near the middle; selects it."""
-        with self._lock:
-            where = center if center is not None else edit.free_spot(self.scenario)
-            scenario = self._edit(lambda: edit.add_square(self.scenario, where))
-            return scenario is not None and self._replace_obstacles(scenario, len(scenario.obstacles) - 1)
-
-    def delete_selected(self) -> bool:
-        with self._lock:
-            if self.selected is None:
-                return self._refuse("select an obstacle first (click it)")
-            index = self.selected
-            scenario = self._edit(lambda: edit.remove_obstacle(self.scenario, index))
-            return scenario is not None and self._replace_obstacles(scenario, None)
-
-    def clear_obstacles(self) -> bool:
-        with self._lock:
-            scenario = self._edit(lambda: edit.clear_obstacles(self.scenario))
-            return scenario is not None and self._replace_obstacles(scenario, None)
-
-    def _replace_obstacles(self, scenario: Scenario, select: int | None) -> bool:
-        self.scenario = scenario
-        self.selected = select
-        if self.view is not None:
-            self.view.show_obstacles(scenario, select)
-        self._edited()
-        return True
-
-    def select(self, index: int | None) -> None:
-        """Select obstacle `index` (None: nothing); out-of-range indices select nothing."""
-        with self._lock:
-            if index is not None and not 0 <= index < len(self.scenario.obstacles):
-                index = None
-            old, self.selected = self.selected, index
-            if self.view is not None and old != index:
-                self.view.show_selection(self.scenario, old, index)
 
     # ---- parameters ------------------------------------------------------------------------
     def change_settings(self, values: Mapping[str, Any], pruning: str) -> bool:
@@ -326,11 +191,6 @@ class Session:
             self.view.show_planning()
         self.replanner.poke()
 
-    def replan(self) -> None:
-        """Plan the current state again (e.g. after a planner failure)."""
-        with self._lock:
-            self._changed()
-
     def _snapshot(self) -> PlanRequest | None:
         with self._lock:
             if self.closed or self.serial == self.shown_serial:
@@ -372,9 +232,8 @@ class Session:
         self.errors.append(f"{type(exc).__name__}: {exc}")
         if self.closed:
             return
-        text = dump_scenario(request.scenario if request is not None else self.scenario).replace("\n", "")
-        log.error("planning failed in %s (%s: %s) on scenario %s%s", self.label, type(exc).__name__, exc,
-                  text[:20_000], " [truncated]" if len(text) > 20_000 else "")
+        log.error("planning failed in %s (%s: %s) on scenario %s", self.label, type(exc).__name__, exc,
+                  scenarios.log_text(request.scenario if request is not None else self.scenario))
         with self._lock:
             if request is not None:
                 self.shown_serial = max(self.shown_serial, request.serial)  # answered (by a failure), not pending
