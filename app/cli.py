@@ -141,8 +141,8 @@ def _shot(args: argparse.Namespace) -> int:
     from dapf_core.scenario import ScenarioError, load_scenario
 
     from .browser import BrowserMissing, browser_problem
+    from .layers import check as check_layers
     from .screenshot import Replay, plan_shots, render
-    from .style import check_layers
 
     replay, problem = _replay_options(args)
     if problem:
@@ -299,7 +299,8 @@ def build_parser() -> argparse.ArgumentParser:
     shot_cmd.add_argument("--height", type=int, default=None, help="page height in pixels (default: 800; 600 with --replay)")
     shot_cmd.add_argument("--camera", default="oblique", help="camera preset(s), comma-separated: oblique, plan (or top), side")
     shot_cmd.add_argument("--layers", default=None,
-                          help="comma-separated layers to show: surface,dapf,pruned,tight,vg,classic,graph (default: all but graph)")
+                          help="comma-separated layers to show, named as in the panel: surface, the planners' names, "
+                               "graph, ... (default: those ticked at start; an unknown name lists the known ones)")
     shot_cmd.add_argument("--panel", action="store_true", help="include the GUI panel and drag handles")
     shot_cmd.add_argument("--browser", default=None,
                           help="Chromium executable (default: $DAPF_CHROMIUM, /usr/bin/chromium, Playwright's own)")

@@ -17,7 +17,8 @@ import viser
 
 from dapf_core.params import FIELD_PRESETS, FieldParams, Pruning
 
-from .style import COLORS, DEFAULT_LAYERS, LABELS, LAYER_LABELS, LAYERS, PRUNING_LABELS, legend_html, stats_html
+from . import layers as layer_kinds
+from .style import COLORS, LABELS, LAYER_LABELS, PRUNING_LABELS, legend_html, stats_html
 
 _DEFAULTS = FieldParams()
 #: Number widgets of planner parameters: key -> (label, step, hint). 0 in a widget means "by the rule".
@@ -140,7 +141,8 @@ class Panel:
             for widget in widgets:
                 widget.on_update(_by_user(self.submit_settings))
         with gui.add_folder("Layers", expand_by_default=False):
-            self.layers = {name: gui.add_checkbox(LAYER_LABELS.get(name, name), name in DEFAULT_LAYERS) for name in LAYERS}
+            labels, ticked = {**LAYER_LABELS, **layer_kinds.labels()}, layer_kinds.default_toggles()
+            self.layers = {name: gui.add_checkbox(labels.get(name, name), name in ticked) for name in layer_kinds.toggles()}
             for box in self.layers.values():
                 box.on_update(_click(lambda: on_layers(self.visible_layers())))
         with gui.add_folder("Play", expand_by_default=False):

@@ -23,14 +23,14 @@ from shapely.geometry import Polygon
 
 from dapf_core.plan import Plans
 from dapf_core.scenario import Scenario
-from dapf_core.visibility import VisibilityGraph
 
+from . import layers as layer_kinds
+from .layers.graph import GraphLayer
+from .layers.stack import LayerStack
 from .style import (
     CAMERA_PRESETS,
     COLORS,
-    DEFAULT_LAYERS,
     GOAL_COLOR,
-    GRAPH_COLOR,
     GREY,
     LABEL_HEIGHT,
     LINES,
@@ -45,7 +45,6 @@ from .style import (
     START_COLOR,
     SURFACE_HEIGHT,
     check_camera,
-    check_layers,
 )
 from .surface import SurfaceGrid, drape, surface_grid, surface_mesh
 from .world import fit_camera, ray_heightfield, ray_plane, scene_size, to_scenario, to_scene, world_scale
@@ -57,9 +56,6 @@ DASH = {"dashed": (0.22, 0.13), "dotted": (0.05, 0.09)}  # scene units on, off
 PANEL_PIXELS = 340  # the control panel's width on the right of the canvas, with its margin
 FLAT_OBSTACLE_TOP = 0.12  # obstacles in the plan view (and with the surface hidden): low slabs
 BESIDE_OVERVIEW = 860  # canvas pixels the scene keeps when framed beside the overview
-MAX_GRAPH_EDGES = 4000  # the graph layer draws at most this many edges (the shortest)
-GRAPH_PIECES = 6  # each graph edge is draped over the sheet in this many pieces
-GRAPH_LIFT = 0.2  # the graph layer floats this far above the sheet, over the paths
 
 
 class SceneEvents(Protocol):
@@ -106,9 +102,7 @@ class Scene:
         self.drawn: tuple[Scenario, Plans] | None = None  # the last plan shown (redrawn when heights change)
         self.greyed = False
         self.robot: viser.IcosphereHandle | None = None
-        self.layers: set[str] = set(DEFAULT_LAYERS)
-        self.graph: list[Any] = []  # the visibility graph layer's nodes
-        self._graph_of: tuple[Plans, Any] | None = None  # the plan whose graph layer was worked out, and it
+        self.layers: set[str] = set(layer_kinds.default_toggles())  # the names of the layers shown
         self.camera_preset = "oblique"
         self.panel_pixels = PANEL_PIXELS  # how much of the canvas the panel covers (0: hidden)
         self.overview_pixels = 0  # how much the floating overview covers on the left (0: none)
@@ -117,6 +111,7 @@ class Scene:
         self._drag_grab: tuple[int, np.ndarray] | None = None  # obstacle and the scene point grabbed
         self._pointer_lock = threading.Lock()
         self._camera_sent: np.ndarray | None = None  # the camera position last sent (frame_camera)
+        self.stack = LayerStack(self, layer_kinds.REGISTRY)  # the registered layers, drawn alike
         client.scene.on_click(modifier="shift")(self._shift_click)
 
     def unique(self, name: str) -> str:
@@ -140,14 +135,15 @@ class Scene:
     def surface_xyz(self, points, lift: float) -> np.ndarray:
         """Scene points `lift` above the surface (or the ground, when flat) at scenario points."""
         points = np.asarray(points, dtype=float).reshape(-1, 2)
-        return self._scene_xyz(np.column_stack([points, self.height_at(points) + lift]))
+        return self.scene_xyz(np.column_stack([points, self.height_at(points) + lift]))
 
     @property
     def scale(self) -> float:
         """Scene units per scenario unit."""
         return world_scale(self.scenario.bounds) if self.scenario is not None else 1.0
 
-    def _scene_xyz(self, xy_z: np.ndarray) -> np.ndarray:
+    def scene_xyz(self, xy_z: np.ndarray) -> np.ndarray:
+        """Scene points of (n, 3) scenario x, y and scene height z."""
         assert self.scenario is not None
         return np.column_stack([to_scene(self.scenario.bounds, xy_z[:, :2]), xy_z[:, 2]])
 
@@ -186,7 +182,7 @@ class Scene:
 
     def _marker_base(self, which: str) -> np.ndarray:
         xy = self.endpoints[which]
-        return self._scene_xyz(np.array([[*xy, self.height_at(xy)[0]]]))[0]
+        return self.scene_xyz(np.array([[*xy, self.height_at(xy)[0]]]))[0]
 
     def _make_markers(self) -> None:
         """Start and goal: a sphere on the surface, a stem up to its label and drag handle."""
@@ -259,8 +255,8 @@ class Scene:
             np.asarray(solid.faces, dtype=np.uint32), color=SELECTED_COLOR if selected else OBSTACLE_COLOR,
             flat_shading=True, side="double",
         )
-        handle.on_click(partial(self._obstacle_clicked, k))
-        handle.on_drag(partial(self._obstacle_dragged, k))
+        handle.on_click(partial(self.obstacle_clicked, k))
+        handle.on_drag(partial(self.obstacle_dragged, k))
         old = self.obstacles.get(k)
         self.obstacles[k] = handle
         if old is not None:
@@ -285,10 +281,10 @@ class Scene:
         if self.scenario is not None:
             self._events.drag_endpoint(which, tuple(float(v) for v in to_scenario(self.scenario.bounds, position)))
 
-    def _obstacle_clicked(self, k: int, _: Any) -> None:
+    def obstacle_clicked(self, k: int, _: Any) -> None:
         self._events.select(k)
 
-    def _obstacle_dragged(self, k: int, event: Any) -> None:
+    def obstacle_dragged(self, k: int, event: Any) -> None:
         """Drag an obstacle in the ground plane: the pointer's ray meets the grab point's height."""
         if self.scenario is None:
             return
@@ -353,24 +349,26 @@ class Scene:
             handle.visible = False
         if self.surface is not None:
             self.surface.visible = False
+        self.stack.hide("plan")
 
     def _redraw(self) -> None:
         """Draw the last plan at the current heights (after a plan, a layer or a camera change),
         as new nodes; the old ones are removed after, so the picture never flickers empty."""
-        old = [h for hs in self.paths.values() for h in hs] + self.minima + self.graph + ([self.surface] if self.surface else [])
-        self.paths, self.path_xyz, self.minima, self.surface, self.graph = {}, {}, [], None, []
+        old = [h for hs in self.paths.values() for h in hs] + self.minima + ([self.surface] if self.surface else [])
+        self.paths, self.path_xyz, self.minima, self.surface = {}, {}, [], None
         with self.client.atomic():
-            self._draw_plan()
+            old += self._draw_plan()
             for handle in old:
                 handle.remove()
 
-    def _draw_plan(self) -> None:
+    def _draw_plan(self) -> list[Any]:
+        """Draw the last plan; the registered layers' old nodes, to be removed."""
         if self.scenario is not None:
             # The markers follow the plan; the drag handles are left alone (moving one here would
             # pull it back from under the pointer: a drag's events report the handle's state).
             self._place_markers()
         if self.drawn is None:
-            return
+            return []
         scenario, plans = self.drawn
         scene = self.client.scene
         if self.grid is not None:
@@ -393,43 +391,24 @@ class Scene:
                                                            position=tuple(p)))
                 self.paths[key].append(scene.add_label(self.unique(f"/paths/{key}-stuck-label"), "stuck",
                                                        position=tuple(p + [0.0, 0.0, 0.25]), anchor="bottom-center"))
-        if "graph" in self.layers:
-            self._draw_graph(scenario, plans)
+        old = self.stack.redraw("plan", scenario, plans, self.layers)
         minima = plans.dapf.stats.get("minima", []) if plans.dapf.found else []
         for k, m in enumerate(minima[:MAX_MINIMA_SHOWN]):
-            p = self._scene_xyz(np.array([[*m, self.height_at(m)[0]]]))[0]
+            p = self.scene_xyz(np.array([[*m, self.height_at(m)[0]]]))[0]
             self.minima.append(scene.add_icosphere(self.unique(f"/minima/{k}"), radius=0.09, color=MINIMUM_COLOR,
                                                    position=tuple(p)))
         self._apply_layers()
+        return old
 
     @property
     def graph_layer(self) -> Any:
-        """The visibility graph layer drawn (a GraphLayer), or None."""
-        return self._graph_of[1] if self._graph_of is not None and "graph" in self.layers and self.graph else None
+        """The visibility graph search drawn (a dapf_core GraphLayer), or None."""
+        layer = self.stack["graph"]
+        return layer.search if isinstance(layer, GraphLayer) and "graph" in self.layers else None
 
-    def _draw_graph(self, scenario: Scenario, plans: Plans) -> None:
-        """The VG's search: the nodes inside its final ellipse, their visible bitangent edges and the ellipse."""
-        vg = plans.vg
-        if not vg.found or "bound" not in vg.stats:
-            return
-        if self._graph_of is None or self._graph_of[0] is not plans:
-            graph = plans.graph if plans.graph is not None else VisibilityGraph(plans.free_space)
-            layer = graph.layer(scenario.start, scenario.goal, vg.stats["bound"], max_edges=MAX_GRAPH_EDGES)
-            self._graph_of = (plans, layer)
-        layer = self._graph_of[1]
-        scene = self.client.scene
-        if len(layer.nodes):
-            self.graph.append(scene.add_point_cloud(self.unique("/graph/nodes"), self.surface_xyz(layer.nodes, GRAPH_LIFT),
-                                                    GRAPH_COLOR, point_size=0.09, point_shape="circle", point_shading="flat"))
-        if len(layer.edges):
-            t = np.linspace(0.0, 1.0, GRAPH_PIECES + 1)
-            pts = layer.edges[:, :1, :] + t[None, :, None] * (layer.edges[:, 1:, :] - layer.edges[:, :1, :])
-            xyz = self.surface_xyz(pts.reshape(-1, 2), GRAPH_LIFT).reshape(len(pts), GRAPH_PIECES + 1, 3)
-            segs = np.stack([xyz[:, :-1], xyz[:, 1:]], axis=2).reshape(-1, 2, 3)
-            self.graph.append(scene.add_line_segments(self.unique("/graph/edges"), segs, GRAPH_COLOR, thickness=0.012))
-        outline = self.surface_xyz(drape(layer.ellipse(), self.grid, 0.0)[:, :2], GRAPH_LIFT)
-        self.graph.append(scene.add_line_segments(self.unique("/graph/ellipse"), dashes(outline, *DASH["dashed"]),
-                                                  GRAPH_COLOR, thickness=0.03))
+    def legend_rows(self, figure: bool = False) -> list[str]:
+        """The overview's rows of the registered layers on screen (`figure`: for `dapf shot`)."""
+        return self.stack.legend(self.drawn[1], self.layers, figure) if self.drawn is not None else []
 
     def draw_line(self, key: str, pts: np.ndarray, color: tuple[int, int, int]) -> list[Any]:
         scene = self.client.scene
@@ -460,6 +439,7 @@ class Scene:
             lines = [h for h in handles if isinstance(h, viser.LineSegmentsHandle)]
             for handle in lines[-1:]:  # the line itself; its outline stays dark
                 handle.colors = np.broadcast_to(np.array(GREY, dtype=np.uint8), handle.colors.shape).copy()
+        self.stack.grey()
 
     def restore_paths(self) -> None:
         """Undo grey_paths: the paths in their own colours again."""
@@ -482,11 +462,11 @@ class Scene:
     # ---- what is shown and from where ------------------------------------------------------
     def show_layers(self, names: Sequence[str]) -> None:
         """Show only the named layers (surface and the planners' names); heights follow the surface."""
-        was_flat, had_graph = self.flat, "graph" in self.layers
-        self.layers = set(check_layers(list(names)))
+        was_flat, before = self.flat, self.layers
+        self.layers = set(layer_kinds.check(list(names)))
         if self.flat != was_flat:
             self._restack()
-        elif ("graph" in self.layers) != had_graph:
+        elif self.stack.drawn_on_demand(before, self.layers):
             self._redraw()
         else:
             self._apply_layers()
@@ -507,8 +487,7 @@ class Scene:
                 handle.visible = key in self.layers and not self.replaying
         for handle in self.minima:
             handle.visible = not self.replaying
-        for handle in self.graph:
-            handle.visible = "graph" in self.layers
+        self.stack.apply(self.layers, self.replaying)
 
     def show_replaying(self, on: bool) -> None:
         """While the method is replayed, the plan's own paths and minima step aside (the replay draws its own)."""

@@ -38,7 +38,6 @@ from .style import (
     SPILL_COLOR,
     START_COLOR,
     check_camera,
-    graph_text,
     legend_html,
     replay_legend_html,
     swatch_svg,
@@ -279,8 +278,7 @@ def decorate(page, session, tab, panel: bool, right: bool | None = None) -> None
         ratio = f" ({r.length / vg:.3f}x)" if vg else ""
         rows.append(f"{swatch_svg(key)} {html.escape(LABELS[key])}: {r.length:.1f}{ratio}")
     minima = plans.dapf.stats.get("local_minima", 0) if plans is not None and plans.dapf.found else 0
-    if tab.scene.graph_layer is not None:
-        rows.append(f"{swatch_svg('vg')} {html.escape(graph_text(tab.scene.graph_layer))}")
+    rows += tab.scene.legend_rows(figure=True)
     if tab.narration:  # a replay: what the method is doing in this frame, and its symbols
         rows.insert(0, f"<div style='margin:2px 0 6px;padding:4px 6px;background:#fff3d6;border-radius:4px'>"
                        f"{html.escape(tab.narration)}</div>")

@@ -44,11 +44,7 @@ PRUNING_LABELS: dict[Pruning, str] = {
 assert set(PRUNING_LABELS) == set(PRUNING_OPTIONS)
 DESCENT_LABELS = {"start": "the start's descent", "goal": "the goal's descent", "both": "both descents, joined",
                   "grid": "the grid's shortest path"}
-LAYERS: tuple[str, ...] = ("surface", *COLORS, "graph")
-#: Shown until the user says otherwise: all but the visibility graph's own graph (a teaching layer).
-DEFAULT_LAYERS: tuple[str, ...] = tuple(name for name in LAYERS if name != "graph")
-LAYER_LABELS: dict[str, str] = {**LABELS, "surface": "potential surface",
-                                "graph": "visibility graph: nodes, bitangent edges, search ellipse"}
+LAYER_LABELS: dict[str, str] = {**LABELS, "surface": "potential surface"}
 GRAPH_COLOR = (86, 180, 233)  # the VG's sky blue
 
 Vec3 = tuple[float, float, float]
@@ -79,14 +75,6 @@ def check_camera(preset: str) -> str:
     if preset not in CAMERA_PRESETS:
         raise ValueError(f"camera: unknown preset {preset!r} (known: {', '.join(CAMERA_PRESETS)})")
     return preset
-
-
-def check_layers(names: list[str] | tuple[str, ...]) -> list[str]:
-    """`names` if each is a layer, else ValueError naming the unknown and the known ones."""
-    unknown = sorted(set(names) - set(LAYERS))
-    if unknown:
-        raise ValueError(f"layers: unknown {', '.join(unknown)} (known: {', '.join(LAYERS)})")
-    return list(names)
 
 
 def swatch_svg(key: str, width: int = 34, height: int = 12) -> str:

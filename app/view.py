@@ -18,7 +18,7 @@ from dapf_core.scenario import Scenario
 from .panel import Panel, PanelEvents
 from .replay import ReplayClock, ReplayLayer
 from .scene import PANEL_PIXELS, Scene, SceneEvents
-from .style import COLORS, LABELS, graph_text, legend_html, replay_legend_html, swatch_svg
+from .style import COLORS, LABELS, legend_html, replay_legend_html, swatch_svg
 from .timeline import Frame, Timeline
 
 PRESENTATION_SCALE = 1.6
@@ -41,10 +41,10 @@ class TabEvents(PanelEvents, SceneEvents, Protocol):
 
 
 def overlay_html(scenario: Scenario, plans: Plans | None, visible: set[str], potential_range, scale: float,
-                 narration: str | None = None, graph: Any = None, replay_sources: Sequence[str] = ()) -> str:
+                 narration: str | None = None, layer_rows: Sequence[str] = (), replay_sources: Sequence[str] = ()) -> str:
     """The live overlay: the scenario's name, each shown path's length and ratio to the optimum,
     the minima escaped and the colour ramp, large enough to read from the back of a room; during
-    a replay, what the method is doing now; with the graph layer, what the VG searched."""
+    a replay, what the method is doing now; then the rows of the registered layers shown."""
     n = len(scenario.obstacles)
     rows = [f"<div style='font-size:1.15em'><b>{html.escape(scenario.name)}</b> &middot; {n} obstacle{'' if n == 1 else 's'}</div>"]
     if narration:
@@ -59,8 +59,7 @@ def overlay_html(scenario: Scenario, plans: Plans | None, visible: set[str], pot
             text = "not found" if r.length is None else f"{r.length:.1f}" + (f" ({r.length / vg:.3f}x)" if vg else "")
             rows.append(f"<div style='white-space:nowrap'>{swatch_svg(key)} {html.escape(LABELS[key])}: {text}</div>")
         rows.append(f"<div>local minima escaped: <b>{plans.dapf.stats.get('local_minima', 0)}</b></div>")
-    if graph is not None:
-        rows.append(f"<div>{swatch_svg('vg')} {html.escape(graph_text(graph))}</div>")
+    rows += [f"<div>{row}</div>" for row in layer_rows]
     low, high = potential_range or (None, None)
     return (f"<div style='font-size:{scale:.2f}em;line-height:1.4'>" + "".join(rows)
             + legend_html(low, high, paths=False) + "</div>")
@@ -136,7 +135,7 @@ class VisualTab:
         if self.scenario is not None:
             self.overlay_text.content = overlay_html(self.scenario, self.plans, self.scene.layers,
                                                      self.scene.potential_range, self.panel.scale, self.narration,
-                                                     self.scene.graph_layer, tuple(self.timeline.traces) if self.timeline else ())
+                                                     self.scene.legend_rows(), tuple(self.timeline.traces) if self.timeline else ())
         if self.plans is not None:
             self.panel.show_stats(self.plans, self.scene.potential_range)
 
