@@ -18,7 +18,7 @@ import viser
 from dapf_core.params import FIELD_PRESETS, FieldParams, Pruning
 
 from . import layers as layer_kinds
-from .style import COLORS, LABELS, LAYER_LABELS, PRUNING_LABELS, legend_html, stats_html
+from .style import COLORS, LABELS, PRUNING_LABELS, legend_html, stats_html
 
 _DEFAULTS = FieldParams()
 #: Number widgets of planner parameters: key -> (label, step, hint). 0 in a widget means "by the rule".
@@ -141,7 +141,7 @@ class Panel:
             for widget in widgets:
                 widget.on_update(_by_user(self.submit_settings))
         with gui.add_folder("Layers", expand_by_default=False):
-            labels, ticked = {**LAYER_LABELS, **layer_kinds.labels()}, layer_kinds.default_toggles()
+            labels, ticked = layer_kinds.labels(), layer_kinds.default_toggles()
             self.layers = {name: gui.add_checkbox(labels.get(name, name), name in ticked) for name in layer_kinds.toggles()}
             for box in self.layers.values():
                 box.on_update(_click(lambda: on_layers(self.visible_layers())))

@@ -20,7 +20,7 @@ from pathlib import Path
 from dapf_core.scenario import Scenario
 
 from .browser import Browser, free_port
-from .scene import PANEL_PIXELS
+from .camera import PANEL_PIXELS
 from .server import App
 from .style import (
     COLORS,
@@ -30,7 +30,6 @@ from .style import (
     GOAL_RAW_COLOR,
     GRAPH_COLOR,
     GREY,
-    LABELS,
     MINIMUM_COLOR,
     OBSTACLE_COLOR,
     OUTLINE,
@@ -40,7 +39,6 @@ from .style import (
     check_camera,
     legend_html,
     replay_legend_html,
-    swatch_svg,
 )
 from .world import project
 
@@ -121,8 +119,8 @@ def render(
                 # Frame the scene beside what covers the canvas on the right: the panel if shown, else the
                 # legend (on a page wide enough for both; on a narrow one the legend lies over its top left).
                 beside = not panel and width >= LEGEND_BESIDE_FROM
-                tab.scene.panel_pixels = PANEL_PIXELS if panel else LEGEND_PIXELS if beside else 0
-                tab.scene.overview_pixels = 0  # the live overview is hidden in shots (the legend replaces it)
+                tab.scene.camera.panel_pixels = PANEL_PIXELS if panel else LEGEND_PIXELS if beside else 0
+                tab.scene.camera.overview_pixels = 0  # the live overview is hidden in shots (the legend replaces it)
                 tab.scene.frame_camera(shot.camera)
                 wait_planned(session)
                 shot.output.parent.mkdir(parents=True, exist_ok=True)
@@ -269,16 +267,8 @@ def decorate(page, session, tab, panel: bool, right: bool | None = None) -> None
     the GUI panel unless wanted."""
     tab.overlay.visible = False
     plans = session.last_plans
-    rows = []
-    vg = plans.vg.length if plans is not None and plans.vg.found else None
-    for key in COLORS:
-        r = plans.results.get(key) if plans is not None else None
-        if r is None or not r.found or key not in tab.scene.layers:
-            continue
-        ratio = f" ({r.length / vg:.3f}x)" if vg else ""
-        rows.append(f"{swatch_svg(key)} {html.escape(LABELS[key])}: {r.length:.1f}{ratio}")
+    rows = tab.scene.legend_rows(figure=True)  # the layers shown: each path's length, what the VG searched
     minima = plans.dapf.stats.get("local_minima", 0) if plans is not None and plans.dapf.found else 0
-    rows += tab.scene.legend_rows(figure=True)
     if tab.narration:  # a replay: what the method is doing in this frame, and its symbols
         rows.insert(0, f"<div style='margin:2px 0 6px;padding:4px 6px;background:#fff3d6;border-radius:4px'>"
                        f"{html.escape(tab.narration)}</div>")

@@ -17,6 +17,7 @@ from .surface import colormap, legend_stops
 
 SURFACE_HEIGHT = 2.0  # scene units the potential surface spans, bottom to top
 OBSTACLE_TOP = SURFACE_HEIGHT + 0.45  # obstacles stand on the ground and rise through the sheet to here
+FLAT_OBSTACLE_TOP = 0.12  # obstacles in the plan view (and with the surface hidden): low slabs
 LABEL_HEIGHT = 0.7  # start's and goal's labels (and drag handles) stand this far above their marker
 COLORS: dict[str, tuple[int, int, int]] = {p.name: p.color for p in PLANNERS}
 LABELS: dict[str, str] = {p.name: p.label for p in PLANNERS}
@@ -44,7 +45,6 @@ PRUNING_LABELS: dict[Pruning, str] = {
 assert set(PRUNING_LABELS) == set(PRUNING_OPTIONS)
 DESCENT_LABELS = {"start": "the start's descent", "goal": "the goal's descent", "both": "both descents, joined",
                   "grid": "the grid's shortest path"}
-LAYER_LABELS: dict[str, str] = {**LABELS, "surface": "potential surface"}
 GRAPH_COLOR = (86, 180, 233)  # the VG's sky blue
 
 Vec3 = tuple[float, float, float]

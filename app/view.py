@@ -15,10 +15,12 @@ from dapf_core.params import Pruning
 from dapf_core.plan import Plans
 from dapf_core.scenario import Scenario
 
+from .camera import PANEL_PIXELS
+from .layers.replay import ReplayLayer
 from .panel import Panel, PanelEvents
-from .replay import ReplayClock, ReplayLayer
-from .scene import PANEL_PIXELS, Scene, SceneEvents
-from .style import COLORS, LABELS, legend_html, replay_legend_html, swatch_svg
+from .replay import ReplayClock
+from .scene import Scene, SceneEvents
+from .style import legend_html, replay_legend_html
 from .timeline import Frame, Timeline
 
 PRESENTATION_SCALE = 1.6
@@ -40,25 +42,16 @@ class TabEvents(PanelEvents, SceneEvents, Protocol):
     """Everything a tab's views report (a session has all these methods)."""
 
 
-def overlay_html(scenario: Scenario, plans: Plans | None, visible: set[str], potential_range, scale: float,
+def overlay_html(scenario: Scenario, potential_range, scale: float,
                  narration: str | None = None, layer_rows: Sequence[str] = (), replay_sources: Sequence[str] = ()) -> str:
-    """The live overlay: the scenario's name, each shown path's length and ratio to the optimum,
-    the minima escaped and the colour ramp, large enough to read from the back of a room; during
-    a replay, what the method is doing now; then the rows of the registered layers shown."""
+    """The live overlay, large enough to read from the back of a room: the scenario's name; during
+    a replay, what the method is doing now; the legend rows of the layers shown (each path's length
+    and ratio to the optimum, the minima escaped, what the VG searched, ...) and the colour ramp."""
     n = len(scenario.obstacles)
     rows = [f"<div style='font-size:1.15em'><b>{html.escape(scenario.name)}</b> &middot; {n} obstacle{'' if n == 1 else 's'}</div>"]
     if narration:
         rows.append(f"<div style='margin:4px 0;padding:4px 6px;background:#fff3d6;border-radius:4px'>{html.escape(narration)}</div>")
         rows.append(replay_legend_html(replay_sources))
-    if plans is not None:
-        vg = plans.vg.length if plans.vg.found else None
-        for key in COLORS:
-            r = plans.results.get(key)
-            if r is None or key not in visible:
-                continue
-            text = "not found" if r.length is None else f"{r.length:.1f}" + (f" ({r.length / vg:.3f}x)" if vg else "")
-            rows.append(f"<div style='white-space:nowrap'>{swatch_svg(key)} {html.escape(LABELS[key])}: {text}</div>")
-        rows.append(f"<div>local minima escaped: <b>{plans.dapf.stats.get('local_minima', 0)}</b></div>")
     rows += [f"<div>{row}</div>" for row in layer_rows]
     low, high = potential_range or (None, None)
     return (f"<div style='font-size:{scale:.2f}em;line-height:1.4'>" + "".join(rows)
@@ -78,11 +71,11 @@ class VisualTab:
         with self.overlay.add_tab("Overview"):
             self.overlay_text = client.gui.add_html("")
         self.overlay.float(x=12, y=12, width=OVERVIEW_WIDTH)
-        self.scene.overview_pixels = OVERVIEW_WIDTH + 24
+        self.scene.camera.overview_pixels = OVERVIEW_WIDTH + 24
         self.scenario: Scenario | None = None
         self.plans: Plans | None = None
         self.notification: Any = None  # the error notification on screen, if any
-        self.replay_layer = ReplayLayer(client, self.scene)
+        self.replay_layer = self.scene.stack.get("replay", ReplayLayer)
         self.replay_clock = ReplayClock(self._replay_frame)
         self.timeline: Timeline | None = None
         self.frame_shown: Frame | None = None  # the replay's state on screen (tests and shots wait for it)
@@ -103,9 +96,9 @@ class VisualTab:
         scale = PRESENTATION_SCALE if on else 1.0
         self.panel.scale = scale
         self.client.gui.configure_theme(control_width="large" if on else "medium")
-        self.scene.panel_pixels = int(PANEL_PIXELS * (1.35 if on else 1.0))
+        self.scene.camera.panel_pixels = int(PANEL_PIXELS * (1.35 if on else 1.0))
         self.overlay.float(x=12, y=12, width=int(OVERVIEW_WIDTH * scale))
-        self.scene.overview_pixels = int(OVERVIEW_WIDTH * scale) + 24
+        self.scene.camera.overview_pixels = int(OVERVIEW_WIDTH * scale) + 24
         self.replay_layer.label_scale = 1.2 * scale
         self._refresh_text()
         if self.frame_shown is not None:  # the narration and the markers' labels at the new size
@@ -133,9 +126,9 @@ class VisualTab:
 
     def _refresh_text(self) -> None:
         if self.scenario is not None:
-            self.overlay_text.content = overlay_html(self.scenario, self.plans, self.scene.layers,
-                                                     self.scene.potential_range, self.panel.scale, self.narration,
-                                                     self.scene.legend_rows(), tuple(self.timeline.traces) if self.timeline else ())
+            self.overlay_text.content = overlay_html(self.scenario, self.scene.potential_range, self.panel.scale,
+                                                     self.narration, self.scene.legend_rows(),
+                                                     tuple(self.timeline.traces) if self.timeline else ())
         if self.plans is not None:
             self.panel.show_stats(self.plans, self.scene.potential_range)
 

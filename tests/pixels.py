@@ -19,8 +19,8 @@ def shot(page, session, view, layers, camera="top"):
 
     view.show_layers(layers)
     view.scene.show_handles(False)
-    view.scene.panel_pixels = 0  # the figure hides the panel: the scene may use the whole canvas
-    view.scene.overview_pixels = 0  # and the live overview
+    view.scene.camera.panel_pixels = 0  # the figure hides the panel: the scene may use the whole canvas
+    view.scene.camera.overview_pixels = 0  # and the live overview
     view.scene.frame_camera(camera)
     wait_planned(session)
     decorate(page, session, view, panel=False, right=False)  # the scene uses the whole canvas: legend top left

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from shapely.geometry import Polygon
 
-from dapf.scene import FLAT_OBSTACLE_TOP
+from dapf.style import FLAT_OBSTACLE_TOP
 from dapf.screenshot import project_to_pixels
 from dapf.style import GOAL_COLOR, OBSTACLE_COLOR
 
@@ -39,14 +39,14 @@ def test_the_goal_marker_sits_where_the_raw_path_ends(u_trap, camera):
     app, page, session, view = u_trap
     img = shot(page, session, view, ["surface", "dapf"], camera)
     end = view.path_points("dapf", session.last_plans.dapf.path)[-1]
-    marker = np.array(view.scene.markers["goal"].position)
+    marker = np.array(view.scene.markers.spheres["goal"].position)
     (ex, ey), (mx, my) = project_to_pixels(view.client.camera, np.array([end, marker]), W, H)
     assert np.hypot(ex - mx, ey - my) < 4, (camera, (ex, ey), (mx, my))
     # On screen, the goal's colour is drawn right there.
     near = colour_mask(img, GOAL_COLOR)[int(my) - 8: int(my) + 9, int(mx) - 8: int(mx) + 9]
     assert near.sum() >= 5, f"{camera}: no goal-coloured pixels at the path's end"
     # Each escaped minimum's dot sits on the surface where the descent stopped.
-    for m, dot in zip(session.last_plans.dapf.stats["minima"], view.scene.minima):
+    for m, dot in zip(session.last_plans.dapf.stats["minima"], view.scene.stack["minima"].nodes):
         assert np.allclose(dot.position[2], view.scene.height_at(m)[0], atol=1e-6)
 
 
@@ -59,10 +59,10 @@ def test_with_the_surface_hidden_everything_lies_on_the_ground(u_trap):
         for key in ("dapf", "vg"):
             z = view.path_points(key, session.last_plans[key].path)[:, 2]
             assert z.max() < 0.2  # each path its own small lift above the ground
-        assert view.scene.markers["goal"].position[2] == pytest.approx(0.0)
+        assert view.scene.markers.spheres["goal"].position[2] == pytest.approx(0.0)
     finally:
         view.show_layers(["surface", "dapf", "pruned", "tight", "vg"])
-    assert not view.scene.flat and view.scene.markers["goal"].position[2] > 0.0
+    assert not view.scene.flat and view.scene.markers.spheres["goal"].position[2] > 0.0
 
 
 def test_a_shift_click_adds_a_square_where_the_surface_was_clicked(u_trap):
@@ -70,7 +70,7 @@ def test_a_shift_click_adds_a_square_where_the_surface_was_clicked(u_trap):
     shot(page, session, view, ["surface", "dapf", "pruned", "tight", "vg"], "oblique")
     before = len(session.scenario.obstacles)
     target = np.array([600.0, 160.0])  # free ground, in front of the U
-    point = np.append(view.scene._scene_xyz(np.array([[*target, view.scene.height_at(target)[0]]]))[0], [])
+    point = np.append(view.scene.scene_xyz(np.array([[*target, view.scene.height_at(target)[0]]]))[0], [])
     u, v = project_to_pixels(view.client.camera, point, W, H)[0]
     page.keyboard.down("Shift")
     page.mouse.click(float(u), float(v))
@@ -79,7 +79,7 @@ def test_a_shift_click_adds_a_square_where_the_surface_was_clicked(u_trap):
     centre = np.array(Polygon(session.scenario.obstacles[-1]).centroid.coords[0])
     assert np.hypot(*(centre - target)) < 0.02 * session.scenario.width  # in scenario units: near the target
     # ... and drawn back on the surface it projects onto the clicked pixel.
-    back = view.scene._scene_xyz(np.array([[*centre, view.scene.height_at(centre)[0]]]))
+    back = view.scene.scene_xyz(np.array([[*centre, view.scene.height_at(centre)[0]]]))
     bu, bv = project_to_pixels(view.client.camera, back, W, H)[0]
     assert np.hypot(bu - u, bv - v) < 4
     assert session.delete_selected() and session.replanner.idle(60)
@@ -128,7 +128,7 @@ def test_the_plan_view_shows_square_obstacles_as_squares(u_trap):
     checked = 0
     for ring in session.scenario.obstacles[:60]:
         corners = np.array(ring)
-        top = np.column_stack([view.scene._scene_xyz(np.column_stack([corners, np.zeros(len(corners))]))[:, :2],
+        top = np.column_stack([view.scene.scene_xyz(np.column_stack([corners, np.zeros(len(corners))]))[:, :2],
                                np.full(len(corners), FLAT_OBSTACLE_TOP)])
         px = project_to_pixels(view.client.camera, top, W, H)
         sides = np.linalg.norm(np.roll(px, -1, axis=0) - px, axis=1)

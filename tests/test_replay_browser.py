@@ -24,7 +24,7 @@ def replaying():
     with served_in_browser("u_trap", W, H) as (app, page, session):
         view = app.tab_of(session)
         view.scene.show_handles(False)
-        view.scene.panel_pixels = view.scene.overview_pixels = 0
+        view.scene.camera.panel_pixels = view.scene.camera.overview_pixels = 0
         view.show_layers(["surface"])
         view.frame("plan")
         from dapf.screenshot import wait_planned
@@ -148,7 +148,7 @@ def test_the_graph_layer_draws_the_searched_edges_where_they_are(replaying):
 
 
 def test_the_replay_follows_the_view_and_the_layers(replaying):
-    from dapf.replay import CELL_LIFT
+    from dapf.layers.replay import CELL_LIFT
 
     page, session, view = replaying
     view.show_layers(["surface"])

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dapf.scene import dashes
+from dapf.layers.base import dashes
 from dapf.style import CAMERA_PRESETS, check_camera
 from dapf.surface import drape, surface_grid
 from dapf.world import fit_camera, project, ray_heightfield, to_scenario, to_scene

@@ -10,10 +10,18 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import partial
 
-from ..style import COLORS
+from dapf_core.planners import PLANNERS
+
 from .base import Canvas, Layer
 from .graph import GraphLayer
+from .markers import MarkersLayer
+from .minima import MinimaLayer
+from .obstacles import ObstaclesLayer
+from .path import PathLayer
+from .replay import ReplayLayer
+from .surface import SurfaceLayer
 
 
 @dataclass(frozen=True)
@@ -26,20 +34,25 @@ class LayerKind:
     default: bool = True  # its box is ticked until the user says otherwise
 
 
-BUILT_IN = ("surface", *COLORS)  # the layers the scene still draws itself (they move into the registry)
-
+#: Every layer, in drawing order (the panel lists the boxes in this order too).
 REGISTRY: list[LayerKind] = [
+    LayerKind("obstacles", ObstaclesLayer),
+    LayerKind("markers", MarkersLayer),
+    LayerKind("surface", SurfaceLayer, "potential surface"),
+    *(LayerKind(p.name, partial(PathLayer, key=p.name), p.label) for p in PLANNERS),
+    LayerKind("minima", MinimaLayer),
     LayerKind("graph", GraphLayer, "visibility graph: nodes, bitangent edges, search ellipse", default=False),
+    LayerKind("replay", ReplayLayer),
 ]
 
 
 def toggles() -> tuple[str, ...]:
     """The names of the layers the user can show or hide, in the panel's order."""
-    return (*BUILT_IN, *(kind.name for kind in REGISTRY if kind.label))
+    return tuple(kind.name for kind in REGISTRY if kind.label)
 
 
 def default_toggles() -> tuple[str, ...]:
-    return (*BUILT_IN, *(kind.name for kind in REGISTRY if kind.label and kind.default))
+    return tuple(kind.name for kind in REGISTRY if kind.label and kind.default)
 
 
 def labels() -> dict[str, str]:

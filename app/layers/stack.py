@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 from collections.abc import Collection, Sequence
-from typing import Any
+from typing import Any, TypeVar
 
 from dapf_core.plan import Plans
 from dapf_core.scenario import Scenario
 
 from . import LayerKind
 from .base import Canvas, Layer, Source
+
+T = TypeVar("T")
 
 
 class LayerStack:
@@ -21,6 +23,13 @@ class LayerStack:
 
     def __getitem__(self, name: str) -> Layer:
         return self.layers[name]
+
+    def get(self, name: str, kind: type[T]) -> T:
+        """Layer `name`, which must be a `kind` (for the calls only that kind of layer has)."""
+        layer = self.layers[name]
+        if not isinstance(layer, kind):
+            raise TypeError(f"layer {name!r} is a {type(layer).__name__}, not a {kind.__name__}")
+        return layer
 
     def of(self, source: Source) -> list[tuple[LayerKind, Layer]]:
         return [(kind, self.layers[kind.name]) for kind in self.kinds if self.layers[kind.name].source == source]
