@@ -15,7 +15,7 @@ import os
 import sys
 from collections.abc import Sequence
 
-from dapf_core.scenarios.params import FIELD_PRESETS  # stdlib only: cheap before parsing
+from dapf_core import FIELD_PRESETS  # stdlib only: cheap before parsing
 
 EXIT_INVALID = 2
 EXTRAS = {  # extra -> the modules it brings, for the one-line "install this" error
@@ -53,9 +53,7 @@ def missing_extra(extra: str) -> str | None:
 
 # ---- dapf plan -------------------------------------------------------------------------------
 def _plan(args: argparse.Namespace) -> int:
-    from dapf_core.run.plan import plan
-    from dapf_core.scenarios.params import FieldParams, ParameterError
-    from dapf_core.scenarios.scenario import ScenarioError, load_scenario, parse_scenario
+    from dapf_core import FieldParams, ParameterError, ScenarioError, load_scenario, parse_scenario, plan
 
     try:  # the options are checked once, before any file
         FieldParams(field=args.field or "short", dh=args.dh, p=args.p)
@@ -65,7 +63,7 @@ def _plan(args: argparse.Namespace) -> int:
         return _error(f"--{exc.field.replace('_', '-')}: {exc.problem}")
     if args.files.count("-") > 1:
         return _error("-: standard input can be read only once")
-    from dapf_core.run.compiled import prepare
+    from dapf_core import prepare_compiled as prepare
 
     prepare()  # compiles the kernels on a first run after install (and says so on stderr if that is slow)
     status = 0
@@ -138,11 +136,11 @@ def _shot(args: argparse.Namespace) -> int:
         return _error(f"--width/--height: each between 16 and 8192, got {args.width} x {args.height}")
     if args.browser:
         os.environ["DAPF_CHROMIUM"] = args.browser
-    from dapf_core.scenarios.scenario import ScenarioError, load_scenario
+    from dapf_core import ScenarioError, load_scenario
 
     from .browser import BrowserMissing, browser_problem
+    from .layers import check as check_layers
     from .screenshot import Replay, plan_shots, render
-    from .style import check_layers
 
     replay, problem = _replay_options(args)
     if problem:
@@ -223,15 +221,14 @@ def _bench(args: argparse.Namespace) -> int:
 
     from tqdm import tqdm
 
-    from dapf_core.scenarios.random import placement_problem
+    from dapf_core import placement_problem
 
     for count in counts:  # a count the scenes cannot hold fails now, not after minutes of sampling
         problem = placement_problem(count)
         if problem:
             return _error(f"--counts: {problem}")
 
-    from dapf_core.experiment.bench import run_bench
-    from dapf_core.experiment.runs import CSV_NAME, REPORT_NAME
+    from dapf_core import CSV_NAME, REPORT_NAME, run_bench
 
     out = Path(args.out)
     bar = None
@@ -300,7 +297,8 @@ def build_parser() -> argparse.ArgumentParser:
     shot_cmd.add_argument("--height", type=int, default=None, help="page height in pixels (default: 800; 600 with --replay)")
     shot_cmd.add_argument("--camera", default="oblique", help="camera preset(s), comma-separated: oblique, plan (or top), side")
     shot_cmd.add_argument("--layers", default=None,
-                          help="comma-separated layers to show: surface,dapf,pruned,tight,vg,classic,graph (default: all but graph)")
+                          help="comma-separated layers to show, named as in the panel: surface, the planners' names, "
+                               "graph, ... (default: those ticked at start; an unknown name lists the known ones)")
     shot_cmd.add_argument("--panel", action="store_true", help="include the GUI panel and drag handles")
     shot_cmd.add_argument("--browser", default=None,
                           help="Chromium executable (default: $DAPF_CHROMIUM, /usr/bin/chromium, Playwright's own)")

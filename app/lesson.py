@@ -24,11 +24,22 @@ from importlib.abc import Traversable
 from pathlib import Path
 from typing import Any
 
-from dapf_core import FAMILIES, ParameterError, Scenario, ScenarioError, bundled_scenario, bundled_scenarios, family_scene
-from dapf_core.scenarios.params import check_parameter
-from dapf_core.scenarios.scenario import scenario_from_dict, scenario_to_dict, strict_json
+from dapf_core import (
+    FAMILIES,
+    ParameterError,
+    Scenario,
+    ScenarioError,
+    bundled_scenario,
+    bundled_scenarios,
+    check_parameter,
+    family_scene,
+    scenario_from_dict,
+    scenario_to_dict,
+    strict_json,
+)
 
-from .style import check_camera, check_layers
+from .layers import check as check_layers
+from .style import check_camera
 
 MAX_LESSON_BYTES = 4_000_000
 MAX_STEPS = 100

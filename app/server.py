@@ -8,8 +8,7 @@ import time
 
 import viser
 
-from dapf_core.scenarios.bundled import DEFAULT_SCENARIO, bundled_scenario, bundled_scenarios
-from dapf_core.scenarios.scenario import Scenario, ScenarioError, load_scenario
+from dapf_core import DEFAULT_SCENARIO, Scenario, ScenarioError, bundled_scenario, bundled_scenarios, load_scenario
 
 from .session import DEFAULT_TIME_LIMIT, Session
 from .view import VisualTab

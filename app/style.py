@@ -10,13 +10,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dapf_core.run.planners import PLANNERS
-from dapf_core.scenarios.params import PRUNING_OPTIONS, Pruning
+from dapf_core import PLANNERS, PRUNING_OPTIONS, Pruning
 
 from .surface import colormap, legend_stops
 
 SURFACE_HEIGHT = 2.0  # scene units the potential surface spans, bottom to top
 OBSTACLE_TOP = SURFACE_HEIGHT + 0.45  # obstacles stand on the ground and rise through the sheet to here
+FLAT_OBSTACLE_TOP = 0.12  # obstacles in the plan view (and with the surface hidden): low slabs
 LABEL_HEIGHT = 0.7  # start's and goal's labels (and drag handles) stand this far above their marker
 COLORS: dict[str, tuple[int, int, int]] = {p.name: p.color for p in PLANNERS}
 LABELS: dict[str, str] = {p.name: p.label for p in PLANNERS}
@@ -44,11 +44,6 @@ PRUNING_LABELS: dict[Pruning, str] = {
 assert set(PRUNING_LABELS) == set(PRUNING_OPTIONS)
 DESCENT_LABELS = {"start": "the start's descent", "goal": "the goal's descent", "both": "both descents, joined",
                   "grid": "the grid's shortest path"}
-LAYERS: tuple[str, ...] = ("surface", *COLORS, "graph")
-#: Shown until the user says otherwise: all but the visibility graph's own graph (a teaching layer).
-DEFAULT_LAYERS: tuple[str, ...] = tuple(name for name in LAYERS if name != "graph")
-LAYER_LABELS: dict[str, str] = {**LABELS, "surface": "potential surface",
-                                "graph": "visibility graph: nodes, bitangent edges, search ellipse"}
 GRAPH_COLOR = (86, 180, 233)  # the VG's sky blue
 
 Vec3 = tuple[float, float, float]
@@ -79,14 +74,6 @@ def check_camera(preset: str) -> str:
     if preset not in CAMERA_PRESETS:
         raise ValueError(f"camera: unknown preset {preset!r} (known: {', '.join(CAMERA_PRESETS)})")
     return preset
-
-
-def check_layers(names: list[str] | tuple[str, ...]) -> list[str]:
-    """`names` if each is a layer, else ValueError naming the unknown and the known ones."""
-    unknown = sorted(set(names) - set(LAYERS))
-    if unknown:
-        raise ValueError(f"layers: unknown {', '.join(unknown)} (known: {', '.join(LAYERS)})")
-    return list(names)
 
 
 def swatch_svg(key: str, width: int = 34, height: int = 12) -> str:

@@ -9,9 +9,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from dapf_core.run.plan import Plans
-from dapf_core.scenarios.params import FieldParams, Pruning
-from dapf_core.scenarios.scenario import Scenario
+from dapf_core import FieldParams, Plans, Pruning, Scenario
 
 
 @dataclass(frozen=True)

@@ -33,8 +33,9 @@ _MODULES = {
     "result": ("PlanResult", "found_path", "not_found"),
     "budget": ("Budget", "TimeLimitReached"),
     "scenarios.params": ("FieldParams", "FieldPreset", "Pruning", "ParameterError", "FIELD_PRESETS", "PRUNING_OPTIONS",
-                         "check_pruning"),
-    "scenarios.scenario": ("Scenario", "ScenarioError", "load_scenario", "parse_scenario", "save_scenario", "dump_scenario"),
+                         "check_pruning", "check_parameter"),
+    "scenarios.scenario": ("Scenario", "ScenarioError", "load_scenario", "parse_scenario", "save_scenario", "dump_scenario",
+                           "scenario_from_dict", "scenario_to_dict", "strict_json"),
     "scenarios.edit": ("translate_obstacle", "remove_obstacle", "clear_obstacles", "add_square", "default_square_side",
                        "free_spot"),
     "scenarios.random": ("random_scenario", "placement_problem"),
@@ -54,10 +55,11 @@ __all__ = [  # the public names: every key of _EXPORTS and the version (tests/te
     "Field", "FieldParams", "FieldPreset", "FreeSpace", "GraphLayer", "PLANNERS", "PRUNING_OPTIONS",
     "ParameterError", "PlanCache", "PlanContext", "PlanResult", "Planner", "Plans", "Pruning", "REPORT_NAME",
     "RunOutput", "Scenario", "ScenarioError", "TimeLimitReached", "VisibilityGraph", "__version__", "add_square",
-    "build_free_space", "bundled_scenario", "bundled_scenarios", "check_pruning", "clear_obstacles", "compute_field",
-    "default_square_side", "dump_scenario", "family_scene", "found_path", "free_spot", "load_scenario", "not_found",
-    "parse_scenario", "placement_problem", "plan", "prepare_compiled", "random_scenario", "register",
-    "remove_obstacle", "run_bench", "save_scenario", "translate_obstacle",
+    "build_free_space", "bundled_scenario", "bundled_scenarios", "check_parameter", "check_pruning",
+    "clear_obstacles", "compute_field", "default_square_side", "dump_scenario", "family_scene", "found_path",
+    "free_spot", "load_scenario", "not_found", "parse_scenario", "placement_problem", "plan", "prepare_compiled",
+    "random_scenario", "register", "remove_obstacle", "run_bench", "save_scenario", "scenario_from_dict",
+    "scenario_to_dict", "strict_json", "translate_obstacle",
 ]
 
 if TYPE_CHECKING:
@@ -81,10 +83,21 @@ if TYPE_CHECKING:
         FieldPreset,
         ParameterError,
         Pruning,
+        check_parameter,
         check_pruning,
     )
     from .scenarios.random import placement_problem, random_scenario
-    from .scenarios.scenario import Scenario, ScenarioError, dump_scenario, load_scenario, parse_scenario, save_scenario
+    from .scenarios.scenario import (
+        Scenario,
+        ScenarioError,
+        dump_scenario,
+        load_scenario,
+        parse_scenario,
+        save_scenario,
+        scenario_from_dict,
+        scenario_to_dict,
+        strict_json,
+    )
     from .visibility.graph import GraphLayer, VisibilityGraph
 
 
