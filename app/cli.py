@@ -22,6 +22,7 @@ EXTRAS = {  # extra -> the modules it brings, for the one-line "install this" er
     "bench": ("matplotlib", "tqdm"),
     "shot": ("playwright", "PIL"),
     "cluster": ("distributed",),
+    "sampling": ("ompl",),
 }
 
 
@@ -65,6 +66,9 @@ def _plan(args: argparse.Namespace) -> int:
         return _error(f"--{exc.field.replace('_', '-')}: {exc.problem}")
     if args.files.count("-") > 1:
         return _error("-: standard input can be read only once")
+    chosen, sampling, problem = _planner_options(args)
+    if problem:
+        return _error(problem)
     from dapf_core.run.compiled import prepare
 
     prepare()  # compiles the kernels on a first run after install (and says so on stderr if that is slow)
@@ -76,7 +80,8 @@ def _plan(args: argparse.Namespace) -> int:
             else:
                 scenario = load_scenario(path)
             params = FieldParams.from_scenario(scenario, field=args.field, dh=args.dh, p=args.p)
-            plans = plan(scenario, params, time_limit=args.time_limit, trace=args.trace)
+            plans = plan(scenario, params, time_limit=args.time_limit, trace=args.trace, planners=chosen,
+                         sampling=sampling)
         except (ScenarioError, ParameterError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             status = EXIT_INVALID
@@ -92,20 +97,50 @@ def _plan(args: argparse.Namespace) -> int:
     return status
 
 
+def _planner_options(args: argparse.Namespace):
+    """(planner names or None for the default set, SamplingOptions, problem) from the options."""
+    from dapf_core.run.planners import ALL_NAMES, available, planners_problem
+    from dapf_core.sampling.options import SamplingOptions
+
+    chosen = None
+    if args.planners is not None:
+        names = [n.strip() for n in args.planners.split(",") if n.strip()]
+        if names == ["all"]:
+            names = list(available())
+            left_out = [n for n in ALL_NAMES if n not in names]
+            if left_out:
+                print(f"note: {', '.join(left_out)} left out: {missing_extra('sampling')}", file=sys.stderr)
+        problem = planners_problem(names) if names else f"name at least one planner ({', '.join(ALL_NAMES)}) or all"
+        if problem:
+            return None, None, f"--planners: {problem}"
+        chosen = names
+    try:
+        sampling = SamplingOptions(args.sampling_time, args.seed, args.sampling_checks)
+    except ValueError as exc:
+        return None, None, f"--{exc}"
+    return chosen, sampling, None
+
+
 def _print_table(path: str, name: str, plans) -> None:
-    vg = plans.vg.length
+    vg = plans.results["vg"].length if "vg" in plans.results else None
+    width = max(8, *(len(key) for key in plans.results))
     print(f"{path}  ({name})")
-    print(f"  {'planner':<8} {'found':<6} {'length':>10} {'/ VG':>7} {'seconds':>9}  notes")
+    print(f"  {'planner':<{width}} {'found':<6} {'length':>10} {'/ VG':>7} {'seconds':>9}  notes")
     for key, r in plans.results.items():
         length = f"{r.length:10.2f}" if r.found else f"{'-':>10}"
         ratio = f"{r.length / vg:7.4f}" if r.found and vg else f"{'-':>7}"
         notes = r.reason if not r.found else ""
+        if r.found and r.stats.get("clearance") is not None:
+            simplified = r.stats.get("simplified_length")
+            notes = (f"seed {r.stats['seed']}, simplified {simplified:.2f}, " if simplified is not None else "") + \
+                f"clearance {r.stats['clearance']:.3g}"
         used = r.stats.get("params") if key == "dapf" and r.found else None
         if used and "grid" in used:
             notes = (f"local minima {r.stats['local_minima']}, grid {used['grid'][0]}x{used['grid'][1]}, "
                      f"dh {used['dh']:.3g} ({used['dh_rule']})")
-        print(f"  {key:<8} {str(r.found).lower():<6} {length} {ratio} {r.seconds:9.4f}  {notes}", flush=True)
-    for trace in plans.dapf.traces:  # --trace: the descents' story, one line per escaped minimum
+        print(f"  {key:<{width}} {str(r.found).lower():<6} {length} {ratio} {r.seconds:9.4f}  {notes}", flush=True)
+    traces = plans.results["dapf"].traces if "dapf" in plans.results else ()
+    for trace in traces:  # --trace: the descents' story, one line per escaped minimum
         count = len(trace.escapes)
         print(f"  descent from the {trace.source}: {trace.steps} nodes taken, {count} local minim{'um' if count == 1 else 'a'}")
         for n, e in enumerate(trace.escapes, 1):
@@ -280,6 +315,14 @@ def build_parser() -> argparse.ArgumentParser:
     plan_cmd.add_argument("--time-limit", type=float, default=None, help="seconds each planner may take (default: none)")
     plan_cmd.add_argument("--trace", action="store_true",
                           help="record DAPF's descents step by step (with --json: dapf.trace, dapf.trace_from_goal)")
+    plan_cmd.add_argument("--planners", default=None, metavar="LIST",
+                          help="comma-separated planners to run, or all: dapf,pruned,tight,vg,classic (the default set), "
+                               "prm_star,rrt_star,informed_rrt_star (need dapf[sampling]), voronoi")
+    plan_cmd.add_argument("--sampling-time", type=float, default=0.5, metavar="S",
+                          help="seconds each sampling planner (PRM*, RRT*, Informed RRT*) may search")
+    plan_cmd.add_argument("--sampling-checks", type=int, default=None, metavar="N",
+                          help="also stop a sampling planner after N motion checks (a seeded run then repeats exactly)")
+    plan_cmd.add_argument("--seed", type=int, default=0, help="seed of the sampling planners' random numbers")
     plan_cmd.set_defaults(run=_plan)
 
     serve_cmd = sub.add_parser("serve", help="start the browser visualiser", formatter_class=fmt,

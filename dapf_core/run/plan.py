@@ -3,17 +3,18 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from ..field.potential import Field, FieldParams, GridMemo
 from ..geometry.freespace import FreeSpace, build_free_space
 from ..result import PlanResult
+from ..sampling.options import SamplingOptions
 from ..scenarios.params import Pruning, check_pruning
 from ..scenarios.scenario import Scenario
 from ..visibility.graph import VisibilityGraph
-from .planners import PLANNERS, RUNS, PlanContext, RunOutput
+from .planners import ALL_PLANNERS, PLANNER_NAMES, RUNS, PlanContext, RunOutput, planners_problem
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,6 +79,8 @@ def plan(
     time_limit: float | None = None,
     cache: PlanCache | None = None,
     trace: bool = False,
+    planners: Sequence[str] | None = None,
+    sampling: SamplingOptions | None = None,
 ) -> Plans:
     """Run every planner of the registry on `scenario`; returns their `Plans`.
 
@@ -86,13 +89,21 @@ def plan(
     only) or "none". With `time_limit` (seconds), each planner run stops when its own budget is
     spent and answers found: false, "stopped at the time limit of ... s". A `cache` (one per
     caller, e.g. per app tab) reuses what does not depend on start and goal. With `trace`,
-    `plans.dapf.traces` records each DAPF descent step by step (trace.py).
+    `plans.dapf.traces` records each DAPF descent step by step (trace.py). `planners` names
+    the planners to run (default: `PLANNERS`; the on-request ones of `ON_REQUEST` only when
+    named; ValueError for an unknown name or a missing extra); `sampling` sets the budget and
+    seed of OMPL's planners.
 
     Each result's `seconds` is that planner's own time: DAPF and VG each include building the
     free space (each needs it alone); pruning excludes the DAPF run it prunes, tightening
     excludes both.
     """
     pruning = check_pruning(pruning)
+    chosen = tuple(dict.fromkeys(planners)) if planners is not None else PLANNER_NAMES
+    problem = planners_problem(chosen)
+    if problem:
+        raise ValueError(f"planners: {problem}")
+    selected = [p for p in ALL_PLANNERS if p.name in chosen]
     params = params or FieldParams.from_scenario(scenario)
     t0 = time.perf_counter()
     if cache is not None:
@@ -101,13 +112,13 @@ def plan(
         free_space, graph, memo = build_free_space(scenario), None, GridMemo()  # the second descent reuses the grid
     done: dict[str, RunOutput] = {}  # each run sees the runs before it (classic descends DAPF's field)
     ctx = PlanContext(scenario, free_space, params, pruning, time_limit, memo, graph, time.perf_counter() - t0, done,
-                      trace)
+                      trace, sampling or SamplingOptions())
     results: dict[str, PlanResult] = {}
     extras: dict[str, Any] = {}
-    for run_name in dict.fromkeys(p.run for p in PLANNERS):
+    for run_name in dict.fromkeys(p.run for p in selected):
         out = done[run_name] = RUNS[run_name](ctx)
         results.update(out.results)
         extras.update(out.extras)
-    ordered = {p.name: results[p.name] for p in PLANNERS}
+    ordered = {p.name: results[p.name] for p in selected}
     return Plans(ordered, extras.get("field"), free_space, extras.get("graph"))
 

@@ -5,7 +5,9 @@ produces, by name: the DAPF run yields the raw descent and its pruned and tight 
 visibility graph one path, the classic potential field (classic.py) its steepest descent on the
 DAPF run's field. Runs go in the order their planners first appear; a run sees the outputs of
 the runs before it (`PlanContext.earlier`). `plan` (plan.py), `dapf plan`, the bench and the app iterate over
-`PLANNERS`, so a new planner is its own module plus one entry here.
+`PLANNERS`, so a new planner is its own module plus one entry here. `ON_REQUEST` holds the
+planners that run only when named (`plan(planners=...)`): OMPL's sampling planners (extra
+`sampling`) and the Voronoi roadmap.
 """
 
 from __future__ import annotations
@@ -21,6 +23,9 @@ from ..field.potential import FieldParams, GridMemo
 from ..geometry.freespace import FreeSpace
 from ..paths.pipeline import dapf_pipeline
 from ..result import PlanResult, not_found
+from ..sampling.ompl_planners import sampling_plan
+from ..sampling.options import EXTRA as SAMPLING_EXTRA, SamplingOptions, ompl_missing
+from ..sampling.voronoi import voronoi_plan
 from ..scenarios.params import Pruning
 from ..scenarios.scenario import Scenario
 from ..visibility.graph import VisibilityGraph
@@ -44,6 +49,7 @@ class PlanContext:
     build_seconds: float
     earlier: Mapping[str, RunOutput] = dataclass_field(default_factory=dict)
     trace: bool = False  # record DAPF's descents step by step (DescentTrace)
+    sampling: SamplingOptions = SamplingOptions()  # budget and seed of the OMPL planners
 
 
 @dataclass(frozen=True)
@@ -68,6 +74,7 @@ class Planner:
     color: tuple[int, int, int]
     line: LineStyle
     run: str  # the key of the run in RUNS
+    extra: str | None = None  # the optional dependency group it needs (None: always available)
 
 
 def run_dapf(ctx: PlanContext) -> RunOutput:
@@ -115,7 +122,33 @@ def run_classic(ctx: PlanContext) -> RunOutput:
     return RunOutput({"classic": classic}, {})
 
 
-RUNS: dict[str, Callable[[PlanContext], RunOutput]] = {"dapf": run_dapf, "vg": run_vg, "classic": run_classic}
+def run_ompl(kind: str) -> Callable[[PlanContext], RunOutput]:
+    """The run of one OMPL planner (sampling/ompl_planners.py) within its budget, capped by the
+    plan's time limit."""
+
+    def run(ctx: PlanContext) -> RunOutput:
+        seconds = min(ctx.sampling.seconds, ctx.time_limit or ctx.sampling.seconds)
+        result = sampling_plan(kind, ctx.free_space, ctx.scenario.start, ctx.scenario.goal, ctx.sampling, seconds)
+        return RunOutput({kind: result.plus_seconds(ctx.build_seconds)}, {})
+
+    return run
+
+
+def run_voronoi(ctx: PlanContext) -> RunOutput:
+    """The maximum-clearance path over the Voronoi roadmap of the boundary (sampling/voronoi.py)."""
+    t0 = time.perf_counter()
+    try:
+        result = voronoi_plan(ctx.free_space, ctx.scenario.start, ctx.scenario.goal, Budget.start(ctx.time_limit))
+    except TimeLimitReached as stop:
+        result = not_found(str(stop), time.perf_counter() - t0, clearance=None)
+    return RunOutput({"voronoi": result.plus_seconds(ctx.build_seconds)}, {})
+
+
+RUNS: dict[str, Callable[[PlanContext], RunOutput]] = {
+    "dapf": run_dapf, "vg": run_vg, "classic": run_classic,
+    "prm_star": run_ompl("prm_star"), "rrt_star": run_ompl("rrt_star"),
+    "informed_rrt_star": run_ompl("informed_rrt_star"), "voronoi": run_voronoi,
+}
 
 PLANNERS: tuple[Planner, ...] = (
     Planner("dapf", "DAPF raw", (213, 94, 0), "solid", "dapf"),  # vermillion
@@ -124,5 +157,34 @@ PLANNERS: tuple[Planner, ...] = (
     Planner("vg", "visibility graph (optimal)", (86, 180, 233), "dashed", "vg"),  # sky blue
     Planner("classic", "classic potential field", (240, 228, 66), "dotted", "classic"),  # yellow
 )
-PLANNER_NAMES: tuple[str, ...] = tuple(p.name for p in PLANNERS)
-BY_NAME: dict[str, Planner] = {p.name: p for p in PLANNERS}
+# Planners that run only when asked for (`plan(planners=...)`, `dapf plan --planners`): each
+# costs its budget (0.5 s by default) or a roadmap build, too slow for every drag in the app.
+ON_REQUEST: tuple[Planner, ...] = (
+    Planner("prm_star", "PRM* (OMPL)", (230, 159, 0), "dashed", "prm_star", SAMPLING_EXTRA),  # orange
+    Planner("rrt_star", "RRT* (OMPL)", (0, 158, 115), "solid", "rrt_star", SAMPLING_EXTRA),  # bluish green
+    Planner("informed_rrt_star", "Informed RRT* (OMPL)", (0, 114, 178), "dotted", "informed_rrt_star",
+            SAMPLING_EXTRA),  # blue
+    Planner("voronoi", "Voronoi roadmap (max clearance)", (160, 160, 160), "dashed", "voronoi"),  # grey
+)
+PLANNER_NAMES: tuple[str, ...] = tuple(p.name for p in PLANNERS)  # the default set
+ALL_PLANNERS: tuple[Planner, ...] = PLANNERS + ON_REQUEST
+ALL_NAMES: tuple[str, ...] = tuple(p.name for p in ALL_PLANNERS)
+BY_NAME: dict[str, Planner] = {p.name: p for p in ALL_PLANNERS}
+
+
+def available(names: tuple[str, ...] = ALL_NAMES) -> tuple[str, ...]:
+    """Those of `names` whose extra is installed."""
+    missing = ompl_missing()
+    return tuple(n for n in names if not (BY_NAME[n].extra == SAMPLING_EXTRA and missing))
+
+
+def planners_problem(names) -> str | None:
+    """Why the planners `names` cannot run (an unknown name, a missing extra), else None."""
+    unknown = [n for n in names if n not in BY_NAME]
+    if unknown:
+        return f"unknown planner {unknown[0]!r} (known: {', '.join(ALL_NAMES)})"
+    needs = [n for n in names if BY_NAME[n].extra == SAMPLING_EXTRA]
+    missing = ompl_missing() if needs else None
+    if missing:
+        return f"{', '.join(needs)}: {missing}"
+    return None
