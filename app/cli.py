@@ -246,6 +246,7 @@ def _bench(args: argparse.Namespace) -> int:
         (not counts or any(not 0 <= c <= 2000 for c in counts), f"--counts: each between 0 and 2000, got {args.counts!r}"),
         (args.scenes < 1, f"--scenes: at least 1, got {args.scenes}"),
         (args.jobs < 1, f"--jobs: at least 1, got {args.jobs}"),
+        (not args.sampling_time > 0, f"--sampling-time: must be a positive number of seconds, got {args.sampling_time}"),
     ]
     for bad, message in problems:
         if bad:
@@ -254,6 +255,12 @@ def _bench(args: argparse.Namespace) -> int:
         problem = missing_extra(extra) if needed else None
         if problem:
             return _error(problem)
+    from dapf_core.run.planners import PLANNER_NAMES, planners_problem
+
+    planners = tuple(n.strip() for n in args.planners.split(",") if n.strip()) if args.planners else PLANNER_NAMES
+    problem = planners_problem(planners) if planners else "name at least one planner"
+    if problem:
+        return _error(f"--planners: {problem}")
     from pathlib import Path
 
     from tqdm import tqdm
@@ -277,7 +284,8 @@ def _bench(args: argparse.Namespace) -> int:
 
     try:
         done = run_bench(counts, args.scenes, out, seed=args.seed, jobs=args.jobs, field=args.field,
-                         resume=args.resume, executor=args.executor, progress=progress)
+                         resume=args.resume, executor=args.executor, progress=progress, planners=planners,
+                         sampling_seconds=args.sampling_time)
     except KeyboardInterrupt:
         if bar is not None:
             bar.close()
@@ -366,6 +374,11 @@ def build_parser() -> argparse.ArgumentParser:
     bench_cmd.add_argument("--resume", action="store_true", help="skip the scenes already in OUT/runs.csv")
     bench_cmd.add_argument("--executor", default=None,
                            help="a dask.distributed scheduler address, e.g. tcp://host:8786 (needs dapf[cluster])")
+    bench_cmd.add_argument("--planners", default=None, metavar="LIST",
+                           help="comma-separated planners (default: dapf,pruned,tight,vg,classic); add prm_star, rrt_star, "
+                                "informed_rrt_star (dapf[sampling]) and voronoi for the introduction's table")
+    bench_cmd.add_argument("--sampling-time", type=float, default=0.5, metavar="S",
+                           help="seconds each sampling planner may search per scene (seeded with the scene's seed)")
     bench_cmd.set_defaults(run=_bench)
     return parser
 

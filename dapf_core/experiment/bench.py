@@ -19,11 +19,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..run.plan import plan
-from ..run.planners import PLANNER_NAMES
+from ..run.planners import ALL_NAMES, PLANNER_NAMES
+from ..sampling.clearance import path_clearance
+from ..sampling.options import SamplingOptions
 from ..scenarios.params import FieldParams, FieldPreset
 from ..scenarios.random import random_scenario
+from .methods import methods_markdown
 
-COLUMNS = ["scene", "n", "seed", "planner", "found", "length", "seconds", "local_minima", "grid", "field"]
+COLUMNS = ["scene", "n", "seed", "planner", "found", "length", "seconds", "local_minima", "grid", "field", "clearance"]
 CSV_NAME, REPORT_NAME = "runs.csv", "report.md"
 PLOTS = ("fig6_time.png", "fig7_length.png", "fig8_pruned_length.png", "fig9_pruning.png")
 
@@ -59,23 +62,28 @@ def scene_tasks(counts: Iterable[int], scenes: int, seed: int = 0) -> list[Scene
 _warm = False
 
 
-def run_scene(task: SceneTask, field: FieldPreset = "short") -> list[dict]:
-    """Plan one scene with every planner; one CSV row per planner."""
+def run_scene(task: SceneTask, field: FieldPreset = "short", planners: tuple[str, ...] = PLANNER_NAMES,
+              sampling_seconds: float = 0.5) -> list[dict]:
+    """Plan one scene with `planners` (the sampling ones seeded with the scene's seed, each
+    within `sampling_seconds`); one CSV row per planner, with its path's clearance."""
     global _warm
     if not _warm:  # a process's first plan pays one-off costs (imports, caches): keep them out of the times
         plan(random_scenario(20, 1), FieldParams(field=field))
         _warm = True
     scenario = random_scenario(task.n, task.seed)
-    plans = plan(scenario, FieldParams(field=field))
-    grid = plans.dapf.stats.get("params", {}).get("grid") if plans.dapf.found else None
+    plans = plan(scenario, FieldParams(field=field), planners=planners,
+                 sampling=SamplingOptions(sampling_seconds, seed=task.seed))
+    dapf = plans.results.get("dapf")
+    grid = dapf.stats.get("params", {}).get("grid") if dapf is not None and dapf.found else None
     rows = []
-    for planner in PLANNER_NAMES:
+    for planner in planners:
         r = getattr(plans, planner)
         rows.append({
             "scene": task.scene, "n": task.n, "seed": task.seed, "planner": planner, "found": int(r.found),
             "length": f"{r.length:.6f}" if r.found else "", "seconds": f"{r.seconds:.6f}",
-            "local_minima": plans.dapf.stats.get("local_minima", 0) if planner == "dapf" else "",
+            "local_minima": r.stats.get("local_minima", 0) if planner == "dapf" else "",
             "grid": f"{grid[0]}x{grid[1]}" if grid and planner == "dapf" else "", "field": field,
+            "clearance": f"{path_clearance(plans.free_space, r.path):.6f}" if r.found else "",
         })
     return rows
 
@@ -93,14 +101,16 @@ def read_runs(path: Path) -> list[dict]:
         row["length"] = float(row["length"]) if row["length"] else None
         row["seconds"] = float(row["seconds"])
         row["local_minima"] = int(row["local_minima"]) if row["local_minima"] else None
+        row["clearance"] = float(row["clearance"]) if row.get("clearance") else None
     return rows
 
 
-def _results(todo: list[SceneTask], field: FieldPreset, jobs: int, executor: str | None) -> Iterator[list[dict]]:
+def _results(todo: list[SceneTask], field: FieldPreset, jobs: int, executor: str | None,
+             planners: tuple[str, ...] = PLANNER_NAMES, sampling_seconds: float = 0.5) -> Iterator[list[dict]]:
     """Rows of each scene as it finishes: inline, in worker processes, or on a Dask cluster."""
     if executor is None and jobs <= 1:
         for task in todo:
-            yield run_scene(task, field)
+            yield run_scene(task, field, planners, sampling_seconds)
         return
     client = None
     if executor is not None:
@@ -110,7 +120,7 @@ def _results(todo: list[SceneTask], field: FieldPreset, jobs: int, executor: str
         pool: Executor = client.get_executor()
     else:
         pool = ProcessPoolExecutor(max_workers=jobs)
-    futures = [pool.submit(run_scene, task, field) for task in todo]
+    futures = [pool.submit(run_scene, task, field, planners, sampling_seconds) for task in todo]
     try:
         for future in as_completed(futures):
             yield future.result()
@@ -133,8 +143,13 @@ def run_bench(
     resume: bool = False,
     executor: str | None = None,
     progress: Callable[[int, int], Callable[[int], None]] | None = None,
+    planners: tuple[str, ...] = PLANNER_NAMES,
+    sampling_seconds: float = 0.5,
 ) -> dict:
     """Run (or finish, with `resume`) the experiment into `out`; returns what it did.
+
+    `planners` chooses the rows (default: the default set; add e.g. `rrt_star`, `voronoi`),
+    `sampling_seconds` is the budget of each sampling planner per scene.
 
     `progress(total, already_done)` may return a callback called with the number of scenes
     finished since the last call (a tqdm bar's `update`). Ctrl-C stops it after writing the
@@ -149,7 +164,7 @@ def run_bench(
         for row in read_runs(csv_path):
             if row["field"] == field:
                 by_scene.setdefault((row["scene"], row["seed"]), set()).add(row["planner"])
-        done = {key for key, planners in by_scene.items() if planners >= set(PLANNER_NAMES)}
+        done = {key for key, have in by_scene.items() if have >= set(planners)}
     elif csv_path.exists():
         csv_path.unlink()
     todo = [t for t in tasks if (t.scene, t.seed) not in done]
@@ -160,7 +175,7 @@ def run_bench(
         if new_file:
             writer.writeheader()
         try:
-            for rows in _results(todo, field, jobs, executor):
+            for rows in _results(todo, field, jobs, executor, planners, sampling_seconds):
                 writer.writerows(rows)
                 f.flush()  # an interrupted run keeps every finished scene
                 update(1)
@@ -263,18 +278,20 @@ def report_markdown(rows: list[dict]) -> str:
             paper = PAPER_PRUNED.get(n) if planner == "pruned" else (PAPER_LENGTH.get(n, (None, None))[1] if planner == "vg" else None)
             lines.append(f"| {n} | {planner} | {_f(v['length'][0], 1)} | {_f(v['length'][1], 1)} | {_f(v['length'][2], 1)} | "
                          f"{_f(v['ratio'][0], 4)} | {_f(v['ratio'][1], 4)} | {_f(paper, 1)} |")
+    names = [p for p in ALL_NAMES if any((n, p) in s for n in counts)]  # the planners the rows hold
     lines += [
         "",
         "## Success rate (found / runs)",
         "",
-        "| N | " + " | ".join(PLANNER_NAMES) + " |",
-        "|---|" + "---|" * len(PLANNER_NAMES),
+        "| N | " + " | ".join(names) + " |",
+        "|---|" + "---|" * len(names),
     ]
     for n in counts:
-        cells = [f"{s[(n, p)]['found']}/{s[(n, p)]['runs']}" if (n, p) in s else "-" for p in PLANNER_NAMES]
+        cells = [f"{s[(n, p)]['found']}/{s[(n, p)]['runs']}" if (n, p) in s else "-" for p in names]
         lines.append(f"| {n} | " + " | ".join(cells) + " |")
     lines += ["", "The paper reports that DAPF never failed.", ""]
     lines += classic_contrast(rows)
+    lines += methods_markdown(rows, names)
     lines += ["## Plots", ""] + [f"![{name}]({name})" for name in PLOTS] + [""]
     return "\n".join(lines)
 
