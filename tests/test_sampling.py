@@ -25,7 +25,7 @@ from .conftest import STATIC, assert_path_valid, obstacle_union
 
 SAMPLERS = ("prm_star", "rrt_star", "informed_rrt_star")
 TRAPS = ("u_trap", "wall_gap", "narrow_passage", "l_shape", "maze", "pinch_wall", "touching_obstacles",
-         "goal_touching_obstacle", "bounds_crossing", "empty")
+         "goal_touching_obstacle", "bounds_crossing", "empty", "unreachable")
 SHORT = SamplingOptions(seconds=0.15)
 
 
