@@ -60,8 +60,11 @@ def test_methods_table_is_the_csv_numbers(bench):
         group = [r for r in rows if r["planner"] == name]
         hits = [r for r in group if r["found"] == "1"]
         assert found == f"{len(hits)}/{len(group)}"
-        assert float(ratio) == pytest.approx(statistics.fmean(float(r["length"]) / optimum[r["scene"]] for r in hits), abs=1e-4)
         assert float(seconds) == pytest.approx(statistics.fmean(float(r["seconds"]) for r in group), abs=1e-4)
+        if not hits:  # a sampling planner may miss within 0.1 s on a loaded machine
+            assert ratio == clearance == "-" and name == "rrt_star"
+            continue
+        assert float(ratio) == pytest.approx(statistics.fmean(float(r["length"]) / optimum[r["scene"]] for r in hits), abs=1e-4)
         assert float(clearance) == pytest.approx(statistics.fmean(float(r["clearance"]) for r in hits), abs=0.005)
         assert (complete, optimal) == GUARANTEES[name] and said == verdict(name)
     assert verdict("vg") == "complete and optimal" and verdict("classic") == "neither"

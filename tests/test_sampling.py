@@ -26,7 +26,7 @@ from .conftest import STATIC, assert_path_valid, obstacle_union
 SAMPLERS = ("prm_star", "rrt_star", "informed_rrt_star")
 TRAPS = ("u_trap", "wall_gap", "narrow_passage", "l_shape", "maze", "pinch_wall", "touching_obstacles",
          "goal_touching_obstacle", "bounds_crossing", "empty", "unreachable")
-SHORT = SamplingOptions(seconds=0.15)
+SHORT = SamplingOptions(seconds=60, checks=4000)  # stopped by work: the same answers under any load
 
 
 def scenes():
@@ -164,7 +164,7 @@ def test_plan_json_has_the_issue_keys(capsys):
 
     names = [p.name for p in ON_REQUEST]
     code = main(["plan", str(STATIC / "wall_gap.json"), "--json", "--planners", ",".join(names + ["vg"]),
-                 "--sampling-time", "0.2", "--seed", "5"])
+                 "--sampling-time", "60", "--sampling-checks", "6000", "--seed", "5"])
     out = capsys.readouterr()
     assert code == 0 and out.err == ""
     doc = json.loads(out.out)

@@ -112,7 +112,7 @@ def sampling_plan(kind: str, free_space: FreeSpace, start, goal, options: Sampli
     search_seconds = time.perf_counter() - t0
     stats.update(checks=validator.checks, vertices=int(vertices))
     if path is None or len(path) < 2 or tuple(path[0]) != tuple(s) or tuple(path[-1]) != tuple(g):
-        stop = "checks" if cap is not None and validator.checks >= cap else f"{budget:g} s"
+        stop = f"{cap} motion checks" if cap is not None and validator.checks >= cap else f"{budget:g} s"
         return not_found(f"no path found within the budget of {stop}", search_seconds, **stats)
     simplified = path
     t1 = time.perf_counter()
