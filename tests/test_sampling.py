@@ -212,3 +212,33 @@ def test_a_missing_extra_is_named_before_any_work(monkeypatch, capsys):
     out = capsys.readouterr()
     assert code == 0 and "prm_star, rrt_star, informed_rrt_star left out" in out.err
     assert set(json.loads(out.out)) == {"scenario", "name", *PLANNER_NAMES, "voronoi"}
+
+
+@pytest.mark.parametrize("kind", SAMPLERS)
+def test_the_tree_or_roadmap_kept_for_display_is_free_and_holds_the_path(kind):
+    pytest.importorskip("ompl")
+    from dapf_core.sampling.ompl_planners import sampling_search
+
+    s = load_scenario(STATIC / "u_trap.json")
+    fs = build_free_space(s)
+    result, graph = sampling_search(kind, fs, s.start, s.goal, SamplingOptions(seconds=60, checks=3000))
+    assert result.found and len(graph.nodes) == result.stats["vertices"] and len(graph.edges)
+    a, b = graph.nodes[graph.edges[:, 0]], graph.nodes[graph.edges[:, 1]]
+    assert fs.segments_free_exact(a, b).all()  # every edge passed the exact motion check
+    assert (graph.edges[:, 0] < graph.edges[:, 1]).all() and len(np.unique(graph.edges, axis=0)) == len(graph.edges)
+    nodes = {tuple(p) for p in graph.nodes}
+    assert all(tuple(p) in nodes for p in result.path)  # the path runs over the graph's own nodes
+
+
+def test_the_voronoi_roadmap_kept_for_display_keeps_its_clearance():
+    from dapf_core.sampling.voronoi import voronoi_search
+
+    s = load_scenario(STATIC / "maze.json")
+    fs = build_free_space(s)
+    result, roadmap = voronoi_search(fs, s.start, s.goal)
+    assert result.found and len(roadmap.edges) == result.stats["edges"]
+    a, b = roadmap.nodes[roadmap.edges[:, 0]], roadmap.nodes[roadmap.edges[:, 1]]
+    assert fs.segments_free_exact(a, b).all() and (roadmap.clearance > 0).all()
+    union = obstacle_union(s)
+    for k in np.random.default_rng(0).choice(len(a), 50, replace=False):
+        assert roadmap.clearance[k] == pytest.approx(shapely.distance(LineString([a[k], b[k]]), union), rel=1e-9)

@@ -23,9 +23,9 @@ from ..field.potential import FieldParams, GridMemo
 from ..geometry.freespace import FreeSpace
 from ..paths.pipeline import dapf_pipeline
 from ..result import PlanResult, not_found
-from ..sampling.ompl_planners import sampling_plan
+from ..sampling.ompl_planners import sampling_search
 from ..sampling.options import EXTRA as SAMPLING_EXTRA, SamplingOptions, ompl_missing
-from ..sampling.voronoi import voronoi_plan
+from ..sampling.voronoi import voronoi_search
 from ..scenarios.params import Pruning
 from ..scenarios.scenario import Scenario
 from ..visibility.graph import VisibilityGraph
@@ -124,24 +124,27 @@ def run_classic(ctx: PlanContext) -> RunOutput:
 
 def run_ompl(kind: str) -> Callable[[PlanContext], RunOutput]:
     """The run of one OMPL planner (sampling/ompl_planners.py) within its budget, capped by the
-    plan's time limit."""
+    plan's time limit; its tree or roadmap is kept for display (`<kind>_graph`, a SearchGraph)."""
 
     def run(ctx: PlanContext) -> RunOutput:
         seconds = min(ctx.sampling.seconds, ctx.time_limit or ctx.sampling.seconds)
-        result = sampling_plan(kind, ctx.free_space, ctx.scenario.start, ctx.scenario.goal, ctx.sampling, seconds)
-        return RunOutput({kind: result.plus_seconds(ctx.build_seconds)}, {})
+        result, graph = sampling_search(kind, ctx.free_space, ctx.scenario.start, ctx.scenario.goal, ctx.sampling,
+                                        seconds)
+        return RunOutput({kind: result.plus_seconds(ctx.build_seconds)}, {f"{kind}_graph": graph})
 
     return run
 
 
 def run_voronoi(ctx: PlanContext) -> RunOutput:
-    """The maximum-clearance path over the Voronoi roadmap of the boundary (sampling/voronoi.py)."""
+    """The maximum-clearance path over the Voronoi roadmap of the boundary (sampling/voronoi.py);
+    the roadmap is kept for display (`voronoi_roadmap`)."""
     t0 = time.perf_counter()
     try:
-        result = voronoi_plan(ctx.free_space, ctx.scenario.start, ctx.scenario.goal, Budget.start(ctx.time_limit))
+        result, roadmap = voronoi_search(ctx.free_space, ctx.scenario.start, ctx.scenario.goal,
+                                         Budget.start(ctx.time_limit))
     except TimeLimitReached as stop:
-        result = not_found(str(stop), time.perf_counter() - t0, clearance=None)
-    return RunOutput({"voronoi": result.plus_seconds(ctx.build_seconds)}, {})
+        result, roadmap = not_found(str(stop), time.perf_counter() - t0, clearance=None), None
+    return RunOutput({"voronoi": result.plus_seconds(ctx.build_seconds)}, {"voronoi_roadmap": roadmap})
 
 
 RUNS: dict[str, Callable[[PlanContext], RunOutput]] = {

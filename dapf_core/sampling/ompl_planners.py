@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 import time
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -53,8 +54,27 @@ def _validator_class(ob):
     return _validator
 
 
+@dataclass(frozen=True, eq=False)
+class SearchGraph:
+    """What a sampling planner built, for display: nodes (N, 2) and edges (E, 2) node indices
+    (RRT*'s tree, PRM*'s roadmap), each edge once."""
+
+    nodes: np.ndarray
+    edges: np.ndarray
+
+
 def _states(states) -> np.ndarray:
     return np.array([(s[0], s[1]) for s in states], dtype=float).reshape(-1, 2)
+
+
+def _search_graph(data) -> SearchGraph:
+    """OMPL's PlannerData as arrays (edges of both directions kept once)."""
+    n = data.numVertices()
+    nodes = _states(data.getVertex(v).getState() for v in range(n))
+    pairs = [(v, int(w)) for v in range(n) for w in data.getEdges(v)]
+    edges = np.array(pairs, dtype=np.int64).reshape(-1, 2)
+    edges = np.unique(np.sort(edges, axis=1), axis=0) if len(edges) else edges
+    return SearchGraph(nodes, edges)
 
 
 def sampling_plan(kind: str, free_space: FreeSpace, start, goal, options: SamplingOptions,
@@ -65,13 +85,19 @@ def sampling_plan(kind: str, free_space: FreeSpace, start, goal, options: Sampli
     it. Returns the raw path as `path` and in stats: seed, simplified_length, simplified_path,
     clearance (of the raw path), checks (motion checks), vertices (of the tree or roadmap).
     """
+    return sampling_search(kind, free_space, start, goal, options, seconds)[0]
+
+
+def sampling_search(kind: str, free_space: FreeSpace, start, goal, options: SamplingOptions,
+                    seconds: float | None = None) -> tuple[PlanResult, SearchGraph | None]:
+    """`sampling_plan`'s result and the tree or roadmap the planner built (None when it did not run)."""
     t0 = time.perf_counter()
     budget = options.seconds if seconds is None else seconds
     stats: dict[str, Any] = {"seed": options.seed, "budget": budget, "simplified_length": None, "clearance": None}
     s, g = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
     for name, p in (("start", s), ("goal", g)):
         if not free_space.point_is_free(p):
-            return not_found(f"{name} is not in free space", time.perf_counter() - t0, **stats)
+            return not_found(f"{name} is not in free space", time.perf_counter() - t0, **stats), None
     ob, og, ou = _ompl()
     ou.RNG.setSeed(int(options.seed) + 1)  # OMPL takes seed 0 as 'choose one'
     x0, y0, x1, y1 = free_space.bounds
@@ -102,18 +128,20 @@ def sampling_plan(kind: str, free_space: FreeSpace, start, goal, options: Sampli
     if kind == "prm_star":
         planner.growRoadmapPtc(ptc)
         planner.solve(ob.plannerAlwaysTerminatingCondition())  # adds and joins start and goal only
-        path, vertices = _roadmap_path(ob, si, planner)
     else:
         planner.solve(ptc)
+    data = ob.PlannerData(si)
+    planner.getPlannerData(data)
+    graph = _search_graph(data)
+    if kind == "prm_star":
+        path = _roadmap_path(graph, data)
+    else:
         path = _states(pdef.getSolutionPath().getStates()) if pdef.hasExactSolution() else None
-        data = ob.PlannerData(si)
-        planner.getPlannerData(data)
-        vertices = data.numVertices()
     search_seconds = time.perf_counter() - t0
-    stats.update(checks=validator.checks, vertices=int(vertices))
+    stats.update(checks=validator.checks, vertices=len(graph.nodes))
     if path is None or len(path) < 2 or tuple(path[0]) != tuple(s) or tuple(path[-1]) != tuple(g):
         stop = f"{cap} motion checks" if cap is not None and validator.checks >= cap else f"{budget:g} s"
-        return not_found(f"no path found within the budget of {stop}", search_seconds, **stats)
+        return not_found(f"no path found within the budget of {stop}", search_seconds, **stats), graph
     simplified = path
     t1 = time.perf_counter()
     if options.simplify:
@@ -129,35 +157,24 @@ def sampling_plan(kind: str, free_space: FreeSpace, start, goal, options: Sampli
     stats.update(simplified_length=float(np.hypot(*np.diff(simplified, axis=0).T).sum()),
                  simplified_path=simplified.tolist(), simplify_seconds=round(time.perf_counter() - t1, 6),
                  clearance=path_clearance(free_space, path))
-    return found_path(path, search_seconds, **stats)
+    return found_path(path, search_seconds, **stats), graph
 
 
-def _roadmap_path(ob, si, planner) -> tuple[np.ndarray | None, int]:
-    """The shortest start -> goal path over PRM*'s roadmap (Euclidean edge lengths), and its size."""
+def _roadmap_path(graph: SearchGraph, data) -> np.ndarray | None:
+    """The shortest start -> goal path over PRM*'s roadmap (Euclidean edge lengths)."""
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import dijkstra
 
-    data = ob.PlannerData(si)
-    planner.getPlannerData(data)
-    n = data.numVertices()
-    if not (data.numStartVertices() and data.numGoalVertices()):
-        return None, n
-    xy = _states(data.getVertex(v).getState() for v in range(n))
-    rows, cols = [], []
-    for v in range(n):
-        for w in data.getEdges(v):
-            rows.append(v)
-            cols.append(int(w))
-    if not rows:
-        return None, n
-    r, c = np.array(rows), np.array(cols)
-    weight = np.maximum(np.hypot(*(xy[r] - xy[c]).T), 1e-300)  # an explicit zero would read as no edge
-    graph = csr_matrix((weight, (r, c)), shape=(n, n))
+    n, xy, e = len(graph.nodes), graph.nodes, graph.edges
+    if not (data.numStartVertices() and data.numGoalVertices()) or not len(e):
+        return None
+    weight = np.maximum(np.hypot(*(xy[e[:, 0]] - xy[e[:, 1]]).T), 1e-300)  # an explicit zero would read as no edge
+    matrix = csr_matrix((weight, (e[:, 0], e[:, 1])), shape=(n, n))
     src, dst = data.getStartIndex(0), data.getGoalIndex(0)
-    dist, pred = dijkstra(graph, directed=False, indices=src, return_predecessors=True)
+    dist, pred = dijkstra(matrix, directed=False, indices=src, return_predecessors=True)
     if not np.isfinite(dist[dst]):
-        return None, n
+        return None
     order = [dst]
     while order[-1] != src:
         order.append(int(pred[order[-1]]))
-    return xy[order[::-1]], n
+    return xy[order[::-1]]

@@ -102,13 +102,19 @@ def voronoi_plan(free_space: FreeSpace, start, goal, budget: Budget = UNLIMITED,
 
     Stats: clearance (the path's), nodes and edges of the roadmap, spacing of its samples.
     """
+    return voronoi_search(free_space, start, goal, budget, roadmap)[0]
+
+
+def voronoi_search(free_space: FreeSpace, start, goal, budget: Budget = UNLIMITED,
+                   roadmap: Roadmap | None = None) -> tuple[PlanResult, Roadmap | None]:
+    """`voronoi_plan`'s result and the roadmap it searched (None when it built none)."""
     t0 = time.perf_counter()
     s, g = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
     for name, p in (("start", s), ("goal", g)):
         if not free_space.point_is_free(p):
-            return not_found(f"{name} is not in free space", time.perf_counter() - t0, clearance=None)
+            return not_found(f"{name} is not in free space", time.perf_counter() - t0, clearance=None), roadmap
     if not free_space.connected(s, g):
-        return not_found("goal is not reachable from start", time.perf_counter() - t0, clearance=None)
+        return not_found("goal is not reachable from start", time.perf_counter() - t0, clearance=None), roadmap
     roadmap = roadmap if roadmap is not None else build_roadmap(free_space, budget=budget)
     stats = {"nodes": len(roadmap.nodes), "edges": len(roadmap.edges), "spacing": roadmap.spacing}
     n = len(roadmap.nodes)
@@ -141,7 +147,7 @@ def voronoi_plan(free_space: FreeSpace, start, goal, budget: Budget = UNLIMITED,
     levels = np.unique(all_clear)
     if not len(levels) or not joined(float(levels[0])):
         return not_found("the roadmap does not join start and goal (a passage narrower than its sampling)",
-                         time.perf_counter() - t0, clearance=None, **stats)
+                         time.perf_counter() - t0, clearance=None, **stats), roadmap
     lo, hi = 0, len(levels) - 1  # the widest bottleneck: the largest level that still joins them
     while lo < hi:
         mid = (lo + hi + 1) // 2
@@ -156,4 +162,4 @@ def voronoi_plan(free_space: FreeSpace, start, goal, budget: Budget = UNLIMITED,
         order.append(int(pred[order[-1]]))
     path = points[order[::-1]]
     path[0], path[-1] = s, g
-    return found_path(path, time.perf_counter() - t0, clearance=path_clearance(free_space, path), **stats)
+    return found_path(path, time.perf_counter() - t0, clearance=path_clearance(free_space, path), **stats), roadmap
