@@ -28,7 +28,9 @@ __version__ = "0.2.0"
 
 _MODULES = {
     "run.plan": ("plan", "Plans", "PlanCache"),
-    "run.planners": ("PLANNERS", "Planner", "PlanContext", "RunOutput", "register"),
+    "run.planners": ("PLANNERS", "PLANNER_NAMES", "ON_REQUEST", "Planner", "PlanContext", "RunOutput", "register", "all_names",
+                     "planners_problem", "available_planners"),
+    "sampling.options": ("SamplingOptions",),
     "run.compiled": ("prepare_compiled",),
     "result": ("PlanResult", "found_path", "not_found"),
     "budget": ("Budget", "TimeLimitReached"),
@@ -49,17 +51,18 @@ _MODULES = {
     "experiment.runs": ("CSV_NAME", "REPORT_NAME"),
 }
 _EXPORTS = {name: module for module, names in _MODULES.items() for name in names}
-_RENAMED = {"prepare_compiled": "prepare"}  # public name -> the module's own name
+_RENAMED = {"prepare_compiled": "prepare", "available_planners": "available"}  # public name -> the module's own name
 __all__ = [  # the public names: every key of _EXPORTS and the version (tests/test_plan.py checks)
     "Budget", "CSV_NAME", "DEFAULT_SCENARIO", "DescentTrace", "Escape", "FAMILIES", "FIELD_PRESETS", "Family",
-    "Field", "FieldParams", "FieldPreset", "FreeSpace", "GraphLayer", "PLANNERS", "PRUNING_OPTIONS",
-    "ParameterError", "PlanCache", "PlanContext", "PlanResult", "Planner", "Plans", "Pruning", "REPORT_NAME",
-    "RunOutput", "Scenario", "ScenarioError", "TimeLimitReached", "VisibilityGraph", "__version__", "add_square",
-    "build_free_space", "bundled_scenario", "bundled_scenarios", "check_parameter", "check_pruning",
-    "clear_obstacles", "compute_field", "default_square_side", "dump_scenario", "family_scene", "found_path",
-    "free_spot", "load_scenario", "not_found", "parse_scenario", "placement_problem", "plan", "prepare_compiled",
-    "random_scenario", "register", "remove_obstacle", "run_bench", "save_scenario", "scenario_from_dict",
-    "scenario_to_dict", "strict_json", "translate_obstacle",
+    "Field", "FieldParams", "FieldPreset", "FreeSpace", "GraphLayer", "ON_REQUEST", "PLANNERS", "PLANNER_NAMES",
+    "PRUNING_OPTIONS", "ParameterError", "PlanCache", "PlanContext", "PlanResult", "Planner", "Plans", "Pruning",
+    "REPORT_NAME", "RunOutput", "SamplingOptions", "Scenario", "ScenarioError", "TimeLimitReached",
+    "VisibilityGraph", "__version__", "add_square", "all_names", "available_planners", "build_free_space",
+    "bundled_scenario", "bundled_scenarios", "check_parameter", "check_pruning", "clear_obstacles", "compute_field",
+    "default_square_side", "dump_scenario", "family_scene", "found_path", "free_spot", "load_scenario", "not_found",
+    "parse_scenario", "placement_problem", "plan", "planners_problem", "prepare_compiled", "random_scenario",
+    "register", "remove_obstacle", "run_bench", "save_scenario", "scenario_from_dict", "scenario_to_dict",
+    "strict_json", "translate_obstacle",
 ]
 
 if TYPE_CHECKING:
@@ -72,7 +75,19 @@ if TYPE_CHECKING:
     from .result import PlanResult, found_path, not_found
     from .run.compiled import prepare as prepare_compiled
     from .run.plan import PlanCache, Plans, plan
-    from .run.planners import PLANNERS, PlanContext, Planner, RunOutput, register
+    from .run.planners import (
+        ON_REQUEST,
+        PLANNER_NAMES,
+        PLANNERS,
+        PlanContext,
+        Planner,
+        RunOutput,
+        all_names,
+        available as available_planners,
+        planners_problem,
+        register,
+    )
+    from .sampling.options import SamplingOptions
     from .scenarios.bundled import DEFAULT_SCENARIO, bundled_scenario, bundled_scenarios
     from .scenarios.edit import add_square, clear_obstacles, default_square_side, free_spot, remove_obstacle, translate_obstacle
     from .scenarios.families import FAMILIES, Family, family_scene

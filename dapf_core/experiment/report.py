@@ -7,7 +7,8 @@ import math
 import statistics
 from pathlib import Path
 
-from ..run.planners import PLANNER_NAMES
+from ..run.planners import all_names
+from .methods import methods_markdown
 from .runs import CSV_NAME, REPORT_NAME, read_runs
 
 PLOTS = ("fig6_time.png", "fig7_length.png", "fig8_pruned_length.png", "fig9_pruning.png")
@@ -114,18 +115,20 @@ def report_markdown(rows: list[dict]) -> str:
             paper = PAPER_PRUNED.get(n) if planner == "pruned" else (PAPER_LENGTH.get(n, (None, None))[1] if planner == "vg" else None)
             lines.append(f"| {n} | {planner} | {_f(v['length'][0], 1)} | {_f(v['length'][1], 1)} | {_f(v['length'][2], 1)} | "
                          f"{_f(v['ratio'][0], 4)} | {_f(v['ratio'][1], 4)} | {_f(paper, 1)} |")
+    names = [p for p in all_names() if any((n, p) in s for n in counts)]  # the planners the rows hold
     lines += [
         "",
         "## Success rate (found / runs)",
         "",
-        "| N | " + " | ".join(PLANNER_NAMES) + " |",
-        "|---|" + "---|" * len(PLANNER_NAMES),
+        "| N | " + " | ".join(names) + " |",
+        "|---|" + "---|" * len(names),
     ]
     for n in counts:
-        cells = [f"{s[(n, p)]['found']}/{s[(n, p)]['runs']}" if (n, p) in s else "-" for p in PLANNER_NAMES]
+        cells = [f"{s[(n, p)]['found']}/{s[(n, p)]['runs']}" if (n, p) in s else "-" for p in names]
         lines.append(f"| {n} | " + " | ".join(cells) + " |")
     lines += ["", "The paper reports that DAPF never failed.", ""]
     lines += classic_contrast(rows)
+    lines += methods_markdown(rows, names)
     lines += ["## Plots", ""] + [f"![{name}]({name})" for name in PLOTS] + [""]
     return "\n".join(lines)
 

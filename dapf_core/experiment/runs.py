@@ -5,7 +5,7 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
-COLUMNS = ["scene", "n", "seed", "planner", "found", "length", "seconds", "local_minima", "grid", "field"]
+COLUMNS = ["scene", "n", "seed", "planner", "found", "length", "seconds", "local_minima", "grid", "field", "clearance"]
 CSV_NAME, REPORT_NAME = "runs.csv", "report.md"
 
 
@@ -22,4 +22,5 @@ def read_runs(path: Path) -> list[dict]:
         row["length"] = float(row["length"]) if row["length"] else None
         row["seconds"] = float(row["seconds"])
         row["local_minima"] = int(row["local_minima"]) if row["local_minima"] else None
+        row["clearance"] = float(row["clearance"]) if row.get("clearance") else None
     return rows
