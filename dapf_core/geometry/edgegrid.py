@@ -62,7 +62,7 @@ class EdgeGrid:
     def scratch(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(stamp, mark, cells): the scratch one kernel passes to every `segment_status` call."""
         return (np.full(len(self.vertices), -1, dtype=np.int64), np.zeros(1, dtype=np.int64),
-                np.empty(self.shape[0] * self.shape[1], dtype=np.int64))
+                scratch_cells(*self.shape))
 
 
 def build_edge_grid(vertices: np.ndarray, next_index: np.ndarray, prev_index: np.ndarray, turn: np.ndarray,
@@ -130,26 +130,38 @@ def _column_range(x0, cell, cols, ax, bx, pad):
 
 @njit(cache=True, nogil=True)
 def cells_along(x0, y0, cell, rows, cols, ax, ay, bx, by, out):
-    """Write the numbers r * cols + c of the cells segment a-b may meet (padded for rounding)
-    into `out` (at least rows * cols long: each cell is listed once) and return their count.
+    """The numbers r * cols + c of the cells segment a-b may meet (padded for rounding): written
+    into `out`, or a larger array when `out` is too short; returns (the array, their count).
     The one walk over the edge grid's cells: bucketing edges and testing segments both use it."""
     pad = _pad(x0, y0, cell, ax, ay, bx, by)
     c0, c1 = _column_range(x0, cell, cols, ax, bx, pad)
     n = 0
     for c in range(c0, c1 + 1):
         r0, r1 = _column_rows(x0, y0, cell, rows, cols, ax, ay, bx, by, c, pad)
+        n += max(0, r1 - r0 + 1)
+    if n > len(out):  # a steep segment near column edges: every cell is listed once, at most rows * cols
+        out = np.empty(n, dtype=np.int64)
+    n = 0
+    for c in range(c0, c1 + 1):
+        r0, r1 = _column_rows(x0, y0, cell, rows, cols, ax, ay, bx, by, c, pad)
         for r in range(r0, r1 + 1):
             out[n] = r * cols + c
             n += 1
-    return n
+    return out, n
+
+
+def scratch_cells(rows: int, cols: int) -> np.ndarray:
+    """Scratch for `cells_along`, long enough for almost every segment (a longer one gets its own)."""
+    return np.empty(4 * (rows + cols) + 16, dtype=np.int64)
 
 
 @njit(cache=True, nogil=True)
 def _bucket(verts, nxt, x0, y0, cell, rows, cols, cursor, out, write):
     """Count (write=False: cursor[cell] += 1) or list (write=True) each edge in the cells it may meet."""
-    cells = np.empty(rows * cols, dtype=np.int64)
+    scratch = np.empty(4 * (rows + cols) + 16, dtype=np.int64)
     for e in range(len(verts)):
-        n = cells_along(x0, y0, cell, rows, cols, verts[e, 0], verts[e, 1], verts[nxt[e], 0], verts[nxt[e], 1], cells)
+        cells, n = cells_along(x0, y0, cell, rows, cols, verts[e, 0], verts[e, 1], verts[nxt[e], 0], verts[nxt[e], 1],
+                               scratch)
         for t in range(n):
             k = cells[t]
             if write:
@@ -279,7 +291,7 @@ def _points_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_
 def _segments_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, cell_edges, a, b, ends_free, out):
     stamp = np.full(len(verts), -1, dtype=np.int64)
     mark = np.zeros(1, dtype=np.int64)
-    cells = np.empty(rows * cols, dtype=np.int64)
+    cells = np.empty(4 * (rows + cols) + 16, dtype=np.int64)  # scratch_cells (compiled callers size it here)
     for i in range(len(a)):
         out[i] = segment_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, cell_edges,
                                 a[i, 0], a[i, 1], b[i, 0], b[i, 1], ends_free, stamp, mark, cells)
@@ -291,7 +303,7 @@ def segment_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_
     """FREE / BLOCKED / UNSURE for one closed segment a-b (EdgeGrid.arrays() first, then the ends).
 
     `stamp` (one int64 per edge) and `mark` (an int64 counter array of one) dedupe edges seen
-    in several cells; `cells` (rows * cols int64) is scratch for `cells_along`. Pass the same
+    in several cells; `cells` (int64, `scratch_cells`) is scratch for `cells_along`. Pass the same
     three to every call of one kernel (`scratch`).
     """
     status = FREE
@@ -307,8 +319,9 @@ def segment_status(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_
         return status
     mark[0] += 1
     here = mark[0]
-    for t in range(cells_along(x0, y0, cell, rows, cols, ax, ay, bx, by, cells)):
-        k = cells[t]
+    listed, count = cells_along(x0, y0, cell, rows, cols, ax, ay, bx, by, cells)
+    for t in range(count):
+        k = listed[t]
         for m in range(cell_start[k], cell_start[k + 1]):
             e = cell_edges[m]
             if stamp[e] == here:
