@@ -34,7 +34,6 @@ from dapf_core import (
     check_parameter,
     family_scene,
     scenario_from_dict,
-    scenario_to_dict,
     strict_json,
 )
 
@@ -218,11 +217,6 @@ def lesson_to_dict(lesson: Lesson) -> dict[str, Any]:
 
 def dump_lesson(lesson: Lesson) -> str:
     return json.dumps(lesson_to_dict(lesson), indent=1) + "\n"
-
-
-def inline_scenario(scenario: Scenario) -> dict[str, Any]:
-    """A scenario as a step's inline `scenario` object (for lessons written from the app)."""
-    return scenario_to_dict(scenario)
 
 
 def _lesson_folder() -> Traversable:

@@ -40,7 +40,6 @@ from .style import (
     legend_html,
     replay_legend_html,
 )
-from .world import project
 
 SETTLE_TIMEOUT = 90.0
 
@@ -283,12 +282,3 @@ def decorate(page, session, tab, panel: bool, right: bool | None = None) -> None
         + legend_html(low, high, paths=False)
     )
     page.evaluate(_OVERLAY_SCRIPT, [legend, not panel, (not panel) if right is None else right])
-
-
-def project_to_pixels(camera, points, width: int, height: int):
-    """Pixel coordinates of world points as the client's perspective camera sees them.
-
-    `camera` is a viser CameraHandle (position, look_at, up_direction, fov = vertical field of
-    view in radians); the canvas fills the page. Points behind the camera come back as NaN.
-    """
-    return project(points, camera.position, camera.look_at, camera.up_direction, float(camera.fov), width, height)

@@ -60,3 +60,14 @@ def distance_to_polyline(points, poly):
     t = np.clip((ap * ab).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-12), 0, 1)
     closest = a[None] + t[..., None] * ab[None]
     return np.linalg.norm(points[:, None, :] - closest, axis=2).min(axis=1)
+
+
+def project_to_pixels(camera, points, width: int, height: int):
+    """Pixel coordinates of world points as the client's perspective camera sees them.
+
+    `camera` is a viser CameraHandle (position, look_at, up_direction, fov = vertical field of
+    view in radians); the canvas fills the page. Points behind the camera come back as NaN.
+    """
+    from dapf.world import project
+
+    return project(points, camera.position, camera.look_at, camera.up_direction, float(camera.fov), width, height)

@@ -6,12 +6,11 @@ import numpy as np
 import pytest
 from shapely.geometry import Polygon
 
-from dapf.screenshot import project_to_pixels
 from dapf.style import FLAT_OBSTACLE_TOP, GOAL_COLOR, OBSTACLE_COLOR
 from dapf_core.scenarios.scenario import load_scenario
 
 from .conftest import STATIC, served_in_browser
-from .pixels import colour_mask, shot
+from .pixels import colour_mask, project_to_pixels, shot
 
 pytestmark = pytest.mark.browser
 W, H = 960, 640
@@ -87,6 +86,7 @@ def test_a_refused_typed_value_is_put_back_and_leaves_the_paths_coloured(u_trap)
     app, page, session, view = u_trap
     assert session.replanner.idle(60)
     from dapf.screenshot import decorate
+
 
     decorate(page, session, view, panel=True)  # the figure shots hid the panel
     page.get_by_text("Edit", exact=True).click()

@@ -29,6 +29,7 @@ def replaying():
         view.frame("plan")
         from dapf.screenshot import wait_planned
 
+
         wait_planned(session)
         assert session.replay()
         view.replay_clock.pause()
@@ -38,6 +39,7 @@ def replaying():
 def shown_at(page, view, done):
     """A settled screenshot of the replay after `done` steps (waits for the step's marker)."""
     from dapf.screenshot import decorate, settled_screenshot
+
 
     view.replay_clock.seek(done)
     decorate(page, session_of[id(view)], view, panel=False)
@@ -53,7 +55,7 @@ session_of = {}  # view -> its session (filled by the tests from the fixture)
 
 
 def test_the_step_slider_tints_one_cell_per_step(replaying):
-    from dapf.screenshot import project_to_pixels
+    from .pixels import project_to_pixels
 
     page, session, view = replaying
     session_of[id(view)] = session
@@ -74,7 +76,7 @@ def test_the_step_slider_tints_one_cell_per_step(replaying):
 
 
 def test_the_last_frame_shows_the_raw_path(replaying):
-    from dapf.screenshot import project_to_pixels
+    from .pixels import project_to_pixels
 
     page, session, view = replaying
     session_of[id(view)] = session
@@ -118,8 +120,10 @@ def test_dapf_shot_replay_writes_the_frames_asked_for(tmp_path):
 
 
 def test_the_graph_layer_draws_the_searched_edges_where_they_are(replaying):
-    from dapf.screenshot import decorate, project_to_pixels, settled_screenshot
+    from dapf.screenshot import decorate, settled_screenshot
     from dapf.style import GRAPH_COLOR
+
+    from .pixels import project_to_pixels
 
     page, session, view = replaying
     view.end_replay()

@@ -25,7 +25,7 @@ def tab():
 
 
 def projected_path(session, view, key):
-    from dapf.screenshot import project_to_pixels
+    from .pixels import project_to_pixels
 
     pts = view.path_points(key, session.last_plans[key].path)
     # Densify so that checks along the path sample it every few pixels.
@@ -50,8 +50,9 @@ def assert_path_drawn(img, session, view, key, rgb):
 
 
 def test_surface_and_each_path_are_where_they_should_be(tab):
-    from dapf.screenshot import project_to_pixels
     from dapf.style import COLORS
+
+    from .pixels import project_to_pixels
 
     page, session, view = tab
     surface = shot(page, session, view, ["surface"])
@@ -103,6 +104,7 @@ def test_moving_the_goal_in_the_gui_changes_the_next_screenshot(tab):
     new_goal = (old_goal[0], old_goal[1] - 150.0)
     # Open the panel's Edit folder and type the new y into its "Goal (x, y)" field, as a person would.
     from dapf.screenshot import decorate
+
 
     decorate(page, session, view, panel=True)  # the figure shots hid the panel
     page.get_by_text("Edit", exact=True).click()
