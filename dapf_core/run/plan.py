@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 from ..field.potential import Field, FieldParams, GridMemo
+from ..geometry.configuration import configuration_space, path_clearance, radius_problem
 from ..geometry.freespace import FreeSpace, build_free_space
 from ..result import PlanResult
 from ..scenarios.params import Pruning, check_pruning
-from ..scenarios.scenario import Scenario
+from ..scenarios.scenario import Scenario, ScenarioError
 from ..visibility.graph import VisibilityGraph
 from .planners import PLANNERS, RUNS, PlanContext, RunOutput
 
@@ -20,12 +21,14 @@ from .planners import PLANNERS, RUNS, PlanContext, RunOutput
 class Plans:
     """Every planner's answer for one scenario (`plans.vg`, `plans["vg"]`), plus what the app
     draws: the DAPF field grid (None when no grid was built), the free space and the visibility
-    graph the VG searched."""
+    graph the VG searched, and the scenario the planners saw (`space`: for a disc robot the
+    configuration space, bounds shrunk and obstacles grown; else the scenario itself)."""
 
     results: Mapping[str, PlanResult]
     field: Field | None
     free_space: FreeSpace
     graph: VisibilityGraph | None = None  # the VG run's graph (the cache's, when one was given)
+    space: Scenario | None = None
 
     def __getitem__(self, name: str) -> PlanResult:
         return self.results[name]
@@ -91,10 +94,23 @@ def plan(
     Each result's `seconds` is that planner's own time: DAPF and VG each include building the
     free space (each needs it alone); pruning excludes the DAPF run it prunes, tightening
     excludes both.
+
+    With `params.robot_radius` R > 0 every planner plans in the configuration space of a disc of
+    radius R (configuration.py; its growing counts in the build time); a radius that does not
+    fit the scene, or start or goal closer than R to an obstacle or the bounds, raises
+    ScenarioError. Each result's `stats["clearance"]` is its path's least distance to the
+    original obstacles and bounds (None when not found); DAPF's `params` report the radius.
     """
     pruning = check_pruning(pruning)
     params = params or FieldParams.from_scenario(scenario)
     t0 = time.perf_counter()
+    original, radius = scenario, float(params.robot_radius)
+    if radius > 0:
+        problem = radius_problem(scenario.bounds, scenario.obstacles, {"start": scenario.start, "goal": scenario.goal},
+                                 radius)
+        if problem is not None:
+            raise ScenarioError("plan", problem[0], problem[1])
+        scenario = configuration_space(scenario, radius)
     if cache is not None:
         free_space, graph, memo = cache.prepare(scenario)
     else:
@@ -108,6 +124,14 @@ def plan(
         out = done[run_name] = RUNS[run_name](ctx)
         results.update(out.results)
         extras.update(out.extras)
-    ordered = {p.name: results[p.name] for p in PLANNERS}
-    return Plans(ordered, extras.get("field"), free_space, extras.get("graph"))
+    ordered = {p.name: _with_clearance(results[p.name], original) for p in PLANNERS}
+    dapf = ordered["dapf"]
+    ordered["dapf"] = replace(dapf, stats={**dapf.stats, "params": {**dapf.stats.get("params", {}), "robot_radius": radius}})
+    return Plans(ordered, extras.get("field"), free_space, extras.get("graph"), scenario)
+
+
+def _with_clearance(result: PlanResult, scenario: Scenario) -> PlanResult:
+    """`result` with its path's clearance from `scenario`'s obstacles and bounds in its stats."""
+    distance = path_clearance(scenario.bounds, scenario.obstacles, result.path) if result.found else None
+    return replace(result, stats={**result.stats, "clearance": distance})
 

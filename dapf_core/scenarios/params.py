@@ -29,6 +29,7 @@ PARAM_TYPES: dict[str, tuple[type, ...]] = {
     "cutoff_cells": (int, float),
     "max_cells": (int,),
     "descents": (int,),
+    "robot_radius": (int, float),
 }
 #: Upper limits: beyond them a grid, a perimeter sampling or a kernel would need gigabytes or hours.
 PARAM_LIMITS: dict[str, float] = {"p": 2000, "max_cells": 4_000_000, "cutoff_cells": 50}
@@ -66,6 +67,8 @@ def check_parameter(key: str, value: Any) -> Any:
         if value not in FIELD_PRESETS:
             raise ParameterError(key, f"unknown field preset {value!r} (known: {', '.join(FIELD_PRESETS)})")
         return value
+    if key == "robot_radius":  # 0 is the point robot; the scene's own limit is checked with the scene
+        return _radius(value)
     if key == "descents":
         if value not in (1, 2):
             raise ParameterError(key, f"must be 1 (from the start) or 2 (from both ends), got {value!r}")
@@ -83,6 +86,16 @@ def check_parameter(key: str, value: Any) -> Any:
     return value
 
 
+def _radius(value: Any) -> Any:
+    try:
+        number = float(value)
+    except OverflowError:
+        raise ParameterError("robot_radius", "number is too large") from None
+    if not math.isfinite(number) or number < 0:
+        raise ParameterError("robot_radius", f"must be a finite number of 0 or more, got {value!r}")
+    return value
+
+
 def check_pruning(value: Any) -> Pruning:
     """`value` if it names a pruning option, else ParameterError."""
     if value not in PRUNING_OPTIONS:
@@ -97,7 +110,8 @@ class FieldParams:
     `field` chooses the preset; `dh` the grid spacing; `p` the perimeter points per obstacle
     (eq. 6 for squares: 4 p_side - 4); `k_g`, `k_o`, `k_r` the gains (eqs. 7-9); `cutoff_cells`
     the short field's repulsion range; `max_cells` the grid's node cap; `descents` 1 (from the
-    start, the paper) or 2 (also from the goal; the default of the short preset).
+    start, the paper) or 2 (also from the goal; the default of the short preset);
+    `robot_radius` the disc robot's radius (0: a point), every planner keeping that clearance.
     """
 
     field: FieldPreset = "short"
@@ -109,11 +123,12 @@ class FieldParams:
     cutoff_cells: float = 3.0
     max_cells: int = DEFAULT_MAX_CELLS
     descents: int | None = None
+    robot_radius: float = 0.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
-            if value is None and f.name in ("field", "cutoff_cells", "max_cells"):
+            if value is None and f.name in ("field", "cutoff_cells", "max_cells", "robot_radius"):
                 raise ParameterError(f.name, "must be given")
             check_parameter(f.name, value)
 

@@ -19,6 +19,7 @@ from typing import Any
 import shapely
 from shapely.geometry import Point, Polygon, box
 
+from ..geometry.configuration import radius_problem
 from .params import ParameterError, check_parameter
 
 Vec = tuple[float, float]
@@ -55,7 +56,8 @@ class ScenarioError(ValueError):
 
 @dataclass(frozen=True)
 class Scenario:
-    """A planning problem: the robot (a point) goes from `start` to `goal` inside `bounds`.
+    """A planning problem: the robot goes from `start` to `goal` inside `bounds` (a point, or
+    a disc of `params["robot_radius"]`, which must fit at start and goal).
 
     `bounds` is (xmin, ymin, xmax, ymax); each obstacle is a simple polygon's vertex ring,
     not closed, either orientation, kept exactly as given so saving round-trips.
@@ -91,6 +93,7 @@ class Scenario:
         if not (b[0] <= point[0] <= b[2] and b[1] <= point[1] <= b[3]):
             raise _fail(source, which, f"({point[0]:g}, {point[1]:g}) lies outside the bounds {list(b)}")
         _check_endpoints_not_inside(self.obstacles, point, point, source, labels=(which,), bounds=self.bounds)
+        _check_radius(self.params, self.bounds, self.obstacles, {which: point}, source)
         return replace(self, start=point) if which == "start" else replace(self, goal=point)
 
     def with_changes(self, **changes: Any) -> Scenario:
@@ -217,7 +220,16 @@ def scenario_from_dict(doc: Any, source: str = "scenario") -> Scenario:
     _check_endpoints_not_inside(obstacles, start, goal, source, bounds=bounds)
 
     params = _params(doc.get("params", {}), source)
+    _check_radius(params, bounds, obstacles, {"start": start, "goal": goal}, source)  # type: ignore[arg-type]
     return Scenario(name, bounds, start, goal, obstacles, description, params)  # type: ignore[arg-type]
+
+
+def _check_radius(params: Mapping[str, Any], bounds, obstacles, endpoints: dict[str, Vec], source: str) -> None:
+    """A disc robot (`params` robot_radius) must fit the bounds and stand at start and goal."""
+    radius = params.get("robot_radius")
+    problem = radius_problem(bounds, obstacles, endpoints, float(radius)) if radius else None
+    if problem is not None:
+        raise _fail(source, "params.robot_radius" if problem[0] == "robot_radius" else problem[0], problem[1])
 
 
 @lru_cache(maxsize=16)
