@@ -55,10 +55,10 @@ def missing_extra(extra: str) -> str | None:
 def _plan(args: argparse.Namespace) -> int:
     from dapf_core.run.plan import plan
     from dapf_core.scenarios.params import FieldParams, ParameterError
-    from dapf_core.scenarios.scenario import ScenarioError, load_scenario, parse_scenario
+    from dapf_core.scenarios.scenario import ScenarioError, load_scenario, parse_scenario, with_robot_radius
 
     try:  # the options are checked once, before any file
-        FieldParams(field=args.field or "short", dh=args.dh, p=args.p)
+        FieldParams(field=args.field or "short", dh=args.dh, p=args.p, robot_radius=_radius_or_zero(args))
         if args.time_limit is not None and not args.time_limit > 0:
             raise ParameterError("time-limit", f"must be a positive number of seconds, got {args.time_limit}")
     except ParameterError as exc:
@@ -75,6 +75,7 @@ def _plan(args: argparse.Namespace) -> int:
                 scenario = parse_scenario(sys.stdin.buffer.read(), source="<stdin>")
             else:
                 scenario = load_scenario(path)
+            scenario = with_robot_radius(scenario, args.robot_radius, source=path)
             params = FieldParams.from_scenario(scenario, field=args.field, dh=args.dh, p=args.p)
             plans = plan(scenario, params, time_limit=args.time_limit, trace=args.trace)
         except (ScenarioError, ParameterError) as exc:
@@ -92,19 +93,36 @@ def _plan(args: argparse.Namespace) -> int:
     return status
 
 
+def _radius_or_zero(args: argparse.Namespace) -> float:
+    return args.robot_radius if args.robot_radius is not None else 0.0
+
+
+def _radius_problem(args: argparse.Namespace) -> str | None:
+    """The one-line error of a --robot-radius that no scene takes (negative, NaN, infinite)."""
+    from dapf_core.scenarios.params import ParameterError, check_parameter
+
+    try:
+        check_parameter("robot_radius", args.robot_radius)
+    except ParameterError as exc:
+        return f"--robot-radius: {exc.problem}"
+    return None
+
+
 def _print_table(path: str, name: str, plans) -> None:
     vg = plans.vg.length
-    print(f"{path}  ({name})")
-    print(f"  {'planner':<8} {'found':<6} {'length':>10} {'/ VG':>7} {'seconds':>9}  notes")
+    radius = plans.dapf.stats.get("params", {}).get("robot_radius", 0.0)
+    print(f"{path}  ({name})" + (f"  robot radius {radius:g}" if radius else ""))
+    print(f"  {'planner':<8} {'found':<6} {'length':>10} {'/ VG':>7} {'seconds':>9} {'clearance':>9}  notes")
     for key, r in plans.results.items():
         length = f"{r.length:10.2f}" if r.found else f"{'-':>10}"
         ratio = f"{r.length / vg:7.4f}" if r.found and vg else f"{'-':>7}"
+        clear = f"{r.stats['clearance']:9.3f}" if r.stats.get("clearance") is not None else f"{'-':>9}"
         notes = r.reason if not r.found else ""
         used = r.stats.get("params") if key == "dapf" and r.found else None
         if used and "grid" in used:
             notes = (f"local minima {r.stats['local_minima']}, grid {used['grid'][0]}x{used['grid'][1]}, "
                      f"dh {used['dh']:.3g} ({used['dh_rule']})")
-        print(f"  {key:<8} {str(r.found).lower():<6} {length} {ratio} {r.seconds:9.4f}  {notes}", flush=True)
+        print(f"  {key:<8} {str(r.found).lower():<6} {length} {ratio} {r.seconds:9.4f} {clear}  {notes}", flush=True)
     for trace in plans.dapf.traces:  # --trace: the descents' story, one line per escaped minimum
         count = len(trace.escapes)
         print(f"  descent from the {trace.source}: {trace.steps} nodes taken, {count} local minim{'um' if count == 1 else 'a'}")
@@ -121,9 +139,13 @@ def _serve(args: argparse.Namespace) -> int:
         return _error(f"--port: must be between 1 and 65535, got {args.port}")
     if args.time_limit is not None and not args.time_limit > 0:
         return _error(f"--time-limit: must be a positive number of seconds, got {args.time_limit}")
+    problem = _radius_problem(args)
+    if problem:
+        return _error(problem)
     from .server import serve
 
-    return serve(args.scenario, host=args.host, port=args.port, time_limit=args.time_limit)
+    return serve(args.scenario, host=args.host, port=args.port, time_limit=args.time_limit,
+                 robot_radius=args.robot_radius)
 
 
 # ---- dapf shot -------------------------------------------------------------------------------
@@ -134,11 +156,14 @@ def _shot(args: argparse.Namespace) -> int:
     animated = args.replay
     args.width = args.width or (960 if animated else 1280)  # an animation renders every frame: smaller by default
     args.height = args.height or (600 if animated else 800)
+    problem = _radius_problem(args)
+    if problem:
+        return _error(problem)
     if not (16 <= args.width <= 8192 and 16 <= args.height <= 8192):
         return _error(f"--width/--height: each between 16 and 8192, got {args.width} x {args.height}")
     if args.browser:
         os.environ["DAPF_CHROMIUM"] = args.browser
-    from dapf_core.scenarios.scenario import ScenarioError, load_scenario
+    from dapf_core.scenarios.scenario import ScenarioError, load_scenario, with_robot_radius
 
     from .browser import BrowserMissing, browser_problem
     from .screenshot import Replay, plan_shots, render
@@ -150,7 +175,7 @@ def _shot(args: argparse.Namespace) -> int:
     try:
         layers = check_layers([x.strip() for x in args.layers.split(",") if x.strip()]) if args.layers else None
         cameras = [c.strip() for c in args.camera.split(",") if c.strip()]
-        scenarios = [load_scenario(path) for path in args.scenarios]
+        scenarios = [with_robot_radius(load_scenario(path), args.robot_radius, source=path) for path in args.scenarios]
         shots = plan_shots(scenarios, cameras, args.output, Replay(**replay) if replay is not None else None)
     except ScenarioError as exc:
         return _error(str(exc))
@@ -280,6 +305,8 @@ def build_parser() -> argparse.ArgumentParser:
     plan_cmd.add_argument("--time-limit", type=float, default=None, help="seconds each planner may take (default: none)")
     plan_cmd.add_argument("--trace", action="store_true",
                           help="record DAPF's descents step by step (with --json: dapf.trace, dapf.trace_from_goal)")
+    plan_cmd.add_argument("--robot-radius", type=float, default=None, metavar="R",
+                          help="plan for a disc robot of radius R (every path keeps that clearance; default: the file's, else 0)")
     plan_cmd.set_defaults(run=_plan)
 
     serve_cmd = sub.add_parser("serve", help="start the browser visualiser", formatter_class=fmt,
@@ -288,6 +315,8 @@ def build_parser() -> argparse.ArgumentParser:
     serve_cmd.add_argument("--host", default="127.0.0.1", help="interface to bind; anything but loopback exposes the app")
     serve_cmd.add_argument("--port", type=int, default=8080, help="port (the next free one if taken)")
     serve_cmd.add_argument("--time-limit", type=float, default=10.0, help="seconds each planner may take per re-plan")
+    serve_cmd.add_argument("--robot-radius", type=float, default=None, metavar="R",
+                          help="plan for a disc robot of radius R (every path keeps that clearance; default: the file's, else 0)")
     serve_cmd.set_defaults(run=_serve)
 
     shot_cmd = sub.add_parser("shot", help="render scenarios in headless Chromium to PNG", formatter_class=fmt,
@@ -309,6 +338,8 @@ def build_parser() -> argparse.ArgumentParser:
     shot_cmd.add_argument("--fps", type=float, default=None, help="frames per second of a --replay animation (default: 6)")
     shot_cmd.add_argument("--step", type=int, default=None,
                           help="render the replay after K steps as a PNG (the app's replay slider at K)")
+    shot_cmd.add_argument("--robot-radius", type=float, default=None, metavar="R",
+                          help="plan for a disc robot of radius R (every path keeps that clearance; default: the file's, else 0)")
     shot_cmd.set_defaults(run=_shot)
 
     bench_cmd = sub.add_parser("bench", help="the paper's experiment: tables, CSV and plots", formatter_class=fmt,

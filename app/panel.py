@@ -136,7 +136,9 @@ class Panel:
                 key: gui.add_number(label, 0.0, step=step, hint=hint) for key, (label, step, hint) in _NUMBERS.items()
             }
             self.pruning = gui.add_dropdown("Pruning", list(PRUNING_LABELS.values()), initial_value=PRUNING_LABELS["tight"])
-            widgets: list[Any] = [self.field_choice, self.pruning, *self.numbers.values()]
+            self.radius = gui.add_slider("Robot radius", 0.0, 1.0, 0.01, 0.0,
+                                         hint="plan for a disc robot: every path keeps this clearance (0: a point)")
+            widgets: list[Any] = [self.field_choice, self.pruning, self.radius, *self.numbers.values()]
             for widget in widgets:
                 widget.on_update(_by_user(self.submit_settings))
         with gui.add_folder("Layers", expand_by_default=False):
@@ -161,6 +163,7 @@ class Panel:
         for key, widget in self.numbers.items():
             number = float(widget.value)
             values[key] = None if number == 0 else (int(number) if key == "p" and number.is_integer() else number)
+        values["robot_radius"] = float(self.radius.value)
         pruning = next(k for k, label in PRUNING_LABELS.items() if label == self.pruning.value)
         return values, pruning
 
@@ -211,7 +214,16 @@ class Panel:
         for key, widget in self.numbers.items():
             default = getattr(_DEFAULTS, key) if key == "cutoff_cells" else 0.0
             _set(widget, float(values.get(key) or default))
+        radius = float(values.get("robot_radius") or 0.0)
+        self.radius.max = max(float(self.radius.max), radius)
+        _set(self.radius, radius)
         _set(self.pruning, PRUNING_LABELS[pruning])
+
+    def show_radius_range(self, limit: float) -> None:
+        """The radius slider spans 0 to half of `limit` (the largest radius the bounds could take)."""
+        top = float(f"{limit / 2:.2g}")
+        self.radius.max = max(top, float(self.radius.value))
+        self.radius.step = float(f"{top / 200:.1g}")
 
     def show_selection(self, selected: int | None) -> None:
         self.delete_button.disabled = selected is None

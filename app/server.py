@@ -9,7 +9,7 @@ import time
 import viser
 
 from dapf_core.scenarios.bundled import DEFAULT_SCENARIO, bundled_scenario, bundled_scenarios
-from dapf_core.scenarios.scenario import Scenario, ScenarioError, load_scenario
+from dapf_core.scenarios.scenario import Scenario, ScenarioError, load_scenario, with_robot_radius
 
 from .session import DEFAULT_TIME_LIMIT, Session
 from .view import VisualTab
@@ -68,10 +68,12 @@ class App:
 
 
 def serve(path: str | None, host: str = "127.0.0.1", port: int = 8080,
-          time_limit: float | None = DEFAULT_TIME_LIMIT) -> int:
-    """`dapf serve`: validate the file first (exit 2 on error), then serve until Ctrl-C."""
+          time_limit: float | None = DEFAULT_TIME_LIMIT, robot_radius: float | None = None) -> int:
+    """`dapf serve`: validate the file first (exit 2 on error), then serve until Ctrl-C.
+    `robot_radius` (None: the file's) is the disc robot's radius every tab starts with."""
     try:
         scenario = load_scenario(path) if path else bundled_scenario(DEFAULT_SCENARIO)
+        scenario = with_robot_radius(scenario, robot_radius, source=path or DEFAULT_SCENARIO)
     except ScenarioError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -22,7 +22,7 @@ from dapf_core.scenarios import edit
 from dapf_core.scenarios.bundled import bundled_scenario
 from dapf_core.scenarios.params import FieldParams, ParameterError, Pruning, check_pruning
 from dapf_core.scenarios.random import random_scenario
-from dapf_core.scenarios.scenario import Scenario, ScenarioError, dump_scenario, parse_scenario
+from dapf_core.scenarios.scenario import Scenario, ScenarioError, dump_scenario, parse_scenario, with_robot_radius
 
 from .playback import Playback
 from .replanner import Replanner
@@ -283,12 +283,17 @@ class Session:
 
     # ---- parameters ------------------------------------------------------------------------
     def change_settings(self, values: Mapping[str, Any], pruning: str) -> bool:
-        """New planner parameters (None: by the paper's rule) and pruning option; refused ones keep the old."""
+        """New planner parameters (None: by the paper's rule) and pruning option; refused ones keep the old.
+        A robot radius is the scenario's (its params): refused when it does not fit the bounds or
+        start or goal is closer than it to an obstacle or the bounds."""
         with self._lock:
             try:
                 params = FieldParams.from_values(values)
                 option = check_pruning(pruning)
-            except ParameterError as exc:
+                radius = params.robot_radius
+                if radius != float(self.scenario.params.get("robot_radius", 0.0)):
+                    self.scenario = with_robot_radius(self.scenario, radius)
+            except (ParameterError, ScenarioError) as exc:
                 self._refuse(f"parameters: {exc.field}: {exc.problem}")
                 if self.view is not None:
                     self.view.show_settings(self.values, self.pruning)

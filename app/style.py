@@ -164,6 +164,10 @@ def stats_html(plans, scale: float = 1.0) -> str:
     elif tight_from or pruned_from:
         notes.append(f"pruned and tight come from <b>{label(tight_from or pruned_from)}</b>")
     used = plans.dapf.stats.get("params") or (plans.field.used if plans.field is not None else {})
+    radius = float(used.get("robot_radius") or 0.0)
+    clearances = [r.stats["clearance"] for r in plans.results.values() if r.stats.get("clearance") is not None]
+    notes.append(f"robot: a disc of radius <b>{radius:g}</b> (least clearance of the paths {min(clearances):.3g})"
+                 if radius and clearances else f"robot: a disc of radius <b>{radius:g}</b>" if radius else "robot: a point")
     if used.get("grid"):
         notes.append(
             f"grid {used['grid'][0]} x {used['grid'][1]}, dh {used['dh']:.3g} ({html.escape(str(used.get('dh_rule', '')))}), "

@@ -203,6 +203,7 @@ class VisualTab:
         with self.client.atomic():
             self.scene.show_scenario(scenario, selected)
         self.panel.show_selection(selected)
+        self.panel.show_radius_range(min(scenario.width, scenario.height) / 2)
         for which in ("start", "goal"):
             self.panel.show_endpoint(which, getattr(scenario, which))
         self._refresh_text()

@@ -101,6 +101,15 @@ class Scenario:
         return scenario_from_dict(scenario_to_dict(replace(self, **changes)), source="edit")
 
 
+def with_robot_radius(scenario: Scenario, radius: float | None, source: str = "edit") -> Scenario:
+    """`scenario` with params.robot_radius set (None: unchanged), re-validated: a radius that does
+    not fit, or a start or goal closer than it to an obstacle or the bounds, raises ScenarioError."""
+    if radius is None:
+        return scenario
+    params = {**scenario.params, "robot_radius": radius}
+    return scenario_from_dict(scenario_to_dict(replace(scenario, params=params)), source=source)
+
+
 def _fail(source: str, where: str, problem: str) -> ScenarioError:
     return ScenarioError(source, where, problem)
 
