@@ -291,3 +291,34 @@ def test_grown_obstacles_reaching_outside_the_shrunk_bounds_still_block():
     plans = plan(s)
     assert_keeps_clearance(s, plans, 6.0)
     assert plans.vg.found and min(plans.vg.path[:, 0].max(), 200) >= 86.0 - 1e-9  # around the right end
+
+
+# ---- the app's session (fake views) ----------------------------------------------------------
+def test_the_panel_radius_reaches_the_plans_and_bad_ones_keep_the_old():
+    from dapf.session import Session
+    from dapf.style import stats_html
+
+    from .test_session import FakeView
+
+    s = Session(load_scenario(STATIC / "u_trap.json"))  # start (100, 375): 100 from the bounds
+    view = FakeView()
+    s.attach(view)
+    try:
+        assert s.replanner.idle(60)
+        values = dict(s.values)
+        assert s.change_settings({**values, "robot_radius": 20.0}, "tight") and s.replanner.idle(60)
+        scenario, plans, _ = view.plans[-1]
+        assert scenario.params["robot_radius"] == 20.0 and plans.dapf.stats["params"]["robot_radius"] == 20.0
+        assert_keeps_clearance(scenario, plans, 20.0)
+        least = min(plans[n].stats["clearance"] for n in PLANNER_NAMES if plans[n].found)
+        assert f"robot: a disc of radius <b>20</b> (least clearance of the paths {least:.3g})" in stats_html(plans)
+        for radius, line in ((-1.0, "parameters: robot_radius: must be a finite number of 0 or more, got -1.0"),
+                             (400.0, "parameters: params.robot_radius: 400 is not below half the bounds' shorter side (375)"),
+                             (120.0, "parameters: start: (100, 375) is 100 from the bounds: closer than the robot radius 120")):
+            assert not s.change_settings({**values, "robot_radius": radius}, "tight")
+            assert view.notice == line and s.params.robot_radius == 20.0 and view.settings[0]["robot_radius"] == 20.0
+        assert not s.move_endpoint("start", (10.0, 375.0))  # with R = 20, 10 from the bounds
+        assert view.notice == "start: (10, 375) is 10 from the bounds: closer than the robot radius 20"
+        assert s.change_settings({**values, "robot_radius": 0.0}, "tight") and s.move_endpoint("start", (10.0, 375.0))
+    finally:
+        s.close()
