@@ -1,12 +1,14 @@
 """What a drag costs: all four planners re-planned in-process after one small change.
 
-    python benchmarks/drag.py SCENARIO [--moves 30] [--profile]
+    python benchmarks/drag.py SCENARIO [--moves 30] [--profile] [--robot-radius R]
 
 Start and goal moves (alternating, a few units each, everything else unchanged) re-plan with
 the `PlanCache` warm, as the app does: the free space, grids, obstacle term and the VG's
 node-pair visibility are reused. Obstacle moves shift one
 obstacle by a few units: a new free space, grid and field, a cold VG. Prints per-planner
-medians and, last, `drag_median_ms=<x> obstacle_median_ms=<y>`.
+medians and, last, `drag_median_ms=<x> obstacle_median_ms=<y>`. With --robot-radius every plan
+is for a disc of radius R (moves that bring start or goal closer than R are skipped, as the app
+refuses them).
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from dapf_core.geometry.freespace import build_free_space  # noqa: E402
 from dapf_core.run.plan import PlanCache, plan  # noqa: E402
 from dapf_core.scenarios.edit import translate_obstacle  # noqa: E402
-from dapf_core.scenarios.scenario import ScenarioError, load_scenario  # noqa: E402
+from dapf_core.scenarios.scenario import ScenarioError, load_scenario, with_robot_radius  # noqa: E402
 
 
 def endpoint_moves(scenario, count: int, rng) -> list:
@@ -68,8 +70,9 @@ def main() -> None:
     ap.add_argument("scenario")
     ap.add_argument("--moves", type=int, default=30, help="timed moves of each kind")
     ap.add_argument("--profile", action="store_true", help="print a cProfile of the endpoint moves")
+    ap.add_argument("--robot-radius", type=float, default=None, help="plan for a disc of this radius (default: the file's)")
     args = ap.parse_args()
-    scenario = load_scenario(args.scenario)
+    scenario = with_robot_radius(load_scenario(args.scenario), args.robot_radius)
     rng = np.random.default_rng(0)
     cache = PlanCache()
     timed(scenario, cache)  # cold: builds everything the drags reuse
@@ -92,7 +95,9 @@ def main() -> None:
         total, _ = timed(moved, cache)
         obstacle.append(total)
     ms = lambda v: 1000 * float(np.median(v))  # noqa: E731
-    print(f"{scenario.name}: {len(scenario.obstacles)} obstacles, {len(drag)} endpoint moves, {len(obstacle)} obstacle moves")
+    radius = scenario.params.get("robot_radius", 0)
+    print(f"{scenario.name}: {len(scenario.obstacles)} obstacles, robot radius {radius:g}, {len(drag)} endpoint moves, "
+          f"{len(obstacle)} obstacle moves")
     print("endpoint move, median ms per planner: "
           + "  ".join(f"{name} {ms([p[name] for p in parts]):.1f}" for name in ("dapf", "pruned", "tight", "vg")))
     print(f"endpoint move p95 {1000 * float(np.percentile(drag, 95)):.1f} ms, obstacle move p95 "

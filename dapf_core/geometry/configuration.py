@@ -45,23 +45,26 @@ def radius_limit(bounds: tuple[float, float, float, float]) -> float:
     return min(bounds[2] - bounds[0], bounds[3] - bounds[1]) / 2.0
 
 
-def _arc(v: np.ndarray, n1: np.ndarray, n2: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _arc(v: np.ndarray, n1: np.ndarray, n2: np.ndarray, r: np.ndarray, ends: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """The circumscribed polygon's vertices around each v[i] from v + r n1 to v + r n2
-    (counter-clockwise, turns in [0, pi)): tangent points at both ends, tangent-line crossings
-    between, all corners' in one array in order (a corner that does not turn gives one point),
+    (counter-clockwise, turns in [0, pi)): the tangent-line crossings, and with `ends` the
+    tangent points at both ends (where the edges' strips end; a corner that does not turn gives
+    one). Without `ends` they are left out: each lies on the line from its crossing to the next
+    corner's, and a corner that does not turn gives nothing. All corners' in one array, in order,
     and the count per corner."""
     turn = np.arctan2(n1[:, 0] * n2[:, 1] - n1[:, 1] * n2[:, 0], np.einsum("ij,ij->i", n1, n2))
     k = np.where(turn > 0, np.ceil(turn / SIDE_TURN), 0).astype(np.int64)  # sides per corner
-    count = np.where(k > 0, k + 2, 1)
+    count = np.where(k > 0, k + 2, 1) if ends else k
     owner = np.repeat(np.arange(len(v)), count)
-    slot = np.arange(len(owner)) - np.repeat(np.cumsum(count) - count, count)
+    slot = np.arange(len(owner)) - np.repeat(np.cumsum(count) - count, count) + (0 if ends else 1)
     step = turn / np.maximum(k, 1)
     angle = np.arctan2(n1[:, 1], n1[:, 0])[owner] + (slot - 0.5) * step[owner]
     reach = (r / np.cos(step / 2.0))[owner]
     out = v[owner] + reach[:, None] * np.column_stack([np.cos(angle), np.sin(angle)])
-    first, last = slot == 0, slot == count[owner] - 1
-    out[first] = v[owner[first]] + r[owner[first], None] * n1[owner[first]]
-    out[last] = v[owner[last]] + r[owner[last], None] * n2[owner[last]]  # exactly where the strips end
+    if ends:
+        first, last = slot == 0, slot == count[owner] - 1
+        out[first] = v[owner[first]] + r[owner[first], None] * n1[owner[first]]
+        out[last] = v[owner[last]] + r[owner[last], None] * n2[owner[last]]  # exactly where the strips end
     return out, count
 
 
@@ -108,7 +111,7 @@ def _grow_all(obstacles: tuple[Ring, ...], radius: float) -> tuple[Ring, ...]:
     convex = np.minimum.reduceat(turn, start) >= 0
     reach = growth(radius, np.maximum.reduceat(np.abs(pts).max(axis=1), start))
     mask = convex[owner]
-    out, count = _arc(pts[mask], before[mask], normal[mask], reach[owner[mask]])
+    out, count = _arc(pts[mask], before[mask], normal[mask], reach[owner[mask]], ends=False)
     split_at = np.cumsum(np.bincount(owner[mask], count, minlength=len(obstacles)).astype(np.int64))[:-1]
     per_ring = np.split(out, split_at)
     return tuple(g for k in range(len(obstacles))
