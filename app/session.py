@@ -119,10 +119,19 @@ class Session:
         return f"{self.origin} (edited)" if self.edited else self.origin
 
     def reload(self) -> None:
-        """Back to the scenario as it was loaded (a bundled file, a random scene, an upload)."""
+        """Back to the scenario as it was loaded (a bundled file, a random scene, an upload), with
+        the robot radius in use when the disc fits there, else the file's."""
         with self._lock:
             self.edited = False
-            self._set_scenario(self.original, frame_camera=False)
+            scenario = self.original
+            try:
+                scenario = with_robot_radius(scenario, self.params.robot_radius)
+            except ScenarioError:
+                self.values = {**self.values, "robot_radius": scenario.params.get("robot_radius", 0.0)}
+                self.params = FieldParams.from_values(self.values)
+                if self.view is not None:
+                    self.view.show_settings(self.values, self.pruning)
+            self._set_scenario(scenario, frame_camera=False)
 
     def load_with(self, load: Callable[[], Scenario], origin: str | None = None) -> bool:
         """Show the scenario `load` returns (a file, a generated scene); its error keeps the current one."""

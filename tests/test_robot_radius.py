@@ -320,5 +320,13 @@ def test_the_panel_radius_reaches_the_plans_and_bad_ones_keep_the_old():
         assert not s.move_endpoint("start", (10.0, 375.0))  # with R = 20, 10 from the bounds
         assert view.notice == "start: (10, 375) is 10 from the bounds: closer than the robot radius 20"
         assert s.change_settings({**values, "robot_radius": 0.0}, "tight") and s.move_endpoint("start", (10.0, 375.0))
+        assert s.change_settings({**values, "robot_radius": 5.0}, "tight")
+        s.reload()  # the file's start has room for R = 5: the radius stays
+        assert s.scenario.start == (100.0, 375.0) and s.scenario.params["robot_radius"] == 5.0
+        assert s.move_endpoint("start", (150.0, 600.0)) and s.move_endpoint("goal", (600.0, 600.0))
+        assert s.change_settings({**values, "robot_radius": 120.0}, "tight")  # both have 125 or more
+        s.reload()  # start back at 100 from the bounds: too close for 120, so the file's radius (none) applies
+        assert s.params.robot_radius == 0.0 and view.settings[0]["robot_radius"] == 0.0 and s.replanner.idle(60)
+        assert view.plans[-1][1].dapf.stats["params"]["robot_radius"] == 0.0 and s.errors == []
     finally:
         s.close()

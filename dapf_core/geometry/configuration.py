@@ -196,10 +196,30 @@ def _originals(obstacles: tuple[Ring, ...]) -> tuple[np.ndarray, shapely.STRtree
 
 
 def path_clearance(bounds: tuple[float, float, float, float], obstacles: tuple[Ring, ...], path: np.ndarray) -> float:
-    """The least distance from a path ((k, 2) vertices) to the obstacles and the bounds' edges."""
+    """The least distance from a path ((k, 2) vertices) to the obstacles and the bounds' edges.
+
+    To the bounds, the least over the vertices (inside a box the distance to its edges is least
+    at a segment's end); to the obstacles, exact distances of the segment-obstacle pairs the tree
+    finds within a reach that doubles until some pair is found (the nearest pair is then among them)."""
     path = np.asarray(path, dtype=float).reshape(-1, 2)
-    geometry = Point(path[0]) if len(path) == 1 else LineString(path)
-    return clearance(bounds, obstacles, geometry)[0]
+    x0, y0, x1, y1 = bounds
+    inside = ((path[:, 0] >= x0) & (path[:, 0] <= x1) & (path[:, 1] >= y0) & (path[:, 1] <= y1)).all()
+    if not inside or len(path) < 2:
+        geometry = Point(path[0]) if len(path) == 1 else LineString(path)
+        return clearance(bounds, obstacles, geometry)[0]
+    best = float(np.min([path[:, 0] - x0, x1 - path[:, 0], path[:, 1] - y0, y1 - path[:, 1]]))
+    if obstacles:
+        segments = shapely.linestrings(np.stack([path[:-1], path[1:]], axis=1))
+        polygons, tree = _originals(obstacles)
+        reach = 1e-3 * (x1 - x0 + y1 - y0)
+        while True:
+            seg, poly = tree.query(segments, predicate="dwithin", distance=min(reach, best))
+            if len(seg) or reach >= best:
+                break
+            reach *= 4.0
+        if len(seg):
+            best = min(best, float(shapely.distance(segments[seg], polygons[poly]).min()))
+    return best
 
 
 def radius_problem(bounds: tuple[float, float, float, float], obstacles: tuple[Ring, ...],
