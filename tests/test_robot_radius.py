@@ -330,3 +330,17 @@ def test_the_panel_radius_reaches_the_plans_and_bad_ones_keep_the_old():
         assert view.plans[-1][1].dapf.stats["params"]["robot_radius"] == 0.0 and s.errors == []
     finally:
         s.close()
+
+
+@pytest.mark.parametrize("ring, radius", [
+    (((-0.8848689818774034, 0.6075457884690163), (1.7839486300425227, 1.2172315236207862),
+      (-0.8591929025119303, -1.0875769745538513), (1.0865818447530682, 0.8205139177471601)), 1.2967666019196524),
+])
+def test_a_rounding_sliver_inside_the_disc_sum_is_filled_not_cut_forever(ring, radius):
+    """The union of this notched quad's pieces leaves a hole of area 1e-17 (rounding) inside the
+    disc sum: it is filled (it is no pocket), and the grown obstacle keeps its guarantees."""
+    rings = grown_rings(ring, radius)
+    grown = shapely.unary_union([Polygon(g) for g in rings])
+    assert all(Polygon(g).is_valid and not Polygon(g).interiors for g in rings)
+    assert grown.boundary.distance(Polygon(ring)) >= radius
+    assert max(Polygon(ring).distance(Point(p)) for g in rings for p in g) <= 1.01 * radius

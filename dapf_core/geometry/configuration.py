@@ -139,7 +139,8 @@ def _grow_concave(ring: Ring, r: float) -> tuple[Ring, ...]:
         pieces.append(Polygon([v, *arc]))
     grown = shapely.union_all(pieces)
     parts = [p for p in getattr(grown, "geoms", [grown]) if isinstance(p, Polygon) and not p.is_empty]
-    return tuple(_as_ring(np.asarray(piece.exterior.coords)[:-1]) for part in parts for piece in _without_holes(part))
+    return tuple(_as_ring(np.asarray(piece.exterior.coords)[:-1])
+                 for part in parts for piece in _without_holes(part, pieces[0], r))
 
 
 def _as_ring(points: np.ndarray) -> Ring:
@@ -147,14 +148,23 @@ def _as_ring(points: np.ndarray) -> Ring:
     return tuple(map(tuple, points[keep].tolist()))  # type: ignore[arg-type]
 
 
-def _without_holes(polygon: Polygon) -> list[Polygon]:
-    """`polygon` cut by vertical lines through its holes until no piece has one."""
-    if not polygon.interiors:
+def _without_holes(polygon: Polygon, original: Polygon, r: float) -> list[Polygon]:
+    """`polygon` (P grown by r) cut by vertical lines through its pockets until no piece has one.
+
+    A pocket is a hole farther than r from P (free space for the disc). Holes nearer are
+    rounding slivers between the pieces inside the disc sum: filled. A cut that leaves as many
+    pockets (a degenerate sliver) fills them too, rather than loop."""
+    holes = [h for h in polygon.interiors if original.distance(Polygon(h).representative_point()) >= r * (1 - 1e-9)]
+    polygon = Polygon(polygon.exterior, holes)
+    if not holes:
         return [polygon]
-    x = Polygon(polygon.interiors[0]).representative_point().x
+    x = Polygon(holes[0]).representative_point().x
     _, y0, _, y1 = polygon.bounds
     cut = split(polygon, LineString([(x, y0 - 1.0 - abs(y0)), (x, y1 + 1.0 + abs(y1))]))
-    return [piece for part in cut.geoms if isinstance(part, Polygon) for piece in _without_holes(part)]
+    parts = [part for part in cut.geoms if isinstance(part, Polygon)]
+    if len(parts) < 2 or sum(len(part.interiors) for part in parts) >= len(holes):
+        return [Polygon(polygon.exterior)]
+    return [piece for part in parts for piece in _without_holes(part, original, r)]
 
 
 @lru_cache(maxsize=16)
