@@ -344,3 +344,21 @@ def test_a_rounding_sliver_inside_the_disc_sum_is_filled_not_cut_forever(ring, r
     assert all(Polygon(g).is_valid and not Polygon(g).interiors for g in rings)
     assert grown.boundary.distance(Polygon(ring)) >= radius
     assert max(Polygon(ring).distance(Point(p)) for g in rings for p in g) <= 1.01 * radius
+
+
+@pytest.mark.browser
+def test_the_radius_slider_in_the_real_app_plans_for_the_disc_and_refuses_what_does_not_fit():
+    from .conftest import served_in_browser
+
+    with served_in_browser("u_trap") as (app, page, session):
+        panel = app.tab_of(session).panel
+        assert panel.radius.max >= 150 and panel.radius.value == 0.0  # a quarter of the 750-wide bounds
+        panel.radius.value = 20.0
+        assert panel.submit_settings() and session.replanner.idle(60)
+        plans = session.last_plans
+        assert_keeps_clearance(session.scenario, plans, 20.0)
+        assert "robot: a disc of radius <b>20</b>" in panel.stats.content
+        panel.radius.value = 120.0  # the start (100, 375) is 100 from the bounds
+        assert not panel.submit_settings()
+        assert "start: (100, 375) is 100 from the bounds: closer than the robot radius 120" in panel.status.content
+        assert panel.radius.value == 20.0 and session.params.robot_radius == 20.0
