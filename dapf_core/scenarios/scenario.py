@@ -102,10 +102,11 @@ class Scenario:
 
 
 def with_robot_radius(scenario: Scenario, radius: float | None, source: str = "edit") -> Scenario:
-    """`scenario` with params.robot_radius set (None: unchanged), re-validated: a radius that does
-    not fit, or a start or goal closer than it to an obstacle or the bounds, raises ScenarioError."""
-    if radius is None:
-        return scenario
+    """`scenario` with params.robot_radius set (None or the same radius: `scenario` itself),
+    re-validated: a radius that does not fit, or a start or goal closer than it to an obstacle
+    or the bounds, raises ScenarioError."""
+    if radius is None or radius == scenario.params.get("robot_radius", 0.0):
+        return scenario  # 0 and no radius are the same point robot: the params stay as they were
     params = {**scenario.params, "robot_radius": radius}
     return scenario_from_dict(scenario_to_dict(replace(scenario, params=params)), source=source)
 
