@@ -276,6 +276,10 @@ def test_cli_radius_option_json_and_errors(tmp_path):
         (["serve", str(near), "--robot-radius", "-3"], "error: --robot-radius: must be a finite number of 0 or more, got -3.0"),
         (["serve", str(near), "--robot-radius", "120"],
          f"error: {near}: start: (100, 375) is 100 from the bounds: closer than the robot radius 120"),
+        (["shot", str(near), "-o", str(tmp_path / "x.png"), "--robot-radius", "-1"],
+         "error: --robot-radius: must be a finite number of 0 or more, got -1.0"),
+        (["shot", str(near), "-o", str(tmp_path / "x.png"), "--robot-radius", "400"],
+         f"error: {near}: params.robot_radius: 400 is not below half the bounds' shorter side (375)"),
     ):
         out = run(*args)
         assert out.returncode == 2 and out.stderr.strip() == line, out.stderr
