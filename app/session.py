@@ -17,7 +17,19 @@ import threading
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from dapf_core import FieldParams, ParameterError, PlanCache, Plans, Pruning, Scenario, check_pruning, dump_scenario, plan
+from dapf_core import (
+    FieldParams,
+    ParameterError,
+    PlanCache,
+    Plans,
+    Pruning,
+    Scenario,
+    ScenarioError,
+    check_pruning,
+    dump_scenario,
+    plan,
+    with_robot_radius,
+)
 
 from . import scenarios
 from .edits import Edits
@@ -114,10 +126,19 @@ class Session(Edits):
         return f"{self.origin} (edited)" if self.edited else self.origin
 
     def reload(self) -> None:
-        """Back to the scenario as it was loaded (a bundled file, a random scene, an upload)."""
+        """Back to the scenario as it was loaded (a bundled file, a random scene, an upload), with
+        the robot radius in use when the disc fits there, else the file's."""
         with self._lock:
             self.edited = False
-            self._set_scenario(self.original, frame_camera=False)
+            scenario = self.original
+            try:
+                scenario = with_robot_radius(scenario, self.params.robot_radius)
+            except ScenarioError:
+                self.values = {**self.values, "robot_radius": scenario.params.get("robot_radius", 0.0)}
+                self.params = FieldParams.from_values(self.values)
+                if self.view is not None:
+                    self.view.show_settings(self.values, self.pruning)
+            self._set_scenario(scenario, frame_camera=False)
 
     def load_with(self, loader: scenarios.Loader, origin: str | None = None) -> bool:
         """Show the scenario `loader` returns (a file, a generated scene); its error keeps the current one."""
@@ -146,12 +167,17 @@ class Session(Edits):
 
     # ---- parameters ------------------------------------------------------------------------
     def change_settings(self, values: Mapping[str, Any], pruning: str) -> bool:
-        """New planner parameters (None: by the paper's rule) and pruning option; refused ones keep the old."""
+        """New planner parameters (None: by the paper's rule) and pruning option; refused ones keep the old.
+        A robot radius is the scenario's (its params): refused when it does not fit the bounds or
+        start or goal is closer than it to an obstacle or the bounds."""
         with self._lock:
             try:
                 params = FieldParams.from_values(values)
                 option = check_pruning(pruning)
-            except ParameterError as exc:
+                radius = params.robot_radius
+                if radius != float(self.scenario.params.get("robot_radius", 0.0)):
+                    self.scenario = with_robot_radius(self.scenario, radius)
+            except (ParameterError, ScenarioError) as exc:
                 self._refuse(f"parameters: {exc.field}: {exc.problem}")
                 if self.view is not None:
                     self.view.show_settings(self.values, self.pruning)

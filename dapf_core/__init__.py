@@ -37,7 +37,7 @@ _MODULES = {
     "scenarios.params": ("FieldParams", "FieldPreset", "Pruning", "ParameterError", "FIELD_PRESETS", "PRUNING_OPTIONS",
                          "check_pruning", "check_parameter"),
     "scenarios.scenario": ("Scenario", "ScenarioError", "load_scenario", "parse_scenario", "save_scenario", "dump_scenario",
-                           "scenario_from_dict", "scenario_to_dict", "strict_json"),
+                           "scenario_from_dict", "scenario_to_dict", "strict_json", "with_robot_radius"),
     "scenarios.edit": ("translate_obstacle", "remove_obstacle", "clear_obstacles", "add_square", "default_square_side",
                        "free_spot"),
     "scenarios.random": ("random_scenario", "placement_problem"),
@@ -62,7 +62,7 @@ __all__ = [  # the public names: every key of _EXPORTS and the version (tests/te
     "default_square_side", "dump_scenario", "family_scene", "found_path", "free_spot", "load_scenario", "not_found",
     "parse_scenario", "placement_problem", "plan", "planners_problem", "prepare_compiled", "random_scenario",
     "register", "remove_obstacle", "run_bench", "save_scenario", "scenario_from_dict", "scenario_to_dict",
-    "strict_json", "translate_obstacle",
+    "strict_json", "translate_obstacle", "with_robot_radius",
 ]
 
 if TYPE_CHECKING:
@@ -112,6 +112,7 @@ if TYPE_CHECKING:
         scenario_from_dict,
         scenario_to_dict,
         strict_json,
+        with_robot_radius,
     )
     from .visibility.graph import GraphLayer, VisibilityGraph
 

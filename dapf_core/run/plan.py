@@ -4,16 +4,17 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 from ..field.potential import Field
+from ..geometry.configuration import configuration_space, path_clearance, radius_problem
 from ..geometry.freespace import FreeSpace, build_free_space
 from ..paths.pipeline import PipelineMemo
 from ..result import PlanResult
 from ..sampling.options import SamplingOptions
 from ..scenarios.params import FieldParams, Pruning, check_pruning
-from ..scenarios.scenario import Scenario
+from ..scenarios.scenario import Scenario, ScenarioError
 from ..visibility.graph import VisibilityGraph
 from .planners import ALL_PLANNERS, PLANNER_NAMES, RUNS, PlanContext, RunOutput, planners_problem
 
@@ -22,12 +23,14 @@ from .planners import ALL_PLANNERS, PLANNER_NAMES, RUNS, PlanContext, RunOutput,
 class Plans:
     """Every planner's answer for one scenario (`plans.vg`, `plans["vg"]`), plus what the app
     draws: the DAPF field grid (None when no grid was built), the free space and the visibility
-    graph the VG searched."""
+    graph the VG searched, and the scenario the planners saw (`space`: for a disc robot the
+    configuration space, bounds shrunk and obstacles grown; else the scenario itself)."""
 
     results: Mapping[str, PlanResult]
     field: Field | None
     free_space: FreeSpace
     graph: VisibilityGraph | None = None  # the VG run's graph (the cache's, when one was given)
+    space: Scenario | None = None
 
     def __getitem__(self, name: str) -> PlanResult:
         return self.results[name]
@@ -98,6 +101,12 @@ def plan(
     Each result's `seconds` is that planner's own time: DAPF and VG each include building the
     free space (each needs it alone); pruning excludes the DAPF run it prunes, tightening
     excludes both.
+
+    With `params.robot_radius` R > 0 every planner plans in the configuration space of a disc of
+    radius R (configuration.py; its growing counts in the build time); a radius that does not
+    fit the scene, or start or goal closer than R to an obstacle or the bounds, raises
+    ScenarioError. Each result's `stats["clearance"]` is its path's least distance to the
+    original obstacles and bounds (None when not found); DAPF's `params` report the radius.
     """
     pruning = check_pruning(pruning)
     chosen = tuple(dict.fromkeys(planners)) if planners is not None else PLANNER_NAMES
@@ -107,6 +116,13 @@ def plan(
     selected = [p for p in ALL_PLANNERS if p.name in chosen]
     params = params or FieldParams.from_scenario(scenario)
     t0 = time.perf_counter()
+    original, radius = scenario, float(params.robot_radius)
+    if radius > 0:
+        too_close = radius_problem(scenario.bounds, scenario.obstacles, {"start": scenario.start, "goal": scenario.goal},
+                                   radius)
+        if too_close is not None:
+            raise ScenarioError("plan", too_close[0], too_close[1])
+        scenario = configuration_space(scenario, radius)
     if cache is not None:
         free_space, graph, memo = cache.prepare(scenario)
     else:
@@ -120,6 +136,15 @@ def plan(
         out = done[run_name] = RUNS[run_name](ctx)
         results.update(out.results)
         extras.update(out.extras)
-    ordered = {p.name: results[p.name] for p in selected}
-    return Plans(ordered, extras.get("field"), free_space, extras.get("graph"))
+    ordered = {p.name: _with_clearance(results[p.name], original) for p in selected}
+    if "dapf" in ordered:
+        dapf = ordered["dapf"]
+        ordered["dapf"] = replace(dapf, stats={**dapf.stats, "params": {**dapf.stats.get("params", {}), "robot_radius": radius}})
+    return Plans(ordered, extras.get("field"), free_space, extras.get("graph"), scenario)
+
+
+def _with_clearance(result: PlanResult, scenario: Scenario) -> PlanResult:
+    """`result` with its path's clearance from `scenario`'s obstacles and bounds in its stats."""
+    distance = path_clearance(scenario.bounds, scenario.obstacles, result.path) if result.found else None
+    return replace(result, stats={**result.stats, "clearance": distance})
 

@@ -19,6 +19,7 @@ from typing import Any
 import shapely
 from shapely.geometry import Point, Polygon, box
 
+from ..geometry.configuration import radius_problem
 from .params import ParameterError, check_parameter
 
 Vec = tuple[float, float]
@@ -55,7 +56,8 @@ class ScenarioError(ValueError):
 
 @dataclass(frozen=True)
 class Scenario:
-    """A planning problem: the robot (a point) goes from `start` to `goal` inside `bounds`.
+    """A planning problem: the robot goes from `start` to `goal` inside `bounds` (a point, or
+    a disc of `params["robot_radius"]`, which must fit at start and goal).
 
     `bounds` is (xmin, ymin, xmax, ymax); each obstacle is a simple polygon's vertex ring,
     not closed, either orientation, kept exactly as given so saving round-trips.
@@ -91,11 +93,22 @@ class Scenario:
         if not (b[0] <= point[0] <= b[2] and b[1] <= point[1] <= b[3]):
             raise _fail(source, which, f"({point[0]:g}, {point[1]:g}) lies outside the bounds {list(b)}")
         _check_endpoints_not_inside(self.obstacles, point, point, source, labels=(which,), bounds=self.bounds)
+        _check_radius(self.params, self.bounds, self.obstacles, {which: point}, source)
         return replace(self, start=point) if which == "start" else replace(self, goal=point)
 
     def with_changes(self, **changes: Any) -> Scenario:
         """A copy with some fields replaced, re-validated (raises ScenarioError)."""
         return scenario_from_dict(scenario_to_dict(replace(self, **changes)), source="edit")
+
+
+def with_robot_radius(scenario: Scenario, radius: float | None, source: str = "edit") -> Scenario:
+    """`scenario` with params.robot_radius set (None or the same radius: `scenario` itself),
+    re-validated: a radius that does not fit, or a start or goal closer than it to an obstacle
+    or the bounds, raises ScenarioError."""
+    if radius is None or radius == scenario.params.get("robot_radius", 0.0):
+        return scenario  # 0 and no radius are the same point robot: the params stay as they were
+    params = {**scenario.params, "robot_radius": radius}
+    return scenario_from_dict(scenario_to_dict(replace(scenario, params=params)), source=source)
 
 
 def _fail(source: str, where: str, problem: str) -> ScenarioError:
@@ -217,7 +230,16 @@ def scenario_from_dict(doc: Any, source: str = "scenario") -> Scenario:
     _check_endpoints_not_inside(obstacles, start, goal, source, bounds=bounds)
 
     params = _params(doc.get("params", {}), source)
+    _check_radius(params, bounds, obstacles, {"start": start, "goal": goal}, source)  # type: ignore[arg-type]
     return Scenario(name, bounds, start, goal, obstacles, description, params)  # type: ignore[arg-type]
+
+
+def _check_radius(params: Mapping[str, Any], bounds, obstacles, endpoints: dict[str, Vec], source: str) -> None:
+    """A disc robot (`params` robot_radius) must fit the bounds and stand at start and goal."""
+    radius = params.get("robot_radius")
+    problem = radius_problem(bounds, obstacles, endpoints, float(radius)) if radius else None
+    if problem is not None:
+        raise _fail(source, "params.robot_radius" if problem[0] == "robot_radius" else problem[0], problem[1])
 
 
 @lru_cache(maxsize=16)
