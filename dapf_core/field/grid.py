@@ -38,14 +38,17 @@ def blocked_mask(free_space: FreeSpace, xs: np.ndarray, ys: np.ndarray) -> np.nd
     paths are collision-free by construction. Tested as: node inside the obstacles grown by
     the footprint (their exact Minkowski sum with the cell box, a hair larger). Convex parts are
     filled row by row from their grown interval on each grid row; other parts go through
-    shapely in one vectorised call.
+    shapely in one vectorised call. The obstacles as given are the parts (the footprint touches
+    their union exactly when it touches one of them), so overlapping convex ones, merged into a
+    non-convex union, still take the fast path.
     """
     union = free_space.obstacles
     blocked = np.zeros((len(ys), len(xs)), dtype=bool)
     if union.is_empty:
         return blocked
     hx, hy = (d / 2 * (1 + 1e-9) for d in grid_spacing(xs, ys, default=0.0))
-    parts = [g for g in getattr(union, "geoms", [union]) if not g.is_empty]
+    given = list(free_space.pieces) if len(free_space.pieces) else list(getattr(union, "geoms", [union]))
+    parts = [g for g in given if not g.is_empty]
     rings = [np.asarray(part.exterior.coords)[:-1] for part in parts]
     convex = _convex(rings) & (shapely.get_num_interior_rings(parts) == 0)
     other = [part for part, ok in zip(parts, convex) if not ok]
@@ -53,7 +56,7 @@ def blocked_mask(free_space: FreeSpace, xs: np.ndarray, ys: np.ndarray) -> np.nd
     if convex_rings:
         _stamp_convex(blocked, xs, ys, convex_rings, hx, hy)
     if other:
-        grown = minkowski_box(shapely.MultiPolygon(other) if len(other) > 1 else other[0], hx, hy)
+        grown = minkowski_box(shapely.union_all(other) if len(other) > 1 else other[0], hx, hy)
         candidate = np.zeros_like(blocked)
         for x0, y0, x1, y1 in shapely.bounds(list(getattr(grown, "geoms", [grown]))):
             j0, j1 = np.searchsorted(xs, x0, "left"), np.searchsorted(xs, x1, "right")

@@ -10,7 +10,7 @@ necks.py, its rings rings.py.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
@@ -35,6 +35,8 @@ class FreeSpace:
     next_index: np.ndarray  # (V,) index of the next vertex on the same ring
     prev_index: np.ndarray  # (V,) index of the previous vertex on the same ring
     polygon_index: np.ndarray  # (V,) which polygon of the free region the vertex's ring bounds
+    # the obstacles as given (shapely polygons; their union is `obstacles`)
+    pieces: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=object))
 
     @cached_property
     def vertex_location(self) -> tuple[np.ndarray, np.ndarray]:
@@ -195,6 +197,6 @@ def build_free_space(scenario: Scenario) -> FreeSpace:
     union, region = union_and_region(outer, polygons)
     region = shapely.orient_polygons(region, exterior_cw=False)  # free space left of every ring
     vertices, next_index, prev_index, polygon_index = ring_arrays(region)
-    return FreeSpace(bounds, region, union, vertices, next_index, prev_index, polygon_index)  # type: ignore[arg-type]
+    return FreeSpace(bounds, region, union, vertices, next_index, prev_index, polygon_index, polygons)  # type: ignore[arg-type]
 
 

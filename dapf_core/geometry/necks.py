@@ -16,6 +16,8 @@ from scipy.spatial import cKDTree
 if TYPE_CHECKING:
     from .freespace import FreeSpace
 
+NOTCH_RATIO = 2.5  # a gap whose two sides are closer than this many widths apart along their ring is a notch
+
 
 def necks(fs: FreeSpace, width: float) -> tuple[np.ndarray, np.ndarray]:
     """((K, 2) points, (K, 2) directions across) of every gap narrower than `width`: the
@@ -33,6 +35,14 @@ def necks(fs: FreeSpace, width: float) -> tuple[np.ndarray, np.ndarray]:
     d = b - a
     t = np.clip(np.einsum("ij,ij->i", v - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0.0, 1.0)
     q = a + t[:, None] * d
+    # A vertex close to its own ring only a little way along it is a notch or a bend (grown
+    # obstacles meeting, a shallow dent), not a way between two parts of the free space.
+    ring, along, perimeter = _ring_positions(fs)
+    same = ring[vi] == ring[ei]
+    apart = np.abs(along[ei] + t * np.hypot(*d.T) - along[vi])
+    apart = np.minimum(apart, perimeter[ring[vi]] - apart)
+    keep = ~same | (apart >= NOTCH_RATIO * np.hypot(*(q - v).T))
+    vi, v, q = vi[keep], v[keep], q[keep]
     mid = (v + q) / 2.0
     # A neck's midpoint lies inside the free region; one on its boundary is a short edge's,
     # unless the gap is too narrow for any float between its sides (one ulp): then it
@@ -49,6 +59,21 @@ def necks(fs: FreeSpace, width: float) -> tuple[np.ndarray, np.ndarray]:
     _, first = np.unique(np.round(points / max(width / 4, 1e-12)), axis=0, return_index=True)
     first = np.sort(first)
     return points[first], across[first]
+
+
+def _ring_positions(fs: FreeSpace) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(ring id per vertex, arc length from its ring's first vertex, each ring's perimeter).
+    Rings are contiguous runs of vertices (rings.py): a ring begins where prev_index points forward."""
+    n = len(fs.vertices)
+    idx = np.arange(n)
+    first = fs.prev_index >= idx  # a ring's first vertex: its previous one is the ring's last
+    ring = np.cumsum(first) - 1
+    edge = np.hypot(*(fs.vertices[fs.next_index] - fs.vertices).T)
+    total = np.cumsum(edge) - edge  # arc length before each vertex, over all rings in a row
+    start = total[first]
+    along = total - start[ring]
+    perimeter = np.bincount(ring, edge, minlength=int(first.sum()))
+    return ring, along, perimeter
 
 
 def pinch_across(fs: FreeSpace) -> np.ndarray:
