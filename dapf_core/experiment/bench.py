@@ -18,7 +18,6 @@ from pathlib import Path
 
 from ..run.plan import plan
 from ..run.planners import PLANNER_NAMES
-from ..sampling.clearance import path_clearance
 from ..sampling.options import SamplingOptions
 from ..scenarios.params import FieldParams, FieldPreset
 from ..scenarios.random import random_scenario
@@ -68,7 +67,7 @@ def run_scene(task: SceneTask, field: FieldPreset = "short", planners: tuple[str
             "length": f"{r.length:.6f}" if r.found else "", "seconds": f"{r.seconds:.6f}",
             "local_minima": r.stats.get("local_minima", 0) if planner == "dapf" else "",
             "grid": f"{grid[0]}x{grid[1]}" if grid and planner == "dapf" else "", "field": field,
-            "clearance": f"{path_clearance(plans.free_space, r.path):.6f}" if r.found else "",
+            "clearance": f"{r.stats['clearance']:.6f}" if r.found and r.stats.get("clearance") is not None else "",
         })
     return rows
 
