@@ -26,7 +26,8 @@ from .layers.graph import GraphLayer
 from .layers.markers import MarkersLayer
 from .layers.obstacles import ObstaclesLayer
 from .layers.stack import LayerStack
-from .style import LABEL_HEIGHT, PATH_LIFT, ROBOT_COLOR, SURFACE_HEIGHT
+from .robot import RobotMarker, robot_radius
+from .style import LABEL_HEIGHT, PATH_LIFT, SURFACE_HEIGHT
 from .surface import SurfaceGrid, drape, surface_grid
 from .world import ray_heightfield, ray_plane, scene_size, to_scenario, to_scene, world_scale
 
@@ -56,7 +57,7 @@ class Scene:
         self.potential_range: tuple[float, float] | None = None
         self.drawn: tuple[Scenario, Plans] | None = None  # the last plan shown (redrawn when heights change)
         self.greyed = False
-        self.robot: viser.IcosphereHandle | None = None
+        self.robot = RobotMarker(client, self.unique)
         self.layers: set[str] = set(layer_kinds.default_toggles())  # the names of the layers shown
         self.camera = Camera(client)
         self.handles_visible = True
@@ -285,16 +286,9 @@ class Scene:
             self._redraw()
 
     def show_robot(self, position: tuple[float, float, float] | None) -> None:
-        if position is None:
-            if self.robot is not None:
-                self.robot.remove()
-                self.robot = None
-            return
-        where = (position[0], position[1], position[2] + 0.15)
-        if self.robot is None:
-            self.robot = self.client.scene.add_icosphere(self.unique("/robot"), radius=0.15, color=ROBOT_COLOR, position=where)
-        else:
-            self.robot.position = where
+        """The Play robot at a scene position (None removes it): a disc of the plan's robot radius."""
+        plans = self.drawn[1] if self.drawn is not None else None
+        self.robot.show(position, robot_radius(plans) * self.scale)
 
     # ---- what is shown and from where ------------------------------------------------------
     def show_layers(self, names: Sequence[str]) -> None:

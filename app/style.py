@@ -30,6 +30,7 @@ GREY = (120, 120, 120)
 # side; goal (green) and escaped minima (white) in the low, purple basins.
 START_COLOR, GOAL_COLOR = (0, 114, 178), (0, 158, 115)
 OBSTACLE_COLOR, SELECTED_COLOR = (150, 150, 160), (230, 159, 0)
+SPACE_COLOR, SPACE_OPACITY = (204, 121, 167), 0.35  # the configuration space: reddish purple, see-through
 MINIMUM_COLOR = (255, 255, 255)
 ROBOT_COLOR = (25, 25, 25)
 # The replay: cells taken by the descent from the start (orange) and from the goal (pink: no

@@ -161,12 +161,12 @@ def test_play_animates_a_robot_along_the_path(served):
         time.sleep(0.05)
     path = tab.path_points("tight", session.last_plans.tight.path)
     assert len(seen) >= 10 and np.allclose(seen[0][:2], path[0, :2])
-    assert tab.scene.robot is not None
+    assert tab.scene.robot.handle is not None
     # The robot moves forward along the path: its distance from the start only grows.
     along = [np.hypot(*(np.array(p[:2]) - path[0, :2])) for p in seen[:10]]
     assert along == sorted(along) and along[-1] > along[0]
     session.set_scenario(session.scenario)  # a new scene stops the animation and removes the robot
-    assert session.playback.wait(5) and seen[-1] is None and tab.scene.robot is None
+    assert session.playback.wait(5) and seen[-1] is None and tab.scene.robot.handle is None
 
 
 def test_a_planner_that_raises_shows_in_its_own_tab_and_the_others_carry_on(served, caplog):

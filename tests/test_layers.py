@@ -153,3 +153,52 @@ def test_an_unknown_layer_is_refused_naming_the_known_ones():
     scene = Scene(FakeClient(), Events())
     with pytest.raises(ValueError, match=r"layers: unknown nope \(known: surface, dapf, .*graph\)"):
         scene.show_layers(["surface", "nope"])
+
+
+def test_the_configuration_space_is_drawn_for_a_disc_robot_only(planned):
+    from dapf_core import FieldParams
+
+    scenario, point_plans = planned
+    scene = Scene(FakeClient(), Events())
+    scene.show_scenario(scenario, None)
+    scene.show_plans(scenario, point_plans)
+    assert live(scene, "space") == [] and not any("configuration space" in row for row in scene.legend_rows())
+    disc = plan(scenario, FieldParams.from_scenario(scenario, robot_radius=12.0))
+    scene.show_plans(scenario, disc)
+    drawn = live(scene, "space")
+    meshes = [n for n in drawn if n.kind == "add_mesh_simple"]
+    assert len(meshes) == len(disc.space.obstacles) and all(0 < m.kwargs["opacity"] < 1 for m in meshes)
+    # Each grown obstacle lies where the space says, in scene units, and covers its original.
+    for mesh, ring in zip(meshes, disc.space.obstacles):
+        xy = mesh.args[1][:, :2]
+        want = to_scene(scenario.bounds, ring)
+        assert np.allclose(xy.min(axis=0), want.min(axis=0)) and np.allclose(xy.max(axis=0), want.max(axis=0))
+    (frame,) = [n for n in drawn if n.kind == "add_line_segments"]  # the shrunk bounds
+    corner = to_scene(scenario.bounds, [disc.space.bounds[:2]])[0]
+    assert np.allclose(frame.args[1][:, :, :2].reshape(-1, 2).min(axis=0), corner)
+    assert any("grown by R = 12" in row for row in scene.legend_rows())
+    scene.show_layers([name for name in layers.default_toggles() if name != "space"])
+    assert not any(n.visible for n in live(scene, "space"))
+
+
+def test_the_play_robot_is_a_disc_of_the_robot_radius(planned):
+    from dapf_core import FieldParams
+
+    scenario, point_plans = planned
+    scene = Scene(FakeClient(), Events())
+    scene.show_scenario(scenario, None)
+    scene.show_plans(scenario, point_plans)
+    scene.show_robot((1.0, 1.0, 0.5))
+    assert scene.robot.handle.kind == "add_icosphere"
+    scene.show_robot(None)
+    disc_plans = plan(scenario, FieldParams.from_scenario(scenario, robot_radius=12.0))
+    scene.show_plans(scenario, disc_plans)
+    scene.show_robot((1.0, 1.0, 0.5))
+    disc = scene.robot.handle
+    assert disc.kind == "add_mesh_simple"
+    spread = np.hypot(*disc.args[1][:, :2].T).max()  # the disc's radius in scene units
+    assert spread == pytest.approx(12.0 * scene.scale, rel=1e-6)
+    scene.show_robot((2.0, 1.0, 0.5))
+    assert scene.robot.handle is disc and disc.position[:2] == (2.0, 1.0)  # moved, not drawn again
+    scene.show_robot(None)
+    assert disc.removed and scene.robot.handle is None

@@ -21,6 +21,7 @@ from .minima import MinimaLayer
 from .obstacles import ObstaclesLayer
 from .path import PathLayer
 from .replay import ReplayLayer
+from .space import SpaceLayer
 from .surface import SurfaceLayer
 
 
@@ -40,6 +41,7 @@ REGISTRY: list[LayerKind] = [
     LayerKind("markers", MarkersLayer),
     LayerKind("surface", SurfaceLayer, "potential surface"),
     *(LayerKind(p.name, partial(PathLayer, key=p.name), p.label) for p in PLANNERS),
+    LayerKind("space", SpaceLayer, "configuration space (obstacles grown by the robot radius)"),
     LayerKind("minima", MinimaLayer),
     LayerKind("graph", GraphLayer, "visibility graph: nodes, bitangent edges, search ellipse", default=False),
     LayerKind("replay", ReplayLayer),
