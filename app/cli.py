@@ -121,9 +121,20 @@ def _serve(args: argparse.Namespace) -> int:
         return _error(f"--port: must be between 1 and 65535, got {args.port}")
     if args.time_limit is not None and not args.time_limit > 0:
         return _error(f"--time-limit: must be a positive number of seconds, got {args.time_limit}")
+    if args.max_sessions < 1:
+        return _error(f"--max-sessions: must be at least 1, got {args.max_sessions}")
+    if not args.idle_minutes > 0:
+        return _error(f"--idle-minutes: must be a positive number of minutes, got {args.idle_minutes}")
+    if args.no_token and (args.token or args.require_token):
+        return _error("--no-token: cannot be combined with --token or --require-token")
+    token = args.token or os.environ.get("DAPF_TOKEN") or None
+    if token is not None and not token.strip():
+        return _error("--token: must not be empty")
     from .server import serve
 
-    return serve(args.scenario, host=args.host, port=args.port, time_limit=args.time_limit)
+    return serve(args.scenario, host=args.host, port=args.port, time_limit=args.time_limit, token=token,
+                 no_token=args.no_token, require_token=args.require_token, max_sessions=args.max_sessions,
+                 idle_minutes=args.idle_minutes)
 
 
 # ---- dapf shot -------------------------------------------------------------------------------
@@ -288,6 +299,12 @@ def build_parser() -> argparse.ArgumentParser:
     serve_cmd.add_argument("--host", default="127.0.0.1", help="interface to bind; anything but loopback exposes the app")
     serve_cmd.add_argument("--port", type=int, default=8080, help="port (the next free one if taken)")
     serve_cmd.add_argument("--time-limit", type=float, default=10.0, help="seconds each planner may take per re-plan")
+    serve_cmd.add_argument("--token", default=None,
+                           help="the key a browser needs (default: $DAPF_TOKEN, else a random one when not on loopback)")
+    serve_cmd.add_argument("--no-token", action="store_true", help="serve a non-loopback address without any key (warned)")
+    serve_cmd.add_argument("--require-token", action="store_true", help="ask for a key on loopback too")
+    serve_cmd.add_argument("--max-sessions", type=int, default=60, help="browser tabs served at once")
+    serve_cmd.add_argument("--idle-minutes", type=float, default=30.0, help="a tab that sends nothing this long is closed")
     serve_cmd.set_defaults(run=_serve)
 
     shot_cmd = sub.add_parser("shot", help="render scenarios in headless Chromium to PNG", formatter_class=fmt,

@@ -26,14 +26,15 @@ from dapf_core.scenarios.scenario import Scenario, ScenarioError, dump_scenario,
 
 from .playback import Playback
 from .replanner import Replanner
+from .slots import FairSlots
 from .tabview import PlanRequest, TabView
 
 log = logging.getLogger("dapf.app")
 DEFAULT_TIME_LIMIT = 10.0  # seconds per planner per re-plan (`dapf serve --time-limit`)
 
 # Planning is CPU-bound and holds the GIL much of the time: with many tabs, more planner
-# threads than cores would starve the event loop that receives everyone's drags.
-PLANNING_SLOTS = threading.BoundedSemaphore(max(1, os.cpu_count() or 1))
+# threads than cores would starve the event loop that receives everyone's drags (slots.py).
+PLANNING_SLOTS = FairSlots(os.cpu_count() or 1)
 
 
 class Session:
@@ -338,7 +339,7 @@ class Session:
             return PlanRequest(self.scenario, self.params, self.pruning, self.serial, self.generation)
 
     def _plan(self, request: PlanRequest) -> Plans:
-        with PLANNING_SLOTS:
+        with PLANNING_SLOTS.slot(self):
             return self._planner(request.scenario, request.params, cache=self.cache, pruning=request.pruning,
                                  time_limit=self.time_limit)
 
@@ -363,7 +364,7 @@ class Session:
             except Exception:  # a drawing problem is not a planning failure: log it, keep the tab
                 log.exception("drawing the plan failed in %s", self.label)
         if not self.replanner.pending and self.cache.graph is not None:
-            with PLANNING_SLOTS:  # the bitangent table is planning work too
+            with PLANNING_SLOTS.slot(self):  # the bitangent table is planning work too
                 if not self.replanner.pending:
                     self.cache.graph.warm()  # idle: make the next drag's VG queries cheap
 
@@ -410,7 +411,7 @@ class Session:
                 return self._refuse("nothing planned to replay yet: wait for the paths, then replay")
             if not shown.dapf.found:
                 return self._refuse(f"no DAPF descent to replay: {shown.dapf.reason}")
-        with PLANNING_SLOTS:
+        with PLANNING_SLOTS.slot(self):
             plans = self._planner(scenario, params, pruning=pruning, time_limit=self.time_limit, trace=True)
         with self._lock:
             if self.closed or self.view is None:
