@@ -11,6 +11,7 @@ import random
 import socket
 import subprocess
 import sys
+import threading
 import time
 import urllib.error
 import urllib.request
@@ -238,3 +239,29 @@ def test_cli_refuses_contradictory_token_flags():
     proc = subprocess.run([sys.executable, "-m", "dapf", "serve", "--no-token", "--token", "x"],
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2 and "--no-token" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_a_tab_joining_during_the_warm_up_says_preparing_and_plans_once_ready():
+    release = threading.Event()
+    started = threading.Event()
+
+    def prepare():
+        started.set()
+        release.wait(60)
+
+    served = App(bundled_scenario("u_trap"), port=free_port(), prepare=prepare)
+    try:
+        assert started.wait(10)
+        with connect(f"ws://127.0.0.1:{served.server.get_port()}", subprotocols=PROTOCOL) as ws:
+            ws.send(_camera_message())
+            assert _wait(lambda: len(served.sessions) == 1)
+            client_id, session = next(iter(served.sessions.items()))
+            tab = served.tabs[client_id]
+            assert _wait(lambda: "preparing" in tab.panel.status.content)
+            assert session.last_plans is None and not served.guard.ready.is_set()
+            release.set()
+            assert _wait(lambda: session.last_plans is not None, 120)
+            assert "planned" in tab.panel.status.content
+    finally:
+        release.set()
+        served.stop()
