@@ -261,7 +261,7 @@ def test_a_tab_joining_during_the_warm_up_says_preparing_and_plans_once_ready():
             assert session.last_plans is None and not served.guard.ready.is_set()
             release.set()
             assert _wait(lambda: session.last_plans is not None, 120)
-            assert "planned" in tab.panel.status.content
+            assert _wait(lambda: "planned" in tab.panel.status.content)
     finally:
         release.set()
         served.stop()
