@@ -22,6 +22,7 @@ EXTRAS = {  # extra -> the modules it brings, for the one-line "install this" er
     "bench": ("matplotlib", "tqdm"),
     "shot": ("playwright", "PIL"),
     "cluster": ("distributed",),
+    "classroom": ("segno",),
 }
 
 
@@ -127,6 +128,10 @@ def _serve(args: argparse.Namespace) -> int:
         return _error(f"--idle-minutes: must be a positive number of minutes, got {args.idle_minutes}")
     if args.no_token and (args.token or args.require_token):
         return _error("--no-token: cannot be combined with --token or --require-token")
+    if args.present:
+        problem = missing_extra("classroom")
+        if problem:
+            return _error(f"--present: {problem}")
     token = args.token or os.environ.get("DAPF_TOKEN") or None
     if token is not None and not token.strip():
         return _error("--token: must not be empty")
@@ -134,7 +139,7 @@ def _serve(args: argparse.Namespace) -> int:
 
     return serve(args.scenario, host=args.host, port=args.port, time_limit=args.time_limit, token=token,
                  no_token=args.no_token, require_token=args.require_token, max_sessions=args.max_sessions,
-                 idle_minutes=args.idle_minutes)
+                 idle_minutes=args.idle_minutes, present=args.present)
 
 
 # ---- dapf shot -------------------------------------------------------------------------------
@@ -305,6 +310,8 @@ def build_parser() -> argparse.ArgumentParser:
     serve_cmd.add_argument("--require-token", action="store_true", help="ask for a key on loopback too")
     serve_cmd.add_argument("--max-sessions", type=int, default=60, help="browser tabs served at once")
     serve_cmd.add_argument("--idle-minutes", type=float, default=30.0, help="a tab that sends nothing this long is closed")
+    serve_cmd.add_argument("--present", action="store_true",
+                           help="the full-key tab presents; a follow link (and its QR code) lets others watch it read-only")
     serve_cmd.set_defaults(run=_serve)
 
     shot_cmd = sub.add_parser("shot", help="render scenarios in headless Chromium to PNG", formatter_class=fmt,

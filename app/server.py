@@ -12,7 +12,8 @@ import viser
 from dapf_core.scenarios.bundled import DEFAULT_SCENARIO, bundled_scenario, bundled_scenarios
 from dapf_core.scenarios.scenario import Scenario, ScenarioError, load_scenario
 
-from .access import Access, Limits, new_key
+from .access import FOLLOW, Access, Limits, new_key
+from .classroom import Classroom, Follower, restore
 from .guard import Guard
 from .session import DEFAULT_TIME_LIMIT, Session
 from .view import VisualTab
@@ -26,7 +27,8 @@ class App:
 
     def __init__(self, scenario: Scenario, host: str = "127.0.0.1", port: int = 8080,
                  time_limit: float | None = DEFAULT_TIME_LIMIT, access: Access | None = None,
-                 limits: Limits | None = None, prepare: Callable[[], None] | None = None):
+                 limits: Limits | None = None, prepare: Callable[[], None] | None = None,
+                 follow_url: str | None = None):
         self.scenario = scenario
         self.time_limit = time_limit
         self.scenario_names = list(bundled_scenarios())
@@ -40,18 +42,30 @@ class App:
         self.server.scene.add_light_ambient("/lights/ambient", intensity=0.8)
         self.sessions: dict[int, Session] = {}
         self.tabs: dict[int, VisualTab] = {}
+        # With a follow key (`dapf serve --present`): the full-key tab presents, follow-key tabs follow.
+        self.classroom: Classroom | None = None
+        if self.guard.access.follow_key is not None:
+            url = follow_url or f"http://{host}:{self.server.get_port()}/?follow={self.guard.access.follow_key}"
+            self.classroom = Classroom(url, self._fork)
         self.server.on_client_connect(self._connect)
         self.server.on_client_disconnect(self._disconnect)
 
     def _connect(self, client: viser.ClientHandle) -> None:
         session = None
         try:
+            if self.classroom is not None and self.guard.role(client.client_id) == FOLLOW:
+                self.classroom.follow(client.client_id, client, lambda events: VisualTab(client, events, self.scenario_names))
+                return
             session = Session(self.scenario, self.time_limit, label=f"tab {client.client_id}",
                               planner=self.guard.planner)
+            if self.classroom is not None:
+                restore(session, self.classroom.start_state())  # a new presenter takes over where the last one was
             tab = VisualTab(client, session, self.scenario_names)
             self.sessions[client.client_id], self.tabs[client.client_id] = session, tab
             session.attach(tab)
             self.guard.joined(client.client_id, session, tab)
+            if self.classroom is not None:
+                self.classroom.present(client.client_id, session, tab, client)
         except Exception:  # one tab's failure must not take the server down
             log.exception("could not start a session for client %s", client.client_id)
             self.sessions.pop(client.client_id, None)
@@ -59,7 +73,17 @@ class App:
             if session is not None:
                 session.close()  # its worker thread ends too
 
+    def _fork(self, client_id: int, follower: Follower, state: dict | None) -> None:
+        """*Make my own copy*: a private session of the presenter's state for a follower's tab."""
+        session = Session(self.scenario, self.time_limit, label=f"tab {client_id} (own copy)", planner=self.guard.planner)
+        restore(session, state)
+        follower.events.target = session
+        self.sessions[client_id], self.tabs[client_id] = session, follower.tab
+        session.attach(follower.tab)
+
     def _disconnect(self, client: viser.ClientHandle) -> None:
+        if self.classroom is not None:
+            self.classroom.left(client.client_id)
         session = self.sessions.pop(client.client_id, None)
         self.tabs.pop(client.client_id, None)
         if session is not None:
@@ -71,14 +95,32 @@ class App:
 
     def stop(self) -> None:
         self.guard.stop()
+        if self.classroom is not None:
+            self.classroom.stop()
         for session in list(self.sessions.values()):
             session.close()
         self.server.stop()
 
 
+def reachable_host(host: str) -> str:
+    """The address to print for `host`: itself, or for a wildcard bind this machine's outward one
+    (a UDP socket's route lookup; nothing is sent)."""
+    if host not in ("0.0.0.0", "::", ""):
+        return host
+    import socket
+
+    try:
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+            probe.connect(("192.0.2.1", 9))  # TEST-NET-1: a route lookup only
+            return str(probe.getsockname()[0])
+    except OSError:
+        return socket.gethostname()
+
+
 def serve(path: str | None, host: str = "127.0.0.1", port: int = 8080,
           time_limit: float | None = DEFAULT_TIME_LIMIT, token: str | None = None, no_token: bool = False,
-          require_token: bool = False, max_sessions: int = 60, idle_minutes: float = 30.0) -> int:
+          require_token: bool = False, max_sessions: int = 60, idle_minutes: float = 30.0,
+          present: bool = False) -> int:
     """`dapf serve`: validate the file first (exit 2 on error), then serve until Ctrl-C.
 
     Off loopback (or with `require_token`) a key is needed: `token`, else a random one; the
@@ -98,13 +140,21 @@ def serve(path: str | None, host: str = "127.0.0.1", port: int = 8080,
         print(f"dapf: WARNING: --no-token: anyone who can reach {host} can open sessions, plan and upload",
               file=sys.stderr, flush=True)
     limits = Limits(max_sessions=max_sessions, idle_seconds=idle_minutes * 60.0)
-    app = App(scenario, host=host, port=port, time_limit=time_limit, access=Access(token=token), limits=limits,
-              prepare=lambda: prepare(lambda text: print(text, file=sys.stderr, flush=True)))
+    follow_key = new_key() if present else None
+    shown_host = reachable_host(host)
+    app = App(scenario, host=host, port=port, time_limit=time_limit, access=Access(token=token, follow_key=follow_key),
+              limits=limits, prepare=lambda: prepare(lambda text: print(text, file=sys.stderr, flush=True)),
+              follow_url=None)
     where = "this machine only" if host in LOOPBACK else f"every client that can reach {host}"
     port = app.server.get_port()  # viser moves to the next free port when the one asked for is taken
-    address = f"http://{host}:{port}/" + (f"?token={token}" if token else "")
+    if app.classroom is not None:
+        app.classroom.follow_url = f"http://{shown_host}:{port}/?follow={follow_key}"
+    address = f"http://{shown_host}:{port}/" + (f"?token={token}" if token else "")
     print(f"dapf: serving {scenario.name} at {address} (reachable from {where}"
           f"{', with its token' if token else ''}); Ctrl-C stops", flush=True)
+    if app.classroom is not None:
+        print(f"dapf: followers open {app.classroom.follow_url} (read-only; shown with a QR code in the presenter's tab)",
+              flush=True)
     try:
         while True:
             time.sleep(3600)
