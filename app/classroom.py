@@ -107,6 +107,7 @@ class Classroom:
         self.follow_html: dict[int, Any] = {}  # presenter client id -> the HTML with the link and QR code
         self._lock = threading.RLock()
         self._stopped = threading.Event()
+        self._rounds = 0
         self._thread = threading.Thread(target=self._loop, daemon=True, name="dapf-mirror")
         self._thread.start()
 
@@ -185,6 +186,10 @@ class Classroom:
                     continue
                 with self._lock:
                     followers = list(self.followers.values())
+                if followers:  # a different follower first each round: the wait for a round is shared out
+                    self._rounds += 1
+                    start = self._rounds % len(followers)
+                    followers = followers[start:] + followers[:start]
                 for follower in followers:
                     self._apply(follower, state)
             except Exception:  # a drawing problem in one follower must not stop the mirror
@@ -240,8 +245,7 @@ class Classroom:
             if timeline is None:
                 tab.end_replay()
             else:
-                tab.show_replay(state["shown"] or state["scenario"], timeline.plans)
-                tab.replay_pause()
+                tab.show_replay(state["shown"] or state["scenario"], timeline.plans, play=False)
             done["timeline"], done["done"] = timeline, None
         if timeline is not None and state["done"] is not None and done.get("done") != state["done"]:
             tab.replay_seek(state["done"])

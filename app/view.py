@@ -141,8 +141,9 @@ class VisualTab:
             self.panel.show_stats(self.plans, self.scene.potential_range)
 
     # ---- the replay (its clock calls back from its own thread: no view lock held around it) --
-    def show_replay(self, scenario: Scenario, plans: Plans) -> None:
-        """Replay a traced plan of the state on screen, from its first step, playing."""
+    def show_replay(self, scenario: Scenario, plans: Plans, play: bool = True) -> None:
+        """Replay a traced plan of the state on screen, from its first step, playing (`play`
+        False: paused there, for a follower whose position the presenter sets)."""
         timeline = Timeline(plans)
         self.replay_clock.load(None)
         with self._lock:
@@ -153,7 +154,8 @@ class VisualTab:
             self.panel.show_replay(timeline.total)
         self.replay_clock.load(timeline)
         self.replay_clock.seek(0)
-        self.replay_clock.play()
+        if play:
+            self.replay_clock.play()
 
     def end_replay(self) -> None:
         """Back to the plan's own drawing."""
