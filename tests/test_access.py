@@ -235,10 +235,11 @@ def test_cli_prints_the_tokened_address_once_and_asks_for_it():
     assert "from-the-environment" not in out + err  # printed once, never logged again
 
 
-def test_cli_refuses_contradictory_token_flags():
-    proc = subprocess.run([sys.executable, "-m", "dapf", "serve", "--no-token", "--token", "x"],
-                          capture_output=True, text=True, timeout=60)
-    assert proc.returncode == 2 and "--no-token" in proc.stderr and "Traceback" not in proc.stderr
+def test_cli_refuses_contradictory_or_bad_access_flags():
+    for args, field in ((["--no-token", "--token", "x"], "--no-token"), (["--max-sessions", "0"], "--max-sessions"),
+                        (["--idle-minutes", "0"], "--idle-minutes"), (["--token", " "], "--token")):
+        proc = subprocess.run([sys.executable, "-m", "dapf", "serve", *args], capture_output=True, text=True, timeout=60)
+        assert proc.returncode == 2 and proc.stderr.startswith(f"error: {field}") and "Traceback" not in proc.stderr
 
 
 def test_a_tab_joining_during_the_warm_up_says_preparing_and_plans_once_ready():
