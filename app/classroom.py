@@ -82,9 +82,10 @@ class Follower:
         self.tab = make_tab(self.events)
         self.applied: dict[str, Any] = {}
         self.lock = threading.Lock()
+        self.note = client.gui.add_markdown(f"**{html.escape(READ_ONLY)}**", order=-1001)
         self.copy = client.gui.add_button("Make my own copy", order=-1000)
         self.copy.on_click(lambda _: on_copy(client_id))
-        self.tab.panel.show_status(f"**{html.escape(READ_ONLY)}**; waiting for the presenter's scene")
+        self.tab.panel.show_status("waiting for the presenter's scene")
 
     def _refused(self) -> None:
         if self.events.notice_due():
@@ -130,7 +131,7 @@ class Classroom:
             self.follow_html[client_id] = client.gui.add_html(f"<div style='text-align:center'>{qr_svg(self.follow_url)}"
                                 f"<div style='font-size:0.8em;word-break:break-all'>follow: <a href='{link}'>{link}</a>"
                                 f"</div></div>")
-        panel.float(x=-12, y=12, width=240)
+        panel.float(x=12, y=-12, width=240)  # the canvas's bottom-left corner, clear of the overview
 
     def follow(self, client_id: int, client: Any, make_tab: Callable[[Any], Any]) -> Follower:
         follower = Follower(client_id, client, make_tab, self.fork)
@@ -154,6 +155,7 @@ class Classroom:
             return
         with follower.lock:
             follower.copy.remove()
+            follower.note.remove()
             self.fork_session(client_id, follower, state)
 
     # ---- the mirror ------------------------------------------------------------------------

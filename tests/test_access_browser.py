@@ -40,3 +40,41 @@ def test_a_browser_with_the_tokened_link_gets_a_session_and_one_without_does_not
             assert app.guard.gate.refused >= 1
     finally:
         app.stop()
+
+
+def test_a_browser_follower_mirrors_the_presenter_and_forks_with_the_button():
+    from dapf.access import Access
+    from dapf.browser import Browser, browser_problem, free_port
+    from dapf.server import App
+    from dapf_core.scenarios.bundled import bundled_scenario
+
+    problem = browser_problem()
+    if problem:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"BROWSER MISSING ON CI: {problem}")
+        pytest.skip(f"BROWSER TESTS SKIPPED: {problem}")
+    app = App(bundled_scenario("u_trap"), port=free_port(), access=Access(token="lecturer", follow_key="student"))
+    base = f"http://127.0.0.1:{app.server.get_port()}/"
+
+    def until(condition, seconds=90.0):
+        deadline = time.time() + seconds
+        while time.time() < deadline and not condition():
+            time.sleep(0.1)
+        return condition()
+
+    try:
+        with Browser() as browser:
+            lecturer = browser.browser.new_context().new_page()
+            lecturer.goto(f"{base}?token=lecturer")
+            assert until(lambda: any(s.last_plans is not None for s in app.sessions.values()))
+            presenter = next(iter(app.sessions.values()))
+            student = browser.browser.new_context().new_page()
+            student.goto(f"{base}?follow=student")
+            assert until(lambda: len(app.classroom.followers) == 1)
+            follower_id, follower = next(iter(app.classroom.followers.items()))
+            assert until(lambda: follower.tab.plans is presenter.last_plans)
+            student.get_by_role("button", name="Make my own copy").click(timeout=120_000)  # slow frames under load
+            assert until(lambda: follower_id in app.sessions and app.sessions[follower_id].last_plans is not None)
+            assert app.sessions[follower_id] is not presenter and follower_id not in app.classroom.followers
+    finally:
+        app.stop()
