@@ -17,6 +17,8 @@ from collections.abc import Sequence
 
 from dapf_core.scenarios.params import FIELD_PRESETS  # stdlib only: cheap before parsing
 
+from .room_options import add_room_arguments, room_problem  # stdlib only too
+
 EXIT_INVALID = 2
 EXTRAS = {  # extra -> the modules it brings, for the one-line "install this" error
     "bench": ("matplotlib", "tqdm"),
@@ -122,19 +124,11 @@ def _serve(args: argparse.Namespace) -> int:
         return _error(f"--port: must be between 1 and 65535, got {args.port}")
     if args.time_limit is not None and not args.time_limit > 0:
         return _error(f"--time-limit: must be a positive number of seconds, got {args.time_limit}")
-    if args.max_sessions < 1:
-        return _error(f"--max-sessions: must be at least 1, got {args.max_sessions}")
-    if not args.idle_minutes > 0:
-        return _error(f"--idle-minutes: must be a positive number of minutes, got {args.idle_minutes}")
-    if args.no_token and (args.token or args.require_token):
-        return _error("--no-token: cannot be combined with --token or --require-token")
-    if args.present:
-        problem = missing_extra("classroom")
-        if problem:
-            return _error(f"--present: {problem}")
     token = args.token or os.environ.get("DAPF_TOKEN") or None
-    if token is not None and not token.strip():
-        return _error("--token: must not be empty")
+    extra = missing_extra("classroom") if args.present else None
+    problem = room_problem(args, token) or (f"--present: {extra}" if extra else None)
+    if problem:
+        return _error(problem)
     from .server import serve
 
     return serve(args.scenario, host=args.host, port=args.port, time_limit=args.time_limit, token=token,
@@ -304,14 +298,7 @@ def build_parser() -> argparse.ArgumentParser:
     serve_cmd.add_argument("--host", default="127.0.0.1", help="interface to bind; anything but loopback exposes the app")
     serve_cmd.add_argument("--port", type=int, default=8080, help="port (the next free one if taken)")
     serve_cmd.add_argument("--time-limit", type=float, default=10.0, help="seconds each planner may take per re-plan")
-    serve_cmd.add_argument("--token", default=None,
-                           help="the key a browser needs (default: $DAPF_TOKEN, else a random one when not on loopback)")
-    serve_cmd.add_argument("--no-token", action="store_true", help="serve a non-loopback address without any key (warned)")
-    serve_cmd.add_argument("--require-token", action="store_true", help="ask for a key on loopback too")
-    serve_cmd.add_argument("--max-sessions", type=int, default=60, help="browser tabs served at once")
-    serve_cmd.add_argument("--idle-minutes", type=float, default=30.0, help="a tab that sends nothing this long is closed")
-    serve_cmd.add_argument("--present", action="store_true",
-                           help="the full-key tab presents; a follow link (and its QR code) lets others watch it read-only")
+    add_room_arguments(serve_cmd)
     serve_cmd.set_defaults(run=_serve)
 
     shot_cmd = sub.add_parser("shot", help="render scenarios in headless Chromium to PNG", formatter_class=fmt,

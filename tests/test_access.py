@@ -237,7 +237,8 @@ def test_cli_prints_the_tokened_address_once_and_asks_for_it():
 
 def test_cli_refuses_contradictory_or_bad_access_flags():
     for args, field in ((["--no-token", "--token", "x"], "--no-token"), (["--max-sessions", "0"], "--max-sessions"),
-                        (["--idle-minutes", "0"], "--idle-minutes"), (["--token", " "], "--token")):
+                        (["--idle-minutes", "0"], "--idle-minutes"), (["--token", " "], "--token"),
+                        (["--token", "a;b=c"], "--token")):
         proc = subprocess.run([sys.executable, "-m", "dapf", "serve", *args], capture_output=True, text=True, timeout=60)
         assert proc.returncode == 2 and proc.stderr.startswith(f"error: {field}") and "Traceback" not in proc.stderr
 
