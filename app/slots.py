@@ -4,7 +4,7 @@ Planning is CPU-bound and holds the GIL much of the time: more planner threads t
 starve the event loop that receives everyone's drags. A plain semaphore lets the thread that just
 released a slot take it straight back (its next drag's plan) ahead of a tab that was waiting, and
 lets one tab hold every slot (its re-plan and its replay at once). Here a released slot goes to
-the longest waiter, and an owner (a session) holds at most one slot while anyone else waits.
+the longest waiter, and an owner (a session) never holds more than all slots but one.
 """
 
 from __future__ import annotations
@@ -17,7 +17,8 @@ from typing import Any
 
 
 class FairSlots:
-    """`with slots.slot(owner): ...` runs the body on one of `count` slots, in arrival order."""
+    """`with slots.slot(owner): ...` runs the body on one of `count` slots, in arrival order; an
+    owner takes at most `count - 1` of them at once (1 when there is a single slot)."""
 
     def __init__(self, count: int):
         self.count = max(1, count)
@@ -29,8 +30,13 @@ class FairSlots:
     def _may_run(self, ticket: object, owner: Any) -> bool:
         if sum(self._holders.values()) >= self.count:
             return False
-        # The longest waiter goes first, except that an owner already planning lets the others by.
-        first = next((t for t, who in self._queue if not self._holders.get(who)), self._queue[0][0])
+        # An owner never holds every slot (one stays for the others), and of the waiters that may
+        # run the longest waiter goes first, an owner already planning after those planning nothing.
+        cap = max(1, self.count - 1)
+        eligible = [(t, who) for t, who in self._queue if self._holders.get(who, 0) < cap]
+        if not eligible:
+            return False
+        first = next((t for t, who in eligible if not self._holders.get(who)), eligible[0][0])
         return first is ticket
 
     @contextmanager

@@ -4,7 +4,7 @@
 
 Two sessions (no server, no views: their re-plan cycle only). The light one (u_trap) moves its
 start `--moves` times and waits for each plan; its median latency is measured alone, then while
-the heavy one (a random scene of `--obstacles`) re-plans without pause, once with the fair slots
+the heavy one (a random scene of `--obstacles`) re-plans without pause and replays (a second planning thread), once with the fair slots
 (app/slots.py) and once with a plain semaphore of as many slots (what the app had before).
 """
 
@@ -60,7 +60,8 @@ def main() -> None:
     from dapf_core.scenarios.random import random_scenario
 
     prepare()
-    heavy_scene = random_scenario(args.obstacles, 1)
+    # Bigger than the paper's 750 x 750 so that --obstacles of its sizes fit.
+    heavy_scene = random_scenario(args.obstacles, 1, size=750.0 * max(1.0, (args.obstacles / 800) ** 0.5))
     cores = os.cpu_count() or 1
     results = {}
     for label, slots in (("fair slots", FairSlots(cores)), ("plain semaphore", PlainSlots(cores))):
@@ -74,21 +75,29 @@ def main() -> None:
         busy = threading.Event()
         busy.set()
 
-        def churn():
-            k = 0
+        def churn(heavy=heavy, busy=busy):
             while busy.is_set():
                 heavy.replan()  # and again, as soon as it is planned
                 heavy.replanner.idle(300)
-                k += 1
+
+        def replaying(heavy=heavy, busy=busy):  # its replay plans too, on a second thread (as Session.replay)
+            from dapf_core.run.plan import plan
+
+            while busy.is_set():
+                with session_module.PLANNING_SLOTS.slot(heavy):
+                    plan(heavy_scene, heavy.params, time_limit=10.0)
 
         worker = threading.Thread(target=churn, daemon=True)
         worker.start()
+        second = threading.Thread(target=replaying, daemon=True)
+        second.start()
         time.sleep(1.0)  # the heavy plan is under way
         loaded = light_latency(light, args.moves)
         busy.clear()
         heavy.close()
         light.close()
         worker.join(300)
+        second.join(300)
         results[label] = (alone, loaded, heavy.replans)
     print(f"load: {os.getloadavg()[0]:.2f} (1-min), cores: {cores}; heavy scene: {args.obstacles} obstacles")
     for label, (alone, loaded, replans) in results.items():

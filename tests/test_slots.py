@@ -42,7 +42,7 @@ def test_the_releasing_owner_cannot_barge_ahead_of_a_waiter():
     assert order == ["B", "A again"]
 
 
-def test_an_owner_holding_a_slot_lets_a_later_waiter_take_the_next_free_one():
+def test_an_owner_holding_a_slot_lets_a_later_waiter_take_the_next_free_one_and_never_takes_all():
     slots = FairSlots(2)
     order: list[str] = []
     hold_a, hold_c = threading.Event(), threading.Event()
@@ -67,7 +67,7 @@ def test_an_owner_holding_a_slot_lets_a_later_waiter_take_the_next_free_one():
     _queued(slots, 2)
     hold_c.set()  # one slot frees: B gets it although A2 came first, A already has one
     b.join(10)
-    assert order[2] == "B1"  # then A2 may have the slot B freed (nobody else waits)
+    assert order[2] == "B1" and a2.is_alive()  # A never holds both slots: A2 waits for A1
     hold_a.set()
     a2.join(10)
     assert order == ["A1", "C1", "B1", "A2"] or order == ["C1", "A1", "B1", "A2"]
