@@ -17,7 +17,7 @@ import viser
 
 from dapf_core.run.plan import Plans, plan
 
-from .access import FULL, Access, Gate, Limits
+from .access import FOLLOW, Access, Gate, Limits
 from .vhook import client_ids, close_connection, connection_of, gated_viser
 
 log = logging.getLogger("dapf.app")
@@ -74,10 +74,11 @@ class Guard:
 
     # ---- who is connected ------------------------------------------------------------------
     def role(self, client_id: int) -> str:
-        """FULL or FOLLOW: what the key this client connected with allows."""
+        """FULL or FOLLOW: what the key this client connected with allows (FOLLOW, the lesser, when
+        its admission is already gone: a connection closing as it joins)."""
         assert self.server is not None
         admission = self.gate.admission(connection_of(self.server, client_id))
-        return admission.role if admission is not None else FULL
+        return admission.role if admission is not None else FOLLOW
 
     def _reap(self) -> None:
         period = min(5.0, max(0.05, self.limits.idle_seconds / 4))
