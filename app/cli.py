@@ -17,12 +17,15 @@ from collections.abc import Sequence
 
 from dapf_core import FIELD_PRESETS  # stdlib only: cheap before parsing
 
+from .room_options import add_room_arguments, room_problem  # stdlib only too
+
 EXIT_INVALID = 2
 EXTRAS = {  # extra -> the modules it brings, for the one-line "install this" error
     "bench": ("matplotlib", "tqdm"),
     "shot": ("playwright", "PIL"),
     "cluster": ("distributed",),
     "sampling": ("ompl",),
+    "classroom": ("segno",),
 }
 
 
@@ -172,12 +175,16 @@ def _serve(args: argparse.Namespace) -> int:
     if args.time_limit is not None and not args.time_limit > 0:
         return _error(f"--time-limit: must be a positive number of seconds, got {args.time_limit}")
     problem = _radius_problem(args)
+    token = args.token or os.environ.get("DAPF_TOKEN") or None
+    extra = missing_extra("classroom") if args.present else None
+    problem = problem or room_problem(args, token) or (f"--present: {extra}" if extra else None)
     if problem:
         return _error(problem)
     from .server import serve
 
     return serve(args.scenario, host=args.host, port=args.port, time_limit=args.time_limit,
-                 robot_radius=args.robot_radius)
+                 robot_radius=args.robot_radius, token=token, no_token=args.no_token, require_token=args.require_token,
+                 max_sessions=args.max_sessions, idle_minutes=args.idle_minutes, present=args.present)
 
 
 # ---- dapf shot -------------------------------------------------------------------------------
@@ -365,6 +372,7 @@ def build_parser() -> argparse.ArgumentParser:
     serve_cmd.add_argument("--time-limit", type=float, default=10.0, help="seconds each planner may take per re-plan")
     serve_cmd.add_argument("--robot-radius", type=float, default=None, metavar="R",
                           help="plan for a disc robot of radius R (every path keeps that clearance; default: the file's, else 0)")
+    add_room_arguments(serve_cmd)
     serve_cmd.set_defaults(run=_serve)
 
     shot_cmd = sub.add_parser("shot", help="render scenarios in headless Chromium to PNG", formatter_class=fmt,

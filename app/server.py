@@ -5,6 +5,7 @@ from __future__ import annotations
 import logging
 import sys
 import time
+from collections.abc import Callable
 
 import viser
 
@@ -18,6 +19,9 @@ from dapf_core import (
     with_robot_radius,
 )
 
+from .access import FOLLOW, Access, Limits, new_key
+from .classroom import Classroom, Follower, restore
+from .guard import Guard
 from .session import DEFAULT_TIME_LIMIT, Session
 from .view import VisualTab
 
@@ -29,11 +33,15 @@ class App:
     """A viser server whose every client gets its own Session (state) and VisualTab (views)."""
 
     def __init__(self, scenario: Scenario, host: str = "127.0.0.1", port: int = 8080,
-                 time_limit: float | None = DEFAULT_TIME_LIMIT):
+                 time_limit: float | None = DEFAULT_TIME_LIMIT, access: Access | None = None,
+                 limits: Limits | None = None, prepare: Callable[[], None] | None = None,
+                 follow_url: str | None = None):
         self.scenario = scenario
         self.time_limit = time_limit
         self.scenario_names = list(bundled_scenarios())
-        self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        # Every request passes the guard first: keys, the session cap, idle tabs, message rates.
+        self.guard = Guard(access or Access(), limits or Limits(), prepare)
+        self.server = self.guard.start(host=host, port=port)
         self.server.scene.set_up_direction("+z")
         self.server.scene.configure_environment_map(hdri=None)  # costly in software rendering
         # Without the environment map the default lights leave vertical faces black: an ambient
@@ -41,16 +49,30 @@ class App:
         self.server.scene.add_light_ambient("/lights/ambient", intensity=0.8)
         self.sessions: dict[int, Session] = {}
         self.tabs: dict[int, VisualTab] = {}
+        # With a follow key (`dapf serve --present`): the full-key tab presents, follow-key tabs follow.
+        self.classroom: Classroom | None = None
+        if self.guard.access.follow_key is not None:
+            url = follow_url or f"http://{host}:{self.server.get_port()}/?follow={self.guard.access.follow_key}"
+            self.classroom = Classroom(url, self._fork)
         self.server.on_client_connect(self._connect)
         self.server.on_client_disconnect(self._disconnect)
 
     def _connect(self, client: viser.ClientHandle) -> None:
         session = None
         try:
-            session = Session(self.scenario, self.time_limit, label=f"tab {client.client_id}")
+            if self.classroom is not None and self.guard.role(client.client_id) == FOLLOW:
+                self.classroom.follow(client.client_id, client, lambda events: VisualTab(client, events, self.scenario_names))
+                return
+            session = Session(self.scenario, self.time_limit, label=f"tab {client.client_id}",
+                              planner=self.guard.planner)
+            if self.classroom is not None:
+                restore(session, self.classroom.start_state())  # a new presenter takes over where the last one was
             tab = VisualTab(client, session, self.scenario_names)
             self.sessions[client.client_id], self.tabs[client.client_id] = session, tab
             session.attach(tab)
+            self.guard.joined(client.client_id, session, tab)
+            if self.classroom is not None:
+                self.classroom.present(client.client_id, session, tab, client)
         except Exception:  # one tab's failure must not take the server down
             log.exception("could not start a session for client %s", client.client_id)
             self.sessions.pop(client.client_id, None)
@@ -58,7 +80,17 @@ class App:
             if session is not None:
                 session.close()  # its worker thread ends too
 
+    def _fork(self, client_id: int, follower: Follower, state: dict | None) -> None:
+        """*Make my own copy*: a private session of the presenter's state for a follower's tab."""
+        session = Session(self.scenario, self.time_limit, label=f"tab {client_id} (own copy)", planner=self.guard.planner)
+        restore(session, state)
+        follower.events.target = session
+        self.sessions[client_id], self.tabs[client_id] = session, follower.tab
+        session.attach(follower.tab)
+
     def _disconnect(self, client: viser.ClientHandle) -> None:
+        if self.classroom is not None:
+            self.classroom.left(client.client_id)
         session = self.sessions.pop(client.client_id, None)
         self.tabs.pop(client.client_id, None)
         if session is not None:
@@ -69,15 +101,38 @@ class App:
         return next(self.tabs[k] for k, s in self.sessions.items() if s is session)
 
     def stop(self) -> None:
+        self.guard.stop()
+        if self.classroom is not None:
+            self.classroom.stop()
         for session in list(self.sessions.values()):
             session.close()
         self.server.stop()
 
 
+def reachable_host(host: str) -> str:
+    """The address to print for `host`: itself, or for a wildcard bind this machine's outward one
+    (a UDP socket's route lookup; nothing is sent)."""
+    if host not in ("0.0.0.0", "::", ""):
+        return host
+    import socket
+
+    try:
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+            probe.connect(("192.0.2.1", 9))  # TEST-NET-1: a route lookup only
+            return str(probe.getsockname()[0])
+    except OSError:
+        return socket.gethostname()
+
+
 def serve(path: str | None, host: str = "127.0.0.1", port: int = 8080,
-          time_limit: float | None = DEFAULT_TIME_LIMIT, robot_radius: float | None = None) -> int:
+          time_limit: float | None = DEFAULT_TIME_LIMIT, robot_radius: float | None = None, token: str | None = None,
+          no_token: bool = False, require_token: bool = False, max_sessions: int = 60, idle_minutes: float = 30.0,
+          present: bool = False) -> int:
     """`dapf serve`: validate the file first (exit 2 on error), then serve until Ctrl-C.
-    `robot_radius` (None: the file's) is the disc robot's radius every tab starts with."""
+
+    `robot_radius` (None: the file's) is the disc robot's radius every tab starts with. Off
+    loopback (or with `require_token`) a key is needed: `token`, else a random one; the address
+    printed once carries it. `no_token` serves without one, with a warning."""
     try:
         scenario = load_scenario(path) if path else bundled_scenario(DEFAULT_SCENARIO)
         scenario = with_robot_radius(scenario, robot_radius, source=path or DEFAULT_SCENARIO)
@@ -86,10 +141,29 @@ def serve(path: str | None, host: str = "127.0.0.1", port: int = 8080,
         return 2
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     logging.getLogger("websockets").setLevel(logging.WARNING)  # not every connection, only problems
-    app = App(scenario, host=host, port=port, time_limit=time_limit)
+    from dapf_core import prepare_compiled as prepare
+
+    if not no_token and (token is None) and (require_token or host not in LOOPBACK):
+        token = new_key()
+    if no_token and host not in LOOPBACK:
+        print(f"dapf: WARNING: --no-token: anyone who can reach {host} can open sessions, plan and upload",
+              file=sys.stderr, flush=True)
+    limits = Limits(max_sessions=max_sessions, idle_seconds=idle_minutes * 60.0)
+    follow_key = new_key() if present else None
+    shown_host = reachable_host(host)
+    app = App(scenario, host=host, port=port, time_limit=time_limit, access=Access(token=token, follow_key=follow_key),
+              limits=limits, prepare=lambda: prepare(lambda text: print(text, file=sys.stderr, flush=True)),
+              follow_url=None)
     where = "this machine only" if host in LOOPBACK else f"every client that can reach {host}"
     port = app.server.get_port()  # viser moves to the next free port when the one asked for is taken
-    print(f"dapf: serving {scenario.name} at http://{host}:{port} (reachable from {where}); Ctrl-C stops", flush=True)
+    if app.classroom is not None:
+        app.classroom.follow_url = f"http://{shown_host}:{port}/?follow={follow_key}"
+    address = f"http://{shown_host}:{port}/" + (f"?token={token}" if token else "")
+    print(f"dapf: serving {scenario.name} at {address} (reachable from {where}"
+          f"{', with its token' if token else ''}); Ctrl-C stops", flush=True)
+    if app.classroom is not None:
+        print(f"dapf: followers open {app.classroom.follow_url} (read-only; shown with a QR code in the presenter's tab)",
+              flush=True)
     try:
         while True:
             time.sleep(3600)
