@@ -16,7 +16,7 @@ from ..sampling.options import SamplingOptions
 from ..scenarios.params import FieldParams, Pruning, check_pruning
 from ..scenarios.scenario import Scenario, ScenarioError
 from ..visibility.graph import VisibilityGraph
-from .planners import ALL_PLANNERS, PLANNER_NAMES, RUNS, PlanContext, RunOutput, planners_problem
+from .planners import ALL_PLANNERS, PLANNERS, RUNS, PlanContext, RunOutput, planners_problem
 
 
 @dataclass(frozen=True, eq=False)
@@ -109,7 +109,7 @@ def plan(
     original obstacles and bounds (None when not found); DAPF's `params` report the radius.
     """
     pruning = check_pruning(pruning)
-    chosen = tuple(dict.fromkeys(planners)) if planners is not None else PLANNER_NAMES
+    chosen = tuple(dict.fromkeys(planners)) if planners is not None else tuple(p.name for p in PLANNERS)  # registered ones too
     problem = planners_problem(chosen)
     if problem:
         raise ValueError(f"planners: {problem}")
