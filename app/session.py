@@ -21,6 +21,7 @@ from dapf_core import FieldParams, ParameterError, PlanCache, Plans, Pruning, Sc
 
 from . import scenarios
 from .edits import Edits
+from .on_request import NO_SAMPLING, OnRequest, planner_options
 from .playback import Playback
 from .replanner import Replanner
 from .tabview import PlanRequest, TabView
@@ -33,7 +34,7 @@ DEFAULT_TIME_LIMIT = 10.0  # seconds per planner per re-plan (`dapf serve --time
 PLANNING_SLOTS = threading.BoundedSemaphore(max(1, os.cpu_count() or 1))
 
 
-class Session(Edits):
+class Session(Edits, OnRequest):
     """One tab: its scenario, selection, parameters, last plans and the worker that plans them.
 
     Create it, then `attach` its views (they need the session's methods as callbacks).
@@ -50,6 +51,8 @@ class Session(Edits):
         self.values: dict[str, Any] = dict(scenario.params)  # the parameters as the user set them
         self.params = FieldParams.from_values(self.values)
         self.pruning: Pruning = "tight"
+        self.on_request: tuple[str, ...] = ()  # the on-request planners run too: those whose layers are shown
+        self.sampling = NO_SAMPLING  # their budget and seed (on_request.py): the defaults
         self.selected: int | None = None
         self.serial = 0  # bumped by every change that needs a re-plan
         self.shown_serial = -1
@@ -193,12 +196,13 @@ class Session(Edits):
         with self._lock:
             if self.closed or self.serial == self.shown_serial:
                 return None
-            return PlanRequest(self.scenario, self.params, self.pruning, self.serial, self.generation)
+            return PlanRequest(self.scenario, self.params, self.pruning, self.serial, self.generation,
+                               self.on_request, self.sampling)
 
     def _plan(self, request: PlanRequest) -> Plans:
         with PLANNING_SLOTS:
             return self._planner(request.scenario, request.params, cache=self.cache, pruning=request.pruning,
-                                 time_limit=self.time_limit)
+                                 time_limit=self.time_limit, **planner_options(request.on_request, request.sampling))
 
     def _show(self, request: PlanRequest, plans: Plans) -> None:
         with self._lock:

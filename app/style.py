@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dapf_core import PLANNERS, PRUNING_OPTIONS, Pruning
+from dapf_core import ON_REQUEST, PLANNERS, PRUNING_OPTIONS, Pruning
 
 from .surface import colormap, legend_stops
 
@@ -18,12 +18,15 @@ SURFACE_HEIGHT = 2.0  # scene units the potential surface spans, bottom to top
 OBSTACLE_TOP = SURFACE_HEIGHT + 0.45  # obstacles stand on the ground and rise through the sheet to here
 FLAT_OBSTACLE_TOP = 0.12  # obstacles in the plan view (and with the surface hidden): low slabs
 LABEL_HEIGHT = 0.7  # start's and goal's labels (and drag handles) stand this far above their marker
-COLORS: dict[str, tuple[int, int, int]] = {p.name: p.color for p in PLANNERS}
-LABELS: dict[str, str] = {p.name: p.label for p in PLANNERS}
-LINES: dict[str, str] = {p.name: p.line for p in PLANNERS}
+DEFAULT_PATHS = tuple(p.name for p in PLANNERS)  # the paths every plan has (the legend lists them)
+COLORS: dict[str, tuple[int, int, int]] = {p.name: p.color for p in (*PLANNERS, *ON_REQUEST)}
+LABELS: dict[str, str] = {p.name: p.label for p in (*PLANNERS, *ON_REQUEST)}
+LINES: dict[str, str] = {p.name: p.line for p in (*PLANNERS, *ON_REQUEST)}
 #: World thickness and height above the sheet of each path; later ones are drawn over earlier ones.
-PATH_THICKNESS = {"dapf": 0.045, "pruned": 0.06, "tight": 0.07, "vg": 0.06, "classic": 0.07}
-PATH_LIFT = {"dapf": 0.03, "pruned": 0.07, "tight": 0.12, "vg": 0.16, "classic": 0.05}
+PATH_THICKNESS = {"dapf": 0.045, "pruned": 0.06, "tight": 0.07, "vg": 0.06, "classic": 0.07,
+                  "prm_star": 0.055, "rrt_star": 0.055, "informed_rrt_star": 0.055, "voronoi": 0.06}
+PATH_LIFT = {"dapf": 0.03, "pruned": 0.07, "tight": 0.12, "vg": 0.16, "classic": 0.05,
+             "prm_star": 0.09, "rrt_star": 0.1, "informed_rrt_star": 0.11, "voronoi": 0.14}
 OUTLINE = (20, 20, 20)
 GREY = (120, 120, 120)
 # Okabe-Ito colours that stand out on viridis where each sits: start (blue) on the high, yellow
@@ -96,7 +99,7 @@ def legend_html(low: float | None = None, high: float | None = None, paths: bool
     stops = ", ".join(f"rgb{tuple(int(c) for c in colormap(np.array([t]))[0])} {t * 100:.0f}%" for t in legend_stops())
     span = f"{low:.3g} … {high:.3g}" if low is not None and high is not None else "low … high"
     swatches = "<br>".join(
-        f"<span style='white-space:nowrap'>{swatch_svg(k)} {html.escape(LABELS[k])}</span>" for k in COLORS
+        f"<span style='white-space:nowrap'>{swatch_svg(k)} {html.escape(LABELS[k])}</span>" for k in DEFAULT_PATHS
     ) if paths else ""
     return (
         f"<div style='font-size:{0.85 * scale:.2f}em;line-height:1.5'>"
@@ -129,6 +132,8 @@ def stats_html(plans, scale: float = 1.0) -> str:
     which descent supplied pruned and tight, the parameter values used, and why a planner found nothing."""
     vg = plans.vg.length if plans.vg.found else None
     cell = "padding:1px 6px;text-align:right"
+    # The clearance column comes with the on-request planners (they report it; the default set does not).
+    clearances = any(k not in DEFAULT_PATHS and k in COLORS for k in plans.results)
     rows = []
     for key in COLORS:
         r = plans.results.get(key)
@@ -136,10 +141,12 @@ def stats_html(plans, scale: float = 1.0) -> str:
             continue
         ratio = f"{r.length / vg:.4f}" if r.found and vg else "-"
         length = f"{r.length:.1f}" if r.found else "-"
+        clearance = r.stats.get("clearance") if r.found else None
+        more = f"<td style='{cell}'>{'-' if clearance is None else f'{clearance:.2f}'}</td>" if clearances else ""
         rows.append(f"<tr><td style='padding:1px 4px'>{swatch_svg(key, 26, 10)} {html.escape(LABELS[key])}</td>"
                     f"<td style='{cell}'>{'yes' if r.found else '<b>no</b>'}</td><td style='{cell}'>{length}</td>"
-                    f"<td style='{cell}'>{ratio}</td><td style='{cell}'>{r.seconds * 1000:.1f}</td></tr>")
-    head = "".join(f"<th style='{cell}'>{h}</th>" for h in ("found", "length", "/ VG", "ms"))
+                    f"<td style='{cell}'>{ratio}</td><td style='{cell}'>{r.seconds * 1000:.1f}</td>{more}</tr>")
+    head = "".join(f"<th style='{cell}'>{h}</th>" for h in ("found", "length", "/ VG", "ms", *(("clearance",) if clearances else ())))
     lines = [f"<table style='border-collapse:collapse;font-size:{0.85 * scale:.2f}em'>"
              f"<tr><th style='text-align:left;padding:1px 4px'>planner</th>{head}</tr>{''.join(rows)}</table>"]
     notes = [f"local minima escaped: <b>{plans.dapf.stats.get('local_minima', 0)}</b>"]

@@ -9,7 +9,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from dapf_core import FieldParams, Plans, Pruning, Scenario
+from dapf_core import FieldParams, Plans, Pruning, SamplingOptions, Scenario
 
 
 @dataclass(frozen=True)
@@ -21,6 +21,8 @@ class PlanRequest:
     pruning: Pruning
     serial: int
     generation: int  # which loaded scenario it belongs to: a late plan of an earlier one is dropped
+    on_request: tuple[str, ...] = ()  # the on-request planners to run too (their layers are shown)
+    sampling: SamplingOptions = SamplingOptions()  # their budget and seed
 
 
 class TabView(Protocol):
@@ -33,6 +35,7 @@ class TabView(Protocol):
     def show_endpoint(self, which: str, xy: tuple[float, float], move_handle: bool) -> None: ...
     def show_obstacle_offset(self, index: int, dx: float, dy: float) -> None: ...
     def show_settings(self, values: Mapping[str, Any], pruning: Pruning) -> None: ...
+    def show_sampling(self, options: SamplingOptions) -> None: ...
     def show_planning(self) -> None: ...
     def show_plans(self, scenario: Scenario, plans: Plans, current: bool) -> None: ...
     def show_error(self, text: str | None) -> None: ...

@@ -11,12 +11,14 @@ from typing import Any, Protocol
 import numpy as np
 import viser
 
-from dapf_core import Plans, Pruning, Scenario
+from dapf_core import Plans, Pruning, SamplingOptions, Scenario
 
+from . import layers as layer_kinds
 from .camera import PANEL_PIXELS
 from .layers.replay import ReplayLayer
 from .panel import Panel, PanelEvents
 from .replay import ReplayClock
+from .sampling_controls import SamplingControls, SamplingEvents
 from .scene import Scene, SceneEvents
 from .style import legend_html, replay_legend_html
 from .timeline import Frame, Timeline
@@ -36,7 +38,7 @@ def _locked(method):
     return run
 
 
-class TabEvents(PanelEvents, SceneEvents, Protocol):
+class TabEvents(PanelEvents, SceneEvents, SamplingEvents, Protocol):
     """Everything a tab's views report (a session has all these methods)."""
 
 
@@ -63,8 +65,10 @@ class VisualTab:
         self.client = client
         self._lock = threading.RLock()
         self.scene = Scene(client, events)
-        self.panel = Panel(client.gui, events, scenario_names, on_layers=self.show_layers,
+        self._events = events
+        self.panel = Panel(client.gui, events, scenario_names, on_layers=self.choose_layers,
                            on_camera=self.frame, on_presentation=self.present, replay=self)
+        self.sampling = SamplingControls(client.gui, events, self.panel.layers, layer_kinds.unavailable())
         self.overlay = client.gui.add_panel()
         with self.overlay.add_tab("Overview"):
             self.overlay_text = client.gui.add_html("")
@@ -104,6 +108,12 @@ class VisualTab:
             self.replay_layer.marks_changed()
             self.replay_layer.show(self.frame_shown, self.scene.layers)
         self.scene.frame_camera()
+
+    def choose_layers(self, names: Sequence[str]) -> None:
+        """The user's layer boxes: shown at once; the session runs the on-request planners they show
+        (called outside the view's lock: the session's lock comes first)."""
+        self.show_layers(names)
+        self._events.choose_planners(layer_kinds.planners_of(names))
 
     @_locked
     def show_layers(self, names: Sequence[str]) -> None:
@@ -227,6 +237,10 @@ class VisualTab:
     @_locked
     def show_settings(self, values: Mapping[str, Any], pruning: Pruning) -> None:
         self.panel.show_settings(values, pruning)
+
+    @_locked
+    def show_sampling(self, options: SamplingOptions) -> None:
+        self.sampling.show(options)
 
     @_locked
     def show_planning(self) -> None:

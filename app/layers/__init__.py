@@ -12,7 +12,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import partial
 
-from dapf_core import PLANNERS
+from dapf_core import ON_REQUEST, PLANNERS, planners_problem
 
 from .base import Canvas, Layer
 from .graph import GraphLayer
@@ -21,6 +21,7 @@ from .minima import MinimaLayer
 from .obstacles import ObstaclesLayer
 from .path import PathLayer
 from .replay import ReplayLayer
+from .roadmap import RoadmapLayer
 from .surface import SurfaceLayer
 
 
@@ -32,6 +33,7 @@ class LayerKind:
     make: Callable[[Canvas], Layer]
     label: str = ""  # the panel box's text ("": no box, shown whenever it has something drawn)
     default: bool = True  # its box is ticked until the user says otherwise
+    planner: str | None = None  # the on-request planner it shows: run only while a layer of it is shown
 
 
 #: Every layer, in drawing order (the panel lists the boxes in this order too).
@@ -41,6 +43,12 @@ REGISTRY: list[LayerKind] = [
     LayerKind("surface", SurfaceLayer, "potential surface"),
     *(LayerKind(p.name, partial(PathLayer, key=p.name), p.label) for p in PLANNERS),
     LayerKind("minima", MinimaLayer),
+    *(LayerKind(p.name, partial(PathLayer, key=p.name), p.label, False, p.name) for p in ON_REQUEST),
+    *(LayerKind(key, partial(RoadmapLayer, key=key, planner=name, what=what), f"{label} {what}", False, name)
+      for key, name, label, what in (("prm_star_graph", "prm_star", "PRM*", "roadmap"),
+                                     ("rrt_star_graph", "rrt_star", "RRT*", "tree"),
+                                     ("informed_rrt_star_graph", "informed_rrt_star", "Informed RRT*", "tree"),
+                                     ("voronoi_roadmap", "voronoi", "Voronoi", "roadmap"))),
     LayerKind("graph", GraphLayer, "visibility graph: nodes, bitangent edges, search ellipse", default=False),
     LayerKind("replay", ReplayLayer),
 ]
@@ -58,6 +66,17 @@ def default_toggles() -> tuple[str, ...]:
 def labels() -> dict[str, str]:
     """Each registered layer's box text, by name."""
     return {kind.name: kind.label for kind in REGISTRY if kind.label}
+
+
+def planners_of(names: Sequence[str]) -> tuple[str, ...]:
+    """The on-request planners the layers `names` show (each runs while one of its layers is shown)."""
+    return tuple(dict.fromkeys(kind.planner for kind in REGISTRY if kind.planner and kind.name in names))
+
+
+def unavailable() -> dict[str, str]:
+    """The layers that cannot be shown here, by name: why (their planner's extra is missing, and how to install it)."""
+    problems = {name: planners_problem((name,)) for name in dict.fromkeys(k.planner for k in REGISTRY if k.planner)}
+    return {kind.name: problem for kind in REGISTRY if kind.planner and (problem := problems[kind.planner])}
 
 
 def check(names: Sequence[str]) -> list[str]:

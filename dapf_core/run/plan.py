@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field as dataclass_field
 from typing import Any
 
 from ..field.potential import Field
@@ -21,13 +21,15 @@ from .planners import ALL_PLANNERS, PLANNER_NAMES, RUNS, PlanContext, RunOutput,
 @dataclass(frozen=True, eq=False)
 class Plans:
     """Every planner's answer for one scenario (`plans.vg`, `plans["vg"]`), plus what the app
-    draws: the DAPF field grid (None when no grid was built), the free space and the visibility
-    graph the VG searched."""
+    draws: the DAPF field grid (None when no grid was built), the free space, the visibility
+    graph the VG searched, and every run's display extras by key (`extras`: e.g. `rrt_star_graph`,
+    an OMPL planner's tree or roadmap with `nodes` (N, 2) and `edges` (E, 2); `voronoi_roadmap`)."""
 
     results: Mapping[str, PlanResult]
     field: Field | None
     free_space: FreeSpace
     graph: VisibilityGraph | None = None  # the VG run's graph (the cache's, when one was given)
+    extras: Mapping[str, Any] = dataclass_field(default_factory=dict)  # what each run kept for display
 
     def __getitem__(self, name: str) -> PlanResult:
         return self.results[name]
@@ -121,5 +123,5 @@ def plan(
         results.update(out.results)
         extras.update(out.extras)
     ordered = {p.name: results[p.name] for p in selected}
-    return Plans(ordered, extras.get("field"), free_space, extras.get("graph"))
+    return Plans(ordered, extras.get("field"), free_space, extras.get("graph"), extras)
 
