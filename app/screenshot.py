@@ -114,7 +114,7 @@ def render(
                 if session.scenario is not shot.scenario:
                     session.set_scenario(shot.scenario, frame_camera=True)
                 if layers is not None:
-                    tab.show_layers(layers)
+                    tab.choose_layers(layers)  # an on-request planner's layer runs it too
                 tab.scene.show_handles(panel)  # drag handles only with the panel, i.e. for UI pictures
                 # Frame the scene beside what covers the canvas on the right: the panel if shown, else the
                 # legend (on a page wide enough for both; on a narrow one the legend lies over its top left).

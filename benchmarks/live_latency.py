@@ -1,11 +1,13 @@
 """Live latency of the visualiser: a move reaching the server -> new paths and surface sent.
 
     python benchmarks/live_latency.py [--scenario static_scenarios/paper_n50.json] [--moves 40]
+                                      [--on-request voronoi,rrt_star] [--sampling-time 0.5]
 
 Serves the app on a free loopback port, connects a real headless Chromium tab, then calls the
 session's move handlers (what a drag event runs on arrival) for start and obstacle moves,
 one at a time, and times each until the session has sent that state's paths and surface.
 Then sends a burst of 100 start moves in one second and counts the re-plans it caused.
+`--on-request` runs those planners too, as ticking their layers does (default: none, as the app starts).
 """
 
 from __future__ import annotations
@@ -48,6 +50,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--scenario", default=str(ROOT / "static_scenarios" / "paper_n50.json"))
     ap.add_argument("--moves", type=int, default=40, help="timed moves (half start, half obstacle)")
+    ap.add_argument("--on-request", default="", help="on-request planners to run too (comma-separated)")
+    ap.add_argument("--sampling-time", type=float, default=0.5, help="their budget, seconds per planner")
     args = ap.parse_args()
     scenario = load_scenario(args.scenario)
     app = App(scenario, port=free_port())
@@ -56,6 +60,10 @@ def main() -> None:
         with Browser() as browser:
             page, session = browser.open(app)
             shown, done = instrument(session)
+            if args.on_request:
+                assert session.change_sampling(args.sampling_time, 0)
+                assert session.choose_planners(args.on_request.split(",")), "an on-request planner was refused"
+                session.replanner.idle(60)
             free = build_free_space(scenario)
             latencies = {"start": [], "obstacle": []}
             for k in range(args.moves):

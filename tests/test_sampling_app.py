@@ -261,3 +261,12 @@ def test_ticking_the_voronoi_layer_in_the_browser_draws_its_path():
         assert np.array_equal(session.last_plans.voronoi.path, path)
         after = grey_near_path(pixels(settled_screenshot(page)), path)
         assert before < 0.2 and after > 0.6, (before, after)
+
+
+def test_dapf_shot_refuses_a_sampling_layer_without_the_extra_before_any_work(monkeypatch, capsys, tmp_path):
+    from dapf.cli import main
+
+    monkeypatch.setitem(sys.modules, "ompl", None)
+    code = main(["shot", str(STATIC / "u_trap.json"), "--layers", "surface,rrt_star_graph", "-o", str(tmp_path / "x.png")])
+    assert code == 2 and capsys.readouterr().err == f"error: --layers: rrt_star_graph: rrt_star: {INSTALL}\n"
+    assert not (tmp_path / "x.png").exists()

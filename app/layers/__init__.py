@@ -80,9 +80,14 @@ def unavailable() -> dict[str, str]:
 
 
 def check(names: Sequence[str]) -> list[str]:
-    """`names` if each is a layer the user can show, else ValueError naming the unknown and the known ones."""
+    """`names` if each is a layer the user can show, else ValueError naming the unknown and the known
+    ones, or the first whose planner's extra is missing and how to install it."""
     known = toggles()
     unknown = sorted(set(names) - set(known))
     if unknown:
         raise ValueError(f"layers: unknown {', '.join(unknown)} (known: {', '.join(known)})")
+    missing = unavailable()
+    for name in names:
+        if name in missing:  # e.g. "layers: rrt_star_graph: rrt_star: this needs the sampling extra ..."
+            raise ValueError(f"layers: {name}: {missing[name]}")
     return list(names)
