@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from dapf import layers
-from dapf.layers.roadmap import ROADMAP_LIFT, ROADMAP_PIECES
+from dapf.layers.roadmap import ROADMAP_LIFT, ROADMAP_PIECES, lighter
 from dapf.sampling_controls import SamplingControls
 from dapf.scene import Scene
 from dapf.session import Session
@@ -199,7 +199,8 @@ def test_the_tree_and_roadmap_layers_draw_every_edge_on_the_sheet(planned):
         graph = plans.extras[key]
         cloud, lines = live(scene, key)
         assert cloud.kind == "add_point_cloud" and lines.kind == "add_line_segments"
-        assert cloud.visible and lines.visible and tuple(lines.args[2]) == COLORS[planner]
+        assert cloud.visible and lines.visible and tuple(cloud.args[2]) == COLORS[planner]
+        assert tuple(lines.args[2]) == lighter(COLORS[planner])  # paler: the planner's own path reads over it
         points = cloud.args[1]
         assert np.allclose(points[:, :2], to_scene(scenario.bounds, graph.nodes))
         assert np.allclose(points[:, 2], scene.height_at(graph.nodes) + ROADMAP_LIFT) and points[:, 2].max() > 0.5
@@ -208,7 +209,7 @@ def test_the_tree_and_roadmap_layers_draw_every_edge_on_the_sheet(planned):
         assert np.allclose(segs[:, 0, 0, :2], to_scene(scenario.bounds, a))  # each edge from its first node ...
         assert np.allclose(segs[:, -1, 1, :2], to_scene(scenario.bounds, b))  # ... to its second, in pieces
         assert np.allclose(segs[:, 1:, 0], segs[:, :-1, 1])  # joined end to end
-        row = f"{len(graph.nodes)} nodes, {len(graph.edges)} edges"
+        row = f"{layers.labels()[key]}: {len(graph.nodes)} nodes, {len(graph.edges)} edges"
         assert any(row in r for r in scene.legend_rows())
 
     scene.show_layers(list(layers.default_toggles()))

@@ -44,7 +44,7 @@ REGISTRY: list[LayerKind] = [
     *(LayerKind(p.name, partial(PathLayer, key=p.name), p.label) for p in PLANNERS),
     LayerKind("minima", MinimaLayer),
     *(LayerKind(p.name, partial(PathLayer, key=p.name), p.label, False, p.name) for p in ON_REQUEST),
-    *(LayerKind(key, partial(RoadmapLayer, key=key, planner=name, what=what), f"{label} {what}", False, name)
+    *(LayerKind(key, partial(RoadmapLayer, key=key, planner=name, title=f"{label} {what}"), f"{label} {what}", False, name)
       for key, name, label, what in (("prm_star_graph", "prm_star", "PRM*", "roadmap"),
                                      ("rrt_star_graph", "rrt_star", "RRT*", "tree"),
                                      ("informed_rrt_star_graph", "informed_rrt_star", "Informed RRT*", "tree"),
