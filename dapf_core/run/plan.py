@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field as dataclass_field, replace
 from typing import Any
 
 from ..field.potential import Field
@@ -23,14 +23,17 @@ from .planners import ALL_PLANNERS, PLANNERS, RUNS, PlanContext, RunOutput, plan
 class Plans:
     """Every planner's answer for one scenario (`plans.vg`, `plans["vg"]`), plus what the app
     draws: the DAPF field grid (None when no grid was built), the free space and the visibility
-    graph the VG searched, and the scenario the planners saw (`space`: for a disc robot the
-    configuration space, bounds shrunk and obstacles grown; else the scenario itself)."""
+    graph the VG searched, the scenario the planners saw (`space`: for a disc robot the
+    configuration space, bounds shrunk and obstacles grown; else the scenario itself), and every
+    run's display extras by key (`extras`: e.g. `rrt_star_graph`, an OMPL planner's tree or
+    roadmap with `nodes` (N, 2) and `edges` (E, 2); `voronoi_roadmap`)."""
 
     results: Mapping[str, PlanResult]
     field: Field | None
     free_space: FreeSpace
     graph: VisibilityGraph | None = None  # the VG run's graph (the cache's, when one was given)
     space: Scenario | None = None
+    extras: Mapping[str, Any] = dataclass_field(default_factory=dict)  # what each run kept for display
 
     def __getitem__(self, name: str) -> PlanResult:
         return self.results[name]
@@ -140,7 +143,7 @@ def plan(
     if "dapf" in ordered:
         dapf = ordered["dapf"]
         ordered["dapf"] = replace(dapf, stats={**dapf.stats, "params": {**dapf.stats.get("params", {}), "robot_radius": radius}})
-    return Plans(ordered, extras.get("field"), free_space, extras.get("graph"), scenario)
+    return Plans(ordered, extras.get("field"), free_space, extras.get("graph"), scenario, extras)
 
 
 def _with_clearance(result: PlanResult, scenario: Scenario) -> PlanResult:
