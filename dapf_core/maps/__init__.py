@@ -1,0 +1,1 @@
+"""Occupancy-grid maps: readers (ros, movingai, image), exact polygonisation, generated families."""
