@@ -55,7 +55,7 @@ def missing_extra(extra: str) -> str | None:
 def _plan(args: argparse.Namespace) -> int:
     from dapf_core.run.plan import plan
     from dapf_core.scenarios.params import FieldParams, ParameterError
-    from dapf_core.scenarios.scenario import ScenarioError, load_scenario, parse_scenario
+    from dapf_core.scenarios.scenario import ScenarioError
 
     try:  # the options are checked once, before any file
         FieldParams(field=args.field or "short", dh=args.dh, p=args.p)
@@ -65,30 +65,37 @@ def _plan(args: argparse.Namespace) -> int:
         return _error(f"--{exc.field.replace('_', '-')}: {exc.problem}")
     if args.files.count("-") > 1:
         return _error("-: standard input can be read only once")
+    from .mapplan import parse_point, plan_jobs
+
+    try:
+        parse_point(args.start, "--start"), parse_point(args.goal, "--goal")
+    except ValueError as exc:
+        return _error(str(exc))
     from dapf_core.run.compiled import prepare
 
     prepare()  # compiles the kernels on a first run after install (and says so on stderr if that is slow)
+    from dapf_core.run.plan import PlanCache
+
     status = 0
     for path in args.files:
+        cache = PlanCache() if path.endswith(".scen") else None  # one map: its free space and graph once
         try:
-            if path == "-":
-                scenario = parse_scenario(sys.stdin.buffer.read(), source="<stdin>")
-            else:
-                scenario = load_scenario(path)
-            params = FieldParams.from_scenario(scenario, field=args.field, dh=args.dh, p=args.p)
-            plans = plan(scenario, params, time_limit=args.time_limit, trace=args.trace)
+            jobs = plan_jobs(path, args, sys.stdin.buffer)
+            for label, scenario, extra in jobs:
+                params = FieldParams.from_scenario(scenario, field=args.field, dh=args.dh, p=args.p)
+                plans = plan(scenario, params, time_limit=args.time_limit, trace=args.trace, cache=cache)
+                if args.json:
+                    print(json.dumps({"scenario": label, "name": scenario.name, **extra, **plans.to_json()}), flush=True)
+                else:
+                    _print_table(label, scenario.name, plans)
+                    if extra:
+                        print(f"  published optimum {extra['published_optimum']:.4f} (8-connected), bucket {extra['bucket']}")
         except (ScenarioError, ParameterError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             status = EXIT_INVALID
-            continue
         except (ValueError, MemoryError) as exc:
             print(f"error: {path}: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", file=sys.stderr)
             status = EXIT_INVALID
-            continue
-        if args.json:
-            print(json.dumps({"scenario": path, "name": scenario.name, **plans.to_json()}), flush=True)
-        else:
-            _print_table(path, scenario.name, plans)
     return status
 
 
@@ -271,7 +278,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     plan_cmd = sub.add_parser("plan", help="plan scenario files and print the four paths", formatter_class=fmt,
                               description="Plan each scenario file with every planner.")
-    plan_cmd.add_argument("files", nargs="+", metavar="FILE", help="scenario JSON files; - reads one from standard input")
+    plan_cmd.add_argument("files", nargs="+", metavar="FILE",
+                          help="scenario JSON files (- reads one from standard input), maps (.map, ROS .yaml, .pgm, .png) "
+                               "or Moving AI .scen files")
     plan_cmd.add_argument("--json", action="store_true", help="print one JSON object per line, one per file")
     plan_cmd.add_argument("--field", choices=FIELD_PRESETS, default=None,
                           help="potential field preset (default: the file's, else short)")
@@ -280,6 +289,9 @@ def build_parser() -> argparse.ArgumentParser:
     plan_cmd.add_argument("--time-limit", type=float, default=None, help="seconds each planner may take (default: none)")
     plan_cmd.add_argument("--trace", action="store_true",
                           help="record DAPF's descents step by step (with --json: dapf.trace, dapf.trace_from_goal)")
+    from .mapplan import add_map_options
+
+    add_map_options(plan_cmd)
     plan_cmd.set_defaults(run=_plan)
 
     serve_cmd = sub.add_parser("serve", help="start the browser visualiser", formatter_class=fmt,
