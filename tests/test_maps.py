@@ -4,6 +4,7 @@ files give one line naming the file. Checked with shapely and plain search, not 
 
 import heapq
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -63,6 +64,13 @@ def test_free_space_of_a_map_is_the_free_cells(occ):
     assert free.region.symmetric_difference(expected).area == 0.0
     centres = np.argwhere(np.ones_like(occ))[:, ::-1] + 0.5
     assert np.array_equal(free.points_free(centres), ~occ[centres[:, 1].astype(int), centres[:, 0].astype(int)])
+    merged = build_free_space(replace(scenario, obstacles=tuple(list(scenario.obstacles))))  # no hint: GEOS merges
+    assert merged.region.symmetric_difference(free.region).area == 0.0
+    assert len(merged.vertices) == len(free.vertices) or merged.region.equals(free.region)
+    free_centres = [tuple(c) for c in centres if not occ[int(c[1]), int(c[0])]]
+    for a in free_centres[:4]:
+        for b in free_centres[-4:]:
+            assert free.connected(a, b) == merged.connected(a, b)
 
 
 def test_a_pocket_inside_occupied_cells_stays_free():

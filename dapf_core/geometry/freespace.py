@@ -17,6 +17,7 @@ import shapely
 from shapely.geometry import Polygon, box
 
 from ..scenarios.scenario import Scenario
+from . import hints
 from .edgegrid import FREE, UNSURE, EdgeGrid, build_edge_grid
 from .predicates import ORIENT_ERRBOUND as _ERRBOUND, orient, strictly_between
 
@@ -368,12 +369,17 @@ class FreeSpace:
 def build_free_space(scenario: Scenario) -> FreeSpace:
     """Merge the obstacles and subtract them from the bounds; extract oriented boundary rings."""
     bounds = tuple(float(v) for v in scenario.bounds)
-    outer = box(*bounds)
-    polygons = _polygons(scenario.obstacles)
-    union, region = _union_and_region(outer, polygons)
+    hint = hints.lookup(scenario.obstacles, bounds)  # a grid map brings its exact union and region
+    if hint is not None:
+        union, region, labels = hint
+    else:
+        union, region = _union_and_region(box(*bounds), _polygons(scenario.obstacles))
     region = shapely.orient_polygons(region, exterior_cw=False)  # free space left of every ring
     vertices, next_index, prev_index, polygon_index = _ring_arrays(region)
-    return FreeSpace(bounds, region, union, vertices, next_index, prev_index, polygon_index)  # type: ignore[arg-type]
+    free = FreeSpace(bounds, region, union, vertices, next_index, prev_index, polygon_index)  # type: ignore[arg-type]
+    if hint is not None:
+        free.__dict__["_component_labels"] = labels  # the cached property, known from the cells
+    return free
 
 
 def _polygons(rings) -> np.ndarray:

@@ -11,9 +11,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import shapely
 
+from ..geometry import hints
 from ..scenarios.scenario import Scenario, ScenarioError
 from .polygonise import PolygonError, check_polygons, polygonise
+from .region import grid_geometry
 
 #: Documented map limits (README "Limits"): a header beyond them is refused before any allocation.
 MAX_MAP_SIDE = 8192
@@ -125,7 +128,15 @@ def map_geometry(grid: OccupancyGrid, source: str, corner_cutting: bool = True) 
     obstacles = [tuple(points[a:b]) for a, b in zip(starts[:-1].tolist(), starts[1:].tolist())]
     if grid.yaw:  # the bounds' corners outside the rotated map are unknown: obstacles
         obstacles.extend(tuple(map(tuple, t.tolist())) for t in _outside_corners(corners, bounds))
-    return MapGeometry(grid, bounds, tuple(obstacles))
+    obstacles_tuple = tuple(obstacles)
+    if corner_cutting and not grid.yaw:  # the free space takes the union and region from the cells
+        hints.register(obstacles_tuple, bounds, lambda: _world_geometry(grid))
+    return MapGeometry(grid, bounds, obstacles_tuple)
+
+
+def _world_geometry(grid: OccupancyGrid) -> tuple:
+    union, region, labels = grid_geometry(grid.occupied)
+    return shapely.transform(union, grid.to_world), shapely.transform(region, grid.to_world), labels
 
 
 def grid_scenario(geometry: MapGeometry, start, goal, source: str, description: str = "") -> Scenario:

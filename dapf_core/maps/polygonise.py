@@ -126,10 +126,16 @@ def _stab(intervals: list[tuple[int, int]]) -> list[int]:
     return cuts
 
 
-def polygonise(occ: np.ndarray, max_rounds: int = 64) -> tuple[np.ndarray, np.ndarray]:
+def polygonise(occ: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Simple counter-clockwise integer rings whose union is exactly the occupied cells of `occ`
     (bool[H, W], row j covering y in [j, j+1]), as (vertices (N, 2), starts (R + 1,)); pieces
-    may share edges, never overlap.
+    may share edges, never overlap."""
+    verts, starts, _ = polygonise_components(occ)
+    return verts, starts
+
+
+def polygonise_components(occ: np.ndarray, max_rounds: int = 64) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`polygonise`, with the 4-connected component (1, 2, ...) each ring is a piece of.
 
     Each round traces every piece (first: the 4-connected components) and cuts the pieces
     whose boundary is not simple rings around them alone (a pocket: a clockwise ring; a corner
@@ -138,34 +144,43 @@ def polygonise(occ: np.ndarray, max_rounds: int = 64) -> tuple[np.ndarray, np.nd
     """
     pieces, count = ndimage.label(np.asarray(occ, dtype=bool))
     pieces = pieces.astype(np.int32)
+    component = np.arange(count + 1)  # piece id -> its component
     for _ in range(max_rounds):
         verts, starts = trace_rings(pieces)
-        problems = _problems(pieces, verts, starts)
+        problems, owner = _problems(pieces, verts, starts)
         if not problems:
-            return verts, starts
+            return verts, starts, component[owner]
         objects = ndimage.find_objects(pieces)
+        grown = [component]
         for lab, intervals in problems.items():
             rows, cols = objects[lab - 1]
             window = pieces[rows, cols]
             mine = window == lab
             strip = np.searchsorted(np.array(_stab(intervals)) - cols.start, np.arange(window.shape[1]), side="right")
             window[mine] = (count + 1 + strip[None, :].repeat(window.shape[0], 0))[mine]
+            grown.append(np.full(int(strip.max()) + 1, component[lab]))
             count += int(strip.max()) + 1
+        component = np.concatenate(grown)
     raise RuntimeError(f"polygonise: pieces still not simple after {max_rounds} rounds")
 
 
-def _problems(pieces: np.ndarray, verts: np.ndarray, starts: np.ndarray) -> dict[int, list[tuple[int, int]]]:
-    """Per piece whose rings are not simple outer rings: the column intervals a cut must meet."""
-    if len(verts) == 0:
-        return {}
-    ring, _ = _ring_index(starts)
-    # the piece a ring bounds: the cell left of the last unit edge into its first vertex
+def ring_owner(pieces: np.ndarray, verts: np.ndarray, starts: np.ndarray) -> np.ndarray:
+    """The piece each ring bounds: the cell left of the last unit edge into its first vertex."""
     last, first = verts[starts[1:] - 1], verts[starts[:-1]]
     step = np.sign(first - last)
     sx, sy = (first - step).T
     li = np.where((step[:, 1] > 0) | (step[:, 0] < 0), sx - 1, sx)
     lj = np.where((step[:, 0] < 0) | (step[:, 1] < 0), sy - 1, sy)
-    owner = pieces[lj, li]
+    return pieces[lj, li]
+
+
+def _problems(pieces: np.ndarray, verts: np.ndarray, starts: np.ndarray) -> tuple[dict[int, list[tuple[int, int]]], np.ndarray]:
+    """(per piece whose rings are not simple outer rings: the column intervals a cut must
+    meet; the piece of each ring)."""
+    if len(verts) == 0:
+        return {}, np.zeros(0, np.int64)
+    ring, _ = _ring_index(starts)
+    owner = ring_owner(pieces, verts, starts)
     areas = signed_areas2(verts, starts)
     problems: dict[int, list[tuple[int, int]]] = {}
     xmin = np.minimum.reduceat(verts[:, 0], starts[:-1])
@@ -176,7 +191,7 @@ def _problems(pieces: np.ndarray, verts: np.ndarray, starts: np.ndarray) -> dict
     same = np.all(verts[order[1:]] == verts[order[:-1]], axis=1) & (ring[order[1:]] == ring[order[:-1]])
     for v in order[1:][same]:  # a corner where a piece touches itself
         problems.setdefault(int(owner[ring[v]]), []).append((int(verts[v, 0]), int(verts[v, 0])))
-    return problems
+    return problems, owner
 
 
 def rings_to_polygons(verts: np.ndarray, starts: np.ndarray) -> np.ndarray:
