@@ -274,3 +274,21 @@ def test_every_family_generates_and_loads(tmp_path):
         geometry = load_map(tmp_path / "f.map")
         assert np.array_equal(geometry.grid.occupied, grid.occupied)
         assert sum(shapely.Polygon(o).area for o in geometry.obstacles) == grid.occupied.sum()
+
+
+@settings(max_examples=examples(100), deadline=None)
+@given(grids, st.floats(0.05, 2.0), st.sampled_from([0.1, 0.25, 0.4, 1 / 3, 0.5, 0.7, 1.0]))
+def test_the_field_grid_blocks_the_same_nodes_from_the_cells_as_from_the_polygons(occ, resolution, step):
+    from dapf_core.field.potential import blocked_mask
+
+    if occ.all():
+        return
+    grid = OccupancyGrid(occ, resolution, (-3.0, 1.5))
+    j, i = np.argwhere(~occ)[0]
+    scenario = grid_scenario(map_geometry(grid, "g"), grid.cell_centre(i, j), grid.cell_centre(i, j), "g")
+    fast = build_free_space(scenario)
+    slow = build_free_space(replace(scenario, obstacles=tuple(list(scenario.obstacles))))
+    x0, y0, x1, y1 = scenario.bounds
+    xs = np.linspace(x0, x1, int(math.ceil((x1 - x0) / (step * resolution))) + 1)
+    ys = np.linspace(y0, y1, int(math.ceil((y1 - y0) / (step * resolution))) + 1)
+    assert np.array_equal(blocked_mask(fast, xs, ys), blocked_mask(slow, xs, ys))

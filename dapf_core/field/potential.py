@@ -32,6 +32,7 @@ import numpy as np
 import shapely
 from numba import njit
 
+from ..geometry import hints
 from ..geometry.freespace import FreeSpace
 from ..scenarios.params import FieldParams
 from ..scenarios.scenario import Scenario
@@ -220,6 +221,9 @@ def blocked_mask(free_space: FreeSpace, xs: np.ndarray, ys: np.ndarray) -> np.nd
     if union.is_empty:
         return blocked
     hx, hy = (d / 2 * (1 + 1e-9) for d in grid_spacing(xs, ys, default=0.0))
+    fast = hints.box_test(union)  # a grid map answers from its cells
+    if fast is not None:
+        return np.asarray(fast(xs, ys, hx, hy), dtype=bool)
     parts = [g for g in getattr(union, "geoms", [union]) if not g.is_empty]
     rings = [np.asarray(part.exterior.coords)[:-1] for part in parts]
     convex = _convex(rings) & (shapely.get_num_interior_rings(parts) == 0)

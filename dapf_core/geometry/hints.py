@@ -16,10 +16,14 @@ from typing import Any
 
 _LIMIT = 8  # maps kept (their geometry is computed on first use)
 _hints: OrderedDict[int, list[Any]] = OrderedDict()
-_lock = threading.Lock()
+_lock = threading.RLock()  # a factory may register its box test while building
 
 #: (union of the obstacles, free region, component label per region polygon (joined at pinch points))
 Geometry = tuple[Any, Any, list[int]]
+#: blocked(xs, ys, hx, hy) -> bool[len(ys), len(xs)]: does the closed box [x-hx, x+hx] x [y-hy, y+hy]
+#: around node (xs[j], ys[i]) meet the obstacles? (what the field's grid asks of a union)
+BoxTest = Callable[[Any, Any, float, float], Any]
+_box_tests: OrderedDict[int, tuple[Any, BoxTest]] = OrderedDict()
 
 
 def register(obstacles: tuple, bounds: tuple, factory: Callable[[], Geometry]) -> None:
@@ -40,3 +44,18 @@ def lookup(obstacles: tuple, bounds: tuple) -> Geometry | None:
         if entry[3] is None:
             entry[3] = entry[2]()
         return entry[3]
+
+
+def register_box_test(union: Any, test: BoxTest) -> None:
+    """Remember a fast exact box test for this union object (e.g. a grid map's, by its cells)."""
+    with _lock:
+        _box_tests[id(union)] = (union, test)
+        while len(_box_tests) > _LIMIT:
+            _box_tests.popitem(last=False)
+
+
+def box_test(union: Any) -> BoxTest | None:
+    """The box test registered for exactly this union object, or None."""
+    with _lock:
+        entry = _box_tests.get(id(union))
+        return entry[1] if entry is not None and entry[0] is union else None

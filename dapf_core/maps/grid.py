@@ -136,7 +136,32 @@ def map_geometry(grid: OccupancyGrid, source: str, corner_cutting: bool = True) 
 
 def _world_geometry(grid: OccupancyGrid) -> tuple:
     union, region, labels = grid_geometry(grid.occupied)
-    return shapely.transform(union, grid.to_world), shapely.transform(region, grid.to_world), labels
+    union = shapely.transform(union, grid.to_world)
+    hints.register_box_test(union, lambda xs, ys, hx, hy: boxes_meet_cells(grid, xs, ys, hx, hy))
+    return union, shapely.transform(region, grid.to_world), labels
+
+
+def boxes_meet_cells(grid: OccupancyGrid, xs, ys, hx: float, hy: float) -> np.ndarray:
+    """bool[len(ys), len(xs)]: does the closed box of half-sides hx, hy around node (xs[j], ys[i])
+    meet an occupied cell (closed)? By a summed-area table of the cells (an unrotated grid);
+    a margin of 1e-7 cell widens the box, so rounding can only block a node, never free it."""
+    r, (x0, y0) = grid.resolution, grid.origin
+    occ = np.asarray(grid.occupied, bool)
+    table = np.zeros((occ.shape[0] + 1, occ.shape[1] + 1), np.int64)
+    table[1:, 1:] = occ.cumsum(0).cumsum(1)
+
+    def window(values, origin, half, count):
+        u = (np.asarray(values, float) - origin) / r
+        a = half / r + 1e-7
+        lo = np.clip(np.ceil(u - a - 1.0), 0, count).astype(np.int64)
+        hi = np.clip(np.floor(u + a), -1, count - 1).astype(np.int64) + 1  # exclusive
+        return lo, np.maximum(hi, lo)
+
+    i0, i1 = window(xs, x0, hx, occ.shape[1])
+    j0, j1 = window(ys, y0, hy, occ.shape[0])
+    count = (table[j1[:, None], i1[None, :]] - table[j0[:, None], i1[None, :]]
+             - table[j1[:, None], i0[None, :]] + table[j0[:, None], i0[None, :]])
+    return count > 0
 
 
 def grid_scenario(geometry: MapGeometry, start, goal, source: str, description: str = "") -> Scenario:
