@@ -210,6 +210,10 @@ def _replay_options(args: argparse.Namespace) -> tuple[dict | None, str | None]:
 
 # ---- dapf bench ------------------------------------------------------------------------------
 def _bench(args: argparse.Namespace) -> int:
+    if args.scen is not None:  # a Moving AI scenario file instead of random scenes
+        from .mapplan import scen_bench
+
+        return scen_bench(args, _error, missing_extra)
     try:
         counts = [int(c) for c in args.counts.split(",") if c.strip()]
     except ValueError:
@@ -289,7 +293,7 @@ def build_parser() -> argparse.ArgumentParser:
     plan_cmd.add_argument("--time-limit", type=float, default=None, help="seconds each planner may take (default: none)")
     plan_cmd.add_argument("--trace", action="store_true",
                           help="record DAPF's descents step by step (with --json: dapf.trace, dapf.trace_from_goal)")
-    from .mapplan import add_map_options
+    from .mapplan import add_map_options, add_scen_bench_options
 
     add_map_options(plan_cmd)
     plan_cmd.set_defaults(run=_plan)
@@ -335,6 +339,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench_cmd.add_argument("--resume", action="store_true", help="skip the scenes already in OUT/runs.csv")
     bench_cmd.add_argument("--executor", default=None,
                            help="a dask.distributed scheduler address, e.g. tcp://host:8786 (needs dapf[cluster])")
+    add_scen_bench_options(bench_cmd)
     bench_cmd.set_defaults(run=_bench)
     return parser
 

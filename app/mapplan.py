@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import argparse
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -74,3 +74,48 @@ def add_map_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--unknown", choices=("occupied", "free"), default="occupied", help="ROS maps: what unknown cells are")
     parser.add_argument("--no-corner-cutting", action="store_true",
                         help="seal corners where occupied cells meet diagonally (Moving AI's rule)")
+
+
+def scen_bench(args: argparse.Namespace, error: Callable[[str], int], missing_extra: Callable[[str], str | None]) -> int:
+    """`dapf bench --scen FILE.scen [--maps DIR]`: the CSV and the per-bucket report in --out."""
+    import sys
+
+    if args.jobs < 1:
+        return error(f"--jobs: at least 1, got {args.jobs}")
+    if args.time_limit is not None and not args.time_limit > 0:
+        return error(f"--time-limit: must be a positive number of seconds, got {args.time_limit}")
+    for extra, needed in (("bench", True), ("cluster", args.executor is not None)):
+        problem = missing_extra(extra) if needed else None
+        if problem:
+            return error(problem)
+    from tqdm import tqdm
+
+    from dapf_core.experiment.scenbench import CSV_NAME, REPORT_NAME, run_scen_bench
+    from dapf_core.maps.grid import MapError
+
+    bars: list = []
+
+    def progress(total: int):
+        bars.append(tqdm(total=total, unit="query", desc="dapf bench --scen", file=sys.stderr))
+        return bars[0].update
+
+    out = Path(args.out)
+    try:
+        done = run_scen_bench(args.scen, out, args.maps, jobs=args.jobs, executor=args.executor, field=args.field,
+                              time_limit=args.time_limit, progress=progress)
+    except MapError as exc:
+        return error(str(exc))
+    except (OSError, ImportError, ValueError) as exc:
+        return error(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
+    finally:
+        for bar in bars:
+            bar.close()
+    print(f"{done['queries']} queries: {out / CSV_NAME} and {out / REPORT_NAME}")
+    return 0
+
+
+def add_scen_bench_options(parser: argparse.ArgumentParser) -> None:
+    """The `dapf bench` options for a Moving AI scenario file."""
+    parser.add_argument("--scen", default=None, help="plan every query of this Moving AI .scen file instead of random scenes")
+    parser.add_argument("--maps", default=None, help="with --scen: directory of its maps (default: beside it)")
+    parser.add_argument("--time-limit", type=float, default=None, help="with --scen: seconds each planner may take per query")

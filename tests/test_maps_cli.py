@@ -65,3 +65,30 @@ def test_plan_map_errors_are_one_line(tmp_path, capsys):
     assert main(["plan", str(tmp_path / "bad.pgm"), "--start", "0.5,0.5", "--goal", "1.5,1.5"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "bad.pgm" in err and "truncated" in err
+
+
+def test_bench_scen_writes_the_csv_and_the_per_bucket_report(tmp_path, capsys):
+    import csv
+
+    from dapf_core.run.planners import PLANNER_NAMES
+
+    grid = family_grid("random-20", 40, seed=5)
+    write_map(tmp_path / "m.map", grid)
+    queries = make_queries(grid, 4, "m.map", seed=6)
+    write_scen(tmp_path / "m.scen", queries)
+    assert main(["bench", "--scen", str(tmp_path / "m.scen"), "--out", str(tmp_path / "out"), "--jobs", "2"]) == 0
+    rows = list(csv.DictReader(open(tmp_path / "out" / "scen_runs.csv")))
+    assert len(rows) == len(queries) * len(PLANNER_NAMES)
+    for row in rows:
+        q = queries[int(row["query"]) - 1]
+        assert float(row["published_optimum"]) == q.optimum and int(row["bucket"]) == q.bucket
+        if row["planner"] == "vg":
+            assert row["found"] == "True" and float(row["over_optimum"]) <= 1 + 1e-9
+    report = (tmp_path / "out" / "scen_report.md").read_text()
+    for q in queries:
+        assert f"| {q.bucket} | vg |" in report
+    bad = tmp_path / "bad.scen"
+    write_scen(bad, [queries[0].__class__(0, "m.map", 40, 40, (0, 0), (40, 0), 1.0)])
+    assert main(["bench", "--scen", str(bad), "--out", str(tmp_path / "out2")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert "bad.scen" in err and "outside" in err
