@@ -124,7 +124,8 @@ def map_geometry(grid: OccupancyGrid, source: str, corner_cutting: bool = True) 
         starts = np.concatenate([starts, starts[-1] + 4 * np.arange(1, len(seals) + 1)])
     corners = grid.to_world([[0, 0], [grid.width, 0], [grid.width, grid.height], [0, grid.height]])
     bounds = (float(corners[:, 0].min()), float(corners[:, 1].min()), float(corners[:, 0].max()), float(corners[:, 1].max()))
-    points = list(map(tuple, grid.to_world(verts).tolist()))
+    world = grid.to_world(verts)
+    points = list(zip(world[:, 0].tolist(), world[:, 1].tolist()))
     obstacles = [tuple(points[a:b]) for a, b in zip(starts[:-1].tolist(), starts[1:].tolist())]
     if grid.yaw:  # the bounds' corners outside the rotated map are unknown: obstacles
         obstacles.extend(tuple(map(tuple, t.tolist())) for t in _outside_corners(corners, bounds))

@@ -150,17 +150,21 @@ def polygonise_components(occ: np.ndarray, max_rounds: int = 64) -> tuple[np.nda
         problems, owner = _problems(pieces, verts, starts)
         if not problems:
             return verts, starts, component[owner]
-        objects = ndimage.find_objects(pieces)
-        grown = [component]
-        for lab, intervals in problems.items():
-            rows, cols = objects[lab - 1]
-            window = pieces[rows, cols]
-            mine = window == lab
-            strip = np.searchsorted(np.array(_stab(intervals)) - cols.start, np.arange(window.shape[1]), side="right")
-            window[mine] = (count + 1 + strip[None, :].repeat(window.shape[0], 0))[mine]
-            grown.append(np.full(int(strip.max()) + 1, component[lab]))
-            count += int(strip.max()) + 1
-        component = np.concatenate(grown)
+        labs = np.array(sorted(problems), np.int64)
+        cuts = [np.array(_stab(problems[int(lab)]), np.int64) for lab in labs]
+        sizes = np.array([len(c) for c in cuts], np.int64)
+        base = count + 1 + np.concatenate([[0], np.cumsum(sizes + 1)[:-1]])  # the first new id per cut piece
+        wide = pieces.shape[1] + 2
+        keys = np.concatenate([r * wide + c for r, c in enumerate(cuts)])  # sorted: by piece, then column
+        first_key = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+        rank = np.full(count + 1, -1, np.int64)
+        rank[labs] = np.arange(len(labs))
+        jj, ii = np.nonzero(rank[pieces] >= 0)
+        r = rank[pieces[jj, ii]]
+        strip = np.searchsorted(keys, r * wide + ii, side="right") - first_key[r]  # cuts at or left of the cell
+        pieces[jj, ii] = (base[r] + strip).astype(np.int32)
+        component = np.concatenate([component, np.repeat(component[labs], sizes + 1)])
+        count = int(base[-1] + sizes[-1])
     raise RuntimeError(f"polygonise: pieces still not simple after {max_rounds} rounds")
 
 
