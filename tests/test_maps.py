@@ -292,3 +292,16 @@ def test_the_field_grid_blocks_the_same_nodes_from_the_cells_as_from_the_polygon
     xs = np.linspace(x0, x1, int(math.ceil((x1 - x0) / (step * resolution))) + 1)
     ys = np.linspace(y0, y1, int(math.ceil((y1 - y0) / (step * resolution))) + 1)
     assert np.array_equal(blocked_mask(fast, xs, ys), blocked_mask(slow, xs, ys))
+
+
+@settings(max_examples=examples(2000), deadline=None)
+@given(st.lists(st.one_of(st.floats(-1e9, 1e9), st.integers(-50, 50).map(lambda k: k * 0.05),
+                          st.floats(-1e-300, 1e-300)), min_size=6, max_size=6))
+def test_exact_orientation_in_integers_agrees_with_fractions(values):
+    from dapf_core.geometry.predicates import _orient_exact, _orient_fraction
+
+    values = [float(v) for v in values]
+    assert _orient_exact(*values) == _orient_fraction(*values)
+    a, b = values[:2], values[2:4]
+    collinear = [a[0], a[1], b[0], b[1], (a[0] + b[0]) / 2, (a[1] + b[1]) / 2]
+    assert _orient_exact(*collinear) == _orient_fraction(*collinear)

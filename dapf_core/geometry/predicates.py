@@ -43,6 +43,18 @@ def orient(ax, ay, bx, by, cx, cy) -> np.ndarray:
 
 
 def _orient_exact(ax: float, ay: float, bx: float, by: float, cx: float, cy: float) -> int:
+    """The exact sign in Python integers: each float is n / 2^k, so scaling all six by the
+    largest denominator (a power of two every other one divides) keeps them integers and the
+    sign of the determinant (several times faster than Fraction arithmetic)."""
+    ratios = [v.as_integer_ratio() for v in (ax, ay, bx, by, cx, cy)]
+    d = max(r[1] for r in ratios)
+    n = [num * (d // den) for num, den in ratios]
+    det = (n[0] - n[4]) * (n[3] - n[5]) - (n[1] - n[5]) * (n[2] - n[4])
+    return (det > 0) - (det < 0)
+
+
+def _orient_fraction(ax: float, ay: float, bx: float, by: float, cx: float, cy: float) -> int:
+    """The same sign with Fraction arithmetic (the reference the tests compare against)."""
     det = (Fraction(ax) - Fraction(cx)) * (Fraction(by) - Fraction(cy)) - (Fraction(ay) - Fraction(cy)) * (
         Fraction(bx) - Fraction(cx)
     )
