@@ -57,7 +57,7 @@ def missing_extra(extra: str) -> str | None:
 
 # ---- dapf plan -------------------------------------------------------------------------------
 def _plan(args: argparse.Namespace) -> int:
-    from dapf_core import FieldParams, ParameterError, ScenarioError, load_scenario, parse_scenario, plan, with_robot_radius
+    from dapf_core import FieldParams, ParameterError, ScenarioError, plan, with_robot_radius
 
     try:  # the options are checked once, before any file
         FieldParams(field=args.field or "short", dh=args.dh, p=args.p, robot_radius=_radius_or_zero(args))
@@ -70,32 +70,39 @@ def _plan(args: argparse.Namespace) -> int:
     chosen, sampling, problem = _planner_options(args)
     if problem:
         return _error(problem)
+    from .mapplan import parse_point, plan_jobs
+
+    try:
+        parse_point(args.start, "--start"), parse_point(args.goal, "--goal")
+    except ValueError as exc:
+        return _error(str(exc))
     from dapf_core import prepare_compiled as prepare
 
     prepare()  # compiles the kernels on a first run after install (and says so on stderr if that is slow)
+    from dapf_core import PlanCache
+
     status = 0
     for path in args.files:
+        cache = PlanCache() if path.endswith(".scen") else None  # one map: its free space and graph once
         try:
-            if path == "-":
-                scenario = parse_scenario(sys.stdin.buffer.read(), source="<stdin>")
-            else:
-                scenario = load_scenario(path)
-            scenario = with_robot_radius(scenario, args.robot_radius, source=path)
-            params = FieldParams.from_scenario(scenario, field=args.field, dh=args.dh, p=args.p)
-            plans = plan(scenario, params, time_limit=args.time_limit, trace=args.trace, planners=chosen,
-                         sampling=sampling)
+            jobs = plan_jobs(path, args, sys.stdin.buffer)
+            for label, scenario, extra in jobs:
+                scenario = with_robot_radius(scenario, args.robot_radius, source=label)
+                params = FieldParams.from_scenario(scenario, field=args.field, dh=args.dh, p=args.p)
+                plans = plan(scenario, params, time_limit=args.time_limit, trace=args.trace, cache=cache, planners=chosen,
+                             sampling=sampling)
+                if args.json:
+                    print(json.dumps({"scenario": label, "name": scenario.name, **extra, **plans.to_json()}), flush=True)
+                else:
+                    _print_table(label, scenario.name, plans)
+                    if extra:
+                        print(f"  published optimum {extra['published_optimum']:.4f} (8-connected), bucket {extra['bucket']}")
         except (ScenarioError, ParameterError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             status = EXIT_INVALID
-            continue
         except (ValueError, MemoryError) as exc:
             print(f"error: {path}: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", file=sys.stderr)
             status = EXIT_INVALID
-            continue
-        if args.json:
-            print(json.dumps({"scenario": path, "name": scenario.name, **plans.to_json()}), flush=True)
-        else:
-            _print_table(path, scenario.name, plans)
     return status
 
 
@@ -267,6 +274,10 @@ def _replay_options(args: argparse.Namespace) -> tuple[dict | None, str | None]:
 
 # ---- dapf bench ------------------------------------------------------------------------------
 def _bench(args: argparse.Namespace) -> int:
+    if args.scen is not None:  # a Moving AI scenario file instead of random scenes
+        from .mapplan import scen_bench
+
+        return scen_bench(args, _error, missing_extra)
     try:
         counts = [int(c) for c in args.counts.split(",") if c.strip()]
     except ValueError:
@@ -343,7 +354,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     plan_cmd = sub.add_parser("plan", help="plan scenario files and print the four paths", formatter_class=fmt,
                               description="Plan each scenario file with every planner.")
-    plan_cmd.add_argument("files", nargs="+", metavar="FILE", help="scenario JSON files; - reads one from standard input")
+    plan_cmd.add_argument("files", nargs="+", metavar="FILE",
+                          help="scenario JSON files (- reads one from standard input), maps (.map, ROS .yaml, .pgm, .png) "
+                               "or Moving AI .scen files")
     plan_cmd.add_argument("--json", action="store_true", help="print one JSON object per line, one per file")
     plan_cmd.add_argument("--field", choices=FIELD_PRESETS, default=None,
                           help="potential field preset (default: the file's, else short)")
@@ -362,6 +375,9 @@ def build_parser() -> argparse.ArgumentParser:
     plan_cmd.add_argument("--seed", type=int, default=0, help="seed of the sampling planners' random numbers")
     plan_cmd.add_argument("--robot-radius", type=float, default=None, metavar="R",
                           help="plan for a disc robot of radius R (every path keeps that clearance; default: the file's, else 0)")
+    from .mapplan import add_map_options, add_scen_bench_options
+
+    add_map_options(plan_cmd)
     plan_cmd.set_defaults(run=_plan)
 
     serve_cmd = sub.add_parser("serve", help="start the browser visualiser", formatter_class=fmt,
@@ -416,6 +432,7 @@ def build_parser() -> argparse.ArgumentParser:
                                 "informed_rrt_star (dapf[sampling]) and voronoi for the introduction's table")
     bench_cmd.add_argument("--sampling-time", type=float, default=0.5, metavar="S",
                            help="seconds each sampling planner may search per scene (seeded with the scene's seed)")
+    add_scen_bench_options(bench_cmd)
     bench_cmd.set_defaults(run=_bench)
     return parser
 

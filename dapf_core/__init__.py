@@ -49,20 +49,26 @@ _MODULES = {
     "visibility.graph": ("VisibilityGraph", "GraphLayer"),
     "experiment.bench": ("run_bench",),
     "experiment.runs": ("CSV_NAME", "REPORT_NAME"),
+    "experiment.scenbench": ("run_scen_bench", "SCEN_CSV_NAME", "SCEN_REPORT_NAME"),
+    "maps.load": ("MapOptions", "SCEN_SUFFIX", "is_map_file", "load_map", "map_scenario", "scen_scenarios"),
+    "maps.grid": ("MapError", "OccupancyGrid", "grid_scenario"),
 }
 _EXPORTS = {name: module for module, names in _MODULES.items() for name in names}
-_RENAMED = {"prepare_compiled": "prepare", "available_planners": "available"}  # public name -> the module's own name
+_RENAMED = {"prepare_compiled": "prepare", "available_planners": "available", "SCEN_CSV_NAME": "CSV_NAME",
+            "SCEN_REPORT_NAME": "REPORT_NAME"}  # public name -> the module's own name
 __all__ = [  # the public names: every key of _EXPORTS and the version (tests/test_plan.py checks)
     "Budget", "CSV_NAME", "DEFAULT_SCENARIO", "DescentTrace", "Escape", "FAMILIES", "FIELD_PRESETS", "Family",
-    "Field", "FieldParams", "FieldPreset", "FreeSpace", "GraphLayer", "ON_REQUEST", "PLANNERS", "PLANNER_NAMES",
-    "PRUNING_OPTIONS", "ParameterError", "PlanCache", "PlanContext", "PlanResult", "Planner", "Plans", "Pruning",
-    "REPORT_NAME", "RunOutput", "SamplingOptions", "Scenario", "ScenarioError", "TimeLimitReached",
-    "VisibilityGraph", "__version__", "add_square", "all_names", "available_planners", "build_free_space",
-    "bundled_scenario", "bundled_scenarios", "check_parameter", "check_pruning", "clear_obstacles", "compute_field",
-    "default_square_side", "dump_scenario", "family_scene", "found_path", "free_spot", "load_scenario", "not_found",
-    "parse_scenario", "placement_problem", "plan", "planners_problem", "prepare_compiled", "random_scenario",
-    "register", "remove_obstacle", "run_bench", "save_scenario", "scenario_from_dict", "scenario_to_dict",
-    "strict_json", "translate_obstacle", "with_robot_radius",
+    "Field", "FieldParams", "FieldPreset", "FreeSpace", "GraphLayer", "MapError", "MapOptions", "ON_REQUEST",
+    "OccupancyGrid", "PLANNERS", "PLANNER_NAMES", "PRUNING_OPTIONS", "ParameterError", "PlanCache", "PlanContext",
+    "PlanResult", "Planner", "Plans", "Pruning", "REPORT_NAME", "RunOutput", "SCEN_CSV_NAME", "SCEN_REPORT_NAME",
+    "SCEN_SUFFIX", "SamplingOptions", "Scenario", "ScenarioError", "TimeLimitReached", "VisibilityGraph",
+    "__version__", "add_square", "all_names", "available_planners", "build_free_space", "bundled_scenario",
+    "bundled_scenarios", "check_parameter", "check_pruning", "clear_obstacles", "compute_field",
+    "default_square_side", "dump_scenario", "family_scene", "found_path", "free_spot", "grid_scenario",
+    "is_map_file", "load_map", "load_scenario", "map_scenario", "not_found", "parse_scenario", "placement_problem",
+    "plan", "planners_problem", "prepare_compiled", "random_scenario", "register", "remove_obstacle", "run_bench",
+    "run_scen_bench", "save_scenario", "scen_scenarios", "scenario_from_dict", "scenario_to_dict", "strict_json",
+    "translate_obstacle", "with_robot_radius",
 ]
 
 if TYPE_CHECKING:
@@ -70,8 +76,11 @@ if TYPE_CHECKING:
     from .descent.trace import DescentTrace, Escape
     from .experiment.bench import run_bench
     from .experiment.runs import CSV_NAME, REPORT_NAME
+    from .experiment.scenbench import CSV_NAME as SCEN_CSV_NAME, REPORT_NAME as SCEN_REPORT_NAME, run_scen_bench
     from .field.potential import Field, compute_field
     from .geometry.freespace import FreeSpace, build_free_space
+    from .maps.grid import MapError, OccupancyGrid, grid_scenario
+    from .maps.load import SCEN_SUFFIX, MapOptions, is_map_file, load_map, map_scenario, scen_scenarios
     from .result import PlanResult, found_path, not_found
     from .run.compiled import prepare as prepare_compiled
     from .run.plan import PlanCache, Plans, plan

@@ -11,6 +11,7 @@ import math
 import numpy as np
 import shapely
 
+from ..geometry import hints
 from ..geometry.freespace import FreeSpace
 from ..scenarios.scenario import Scenario
 
@@ -47,6 +48,9 @@ def blocked_mask(free_space: FreeSpace, xs: np.ndarray, ys: np.ndarray) -> np.nd
     if union.is_empty:
         return blocked
     hx, hy = (d / 2 * (1 + 1e-9) for d in grid_spacing(xs, ys, default=0.0))
+    fast = hints.box_test(union)  # a grid map answers from its cells
+    if fast is not None:
+        return np.asarray(fast(xs, ys, hx, hy), dtype=bool)
     given = list(free_space.pieces) if len(free_space.pieces) else list(getattr(union, "geoms", [union]))
     parts = [g for g in given if not g.is_empty]
     rings = [np.asarray(part.exterior.coords)[:-1] for part in parts]

@@ -18,7 +18,7 @@ import shapely
 from shapely.geometry import box
 
 from ..scenarios.scenario import Scenario
-from . import exact, necks
+from . import exact, hints, necks
 from .edgegrid import FREE, UNSURE, EdgeGrid, build_edge_grid
 from .predicates import orient
 from .rings import obstacle_polygons, ring_arrays, union_and_region
@@ -192,11 +192,17 @@ class FreeSpace:
 def build_free_space(scenario: Scenario) -> FreeSpace:
     """Merge the obstacles and subtract them from the bounds; extract oriented boundary rings."""
     bounds = tuple(float(v) for v in scenario.bounds)
-    outer = box(*bounds)
+    hint = hints.lookup(scenario.obstacles, bounds)  # a grid map brings its exact union and region
     polygons = obstacle_polygons(scenario.obstacles)
-    union, region = union_and_region(outer, polygons)
+    if hint is not None:
+        union, region, labels = hint
+    else:
+        union, region = union_and_region(box(*bounds), polygons)
     region = shapely.orient_polygons(region, exterior_cw=False)  # free space left of every ring
     vertices, next_index, prev_index, polygon_index = ring_arrays(region)
-    return FreeSpace(bounds, region, union, vertices, next_index, prev_index, polygon_index, polygons)  # type: ignore[arg-type]
+    free = FreeSpace(bounds, region, union, vertices, next_index, prev_index, polygon_index, polygons)  # type: ignore[arg-type]
+    if hint is not None:
+        free.__dict__["_component_labels"] = labels  # the cached property, known from the cells
+    return free
 
 
