@@ -36,8 +36,10 @@ _MODULES = {
     "budget": ("Budget", "TimeLimitReached"),
     "scenarios.params": ("FieldParams", "FieldPreset", "Pruning", "ParameterError", "FIELD_PRESETS", "PRUNING_OPTIONS",
                          "check_pruning", "check_parameter"),
-    "scenarios.scenario": ("Scenario", "ScenarioError", "load_scenario", "parse_scenario", "save_scenario", "dump_scenario",
-                           "scenario_from_dict", "scenario_to_dict", "strict_json", "with_robot_radius"),
+    "scenarios.errors": ("ScenarioError",),
+    "scenarios.jsonfile": ("strict_json",),
+    "scenarios.scenario": ("Scenario", "load_scenario", "parse_scenario", "save_scenario", "dump_scenario",
+                           "scenario_from_dict", "scenario_to_dict", "with_robot_radius"),
     "scenarios.edit": ("translate_obstacle", "remove_obstacle", "clear_obstacles", "add_square", "default_square_side",
                        "free_spot"),
     "scenarios.random": ("random_scenario", "placement_problem"),
@@ -99,7 +101,9 @@ if TYPE_CHECKING:
     from .sampling.options import SamplingOptions
     from .scenarios.bundled import DEFAULT_SCENARIO, bundled_scenario, bundled_scenarios
     from .scenarios.edit import add_square, clear_obstacles, default_square_side, free_spot, remove_obstacle, translate_obstacle
+    from .scenarios.errors import ScenarioError
     from .scenarios.families import FAMILIES, Family, family_scene
+    from .scenarios.jsonfile import strict_json
     from .scenarios.params import (
         FIELD_PRESETS,
         PRUNING_OPTIONS,
@@ -113,14 +117,12 @@ if TYPE_CHECKING:
     from .scenarios.random import placement_problem, random_scenario
     from .scenarios.scenario import (
         Scenario,
-        ScenarioError,
         dump_scenario,
         load_scenario,
         parse_scenario,
         save_scenario,
         scenario_from_dict,
         scenario_to_dict,
-        strict_json,
         with_robot_radius,
     )
     from .visibility.graph import GraphLayer, VisibilityGraph

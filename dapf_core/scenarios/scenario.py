@@ -20,13 +20,14 @@ import shapely
 from shapely.geometry import Point, Polygon, box
 
 from ..geometry.configuration import radius_problem
+from .errors import ScenarioError, fail
+from .jsonfile import MAX_FILE_BYTES, strict_json
 from .params import ParameterError, check_parameter
 
 Vec = tuple[float, float]
 Ring = tuple[Vec, ...]
 
 #: Documented input limits (README "Limits"): beyond them a scenario is refused, not planned.
-MAX_FILE_BYTES = 2_000_000
 MAX_OBSTACLES = 2_000
 MAX_VERTICES = 20_000
 MAX_ABS_COORD = 1e9
@@ -36,22 +37,6 @@ _REQUIRED = ("bounds", "start", "goal", "obstacles")
 _OPTIONAL = ("name", "description", "params")
 
 
-class ScenarioError(ValueError):
-    """A scenario is invalid: `source` (file name, "upload", "edit"), `field` (e.g. "start",
-    "obstacles[3]") and `problem` say where and why; str() is the one line '<source>: <field>: <problem>'.
-
-    Control characters from the document (e.g. in a key) are escaped and long parts cut, so the
-    line stays one line whatever the input.
-    """
-
-    def __init__(self, source: str, field: str, problem: str) -> None:
-        super().__init__(source, field, problem)
-        self.source = _one_line(source, 300)
-        self.field = _one_line(field, 120)
-        self.problem = _one_line(problem, 400)
-
-    def __str__(self) -> str:
-        return f"{self.source}: {self.field}: {self.problem}"
 
 
 @dataclass(frozen=True)
@@ -87,11 +72,11 @@ class Scenario:
         if which not in ("start", "goal"):
             raise ValueError(f"which: expected 'start' or 'goal', got {which!r}")
         if not isinstance(xy, (list, tuple)) or len(xy) != 2:
-            raise _fail(source, which, f"expected [x, y], got {_describe(xy)}")
+            raise fail(source, which, f"expected [x, y], got {_describe(xy)}")
         point = (_number(xy[0], source, f"{which}[0]"), _number(xy[1], source, f"{which}[1]"))
         b = self.bounds
         if not (b[0] <= point[0] <= b[2] and b[1] <= point[1] <= b[3]):
-            raise _fail(source, which, f"({point[0]:g}, {point[1]:g}) lies outside the bounds {list(b)}")
+            raise fail(source, which, f"({point[0]:g}, {point[1]:g}) lies outside the bounds {list(b)}")
         _check_endpoints_not_inside(self.obstacles, point, point, source, labels=(which,), bounds=self.bounds)
         _check_radius(self.params, self.bounds, self.obstacles, {which: point}, source)
         return replace(self, start=point) if which == "start" else replace(self, goal=point)
@@ -111,26 +96,19 @@ def with_robot_radius(scenario: Scenario, radius: float | None, source: str = "e
     return scenario_from_dict(scenario_to_dict(replace(scenario, params=params)), source=source)
 
 
-def _fail(source: str, where: str, problem: str) -> ScenarioError:
-    return ScenarioError(source, where, problem)
-
-
-def _one_line(text: str, limit: int) -> str:
-    text = "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
-    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _number(value: Any, source: str, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise _fail(source, where, f"expected a number, got {_describe(value)}")
+        raise fail(source, where, f"expected a number, got {_describe(value)}")
     try:
         number = float(value)
     except OverflowError:
-        raise _fail(source, where, "number is too large") from None
+        raise fail(source, where, "number is too large") from None
     if not math.isfinite(number):
-        raise _fail(source, where, f"must be finite, got {value!r}")
+        raise fail(source, where, f"must be finite, got {value!r}")
     if abs(number) > MAX_ABS_COORD:
-        raise _fail(source, where, f"magnitude {number:g} exceeds the limit {MAX_ABS_COORD:g}")
+        raise fail(source, where, f"magnitude {number:g} exceeds the limit {MAX_ABS_COORD:g}")
     return number
 
 
@@ -150,35 +128,35 @@ def _describe(value: Any) -> str:
 
 def _point(value: Any, source: str, where: str) -> Vec:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise _fail(source, where, f"expected [x, y], got {_describe(value)}")
+        raise fail(source, where, f"expected [x, y], got {_describe(value)}")
     return (_number(value[0], source, f"{where}[0]"), _number(value[1], source, f"{where}[1]"))
 
 
 def _ring(value: Any, source: str, where: str) -> Ring:
     if not isinstance(value, (list, tuple)):
-        raise _fail(source, where, f"expected a list of [x, y] vertices, got {_describe(value)}")
+        raise fail(source, where, f"expected a list of [x, y] vertices, got {_describe(value)}")
     ring = tuple(_point(v, source, f"{where}[{k}]") for k, v in enumerate(value))
     distinct = set(ring)
     if len(distinct) < 3:
-        raise _fail(source, where, f"a polygon needs at least 3 distinct vertices, got {len(distinct)}")
+        raise fail(source, where, f"a polygon needs at least 3 distinct vertices, got {len(distinct)}")
     polygon = Polygon(ring)
     if not polygon.is_valid:
         reason = shapely.is_valid_reason(polygon)
         if polygon.convex_hull.area == 0.0:
-            raise _fail(source, where, "polygon has zero area (its vertices are collinear)")
-        raise _fail(source, where, f"polygon is not simple ({reason})")
+            raise fail(source, where, "polygon has zero area (its vertices are collinear)")
+        raise fail(source, where, f"polygon is not simple ({reason})")
     return ring
 
 
 def _params(value: Any, source: str) -> dict[str, Any]:
     if not isinstance(value, dict):
-        raise _fail(source, "params", f"expected an object, got {_describe(value)}")
+        raise fail(source, "params", f"expected an object, got {_describe(value)}")
     out: dict[str, Any] = {}
     for key, item in value.items():
         try:
             checked = check_parameter(key, item)
         except ParameterError as exc:
-            raise _fail(source, f"params.{key}", exc.problem) from None
+            raise fail(source, f"params.{key}", exc.problem) from None
         if checked is not None:
             out[key] = checked
     return out
@@ -187,46 +165,46 @@ def _params(value: Any, source: str) -> dict[str, Any]:
 def scenario_from_dict(doc: Any, source: str = "scenario") -> Scenario:
     """Validate a decoded JSON document and build a Scenario, or raise ScenarioError."""
     if not isinstance(doc, dict):
-        raise _fail(source, "document", f"expected a JSON object, got {_describe(doc)}")
+        raise fail(source, "document", f"expected a JSON object, got {_describe(doc)}")
     for key in _REQUIRED:
         if key not in doc:
-            raise _fail(source, key, "missing required field")
+            raise fail(source, key, "missing required field")
     for key in doc:
         if key not in _REQUIRED and key not in _OPTIONAL:
-            raise _fail(source, str(key), f"unknown field (known: {', '.join(_REQUIRED + _OPTIONAL)})")
+            raise fail(source, str(key), f"unknown field (known: {', '.join(_REQUIRED + _OPTIONAL)})")
 
     name = doc.get("name", Path(source).stem if source.endswith(".json") else "scenario")
     if not isinstance(name, str):
-        raise _fail(source, "name", f"expected a string, got {_describe(name)}")
+        raise fail(source, "name", f"expected a string, got {_describe(name)}")
     if len(name) > MAX_NAME_LENGTH:
-        raise _fail(source, "name", f"longer than {MAX_NAME_LENGTH} characters")
+        raise fail(source, "name", f"longer than {MAX_NAME_LENGTH} characters")
     description = doc.get("description", "")
     if not isinstance(description, str):
-        raise _fail(source, "description", f"expected a string, got {_describe(description)}")
+        raise fail(source, "description", f"expected a string, got {_describe(description)}")
 
     raw_bounds = doc["bounds"]
     if not isinstance(raw_bounds, (list, tuple)) or len(raw_bounds) != 4:
-        raise _fail(source, "bounds", f"expected [xmin, ymin, xmax, ymax], got {_describe(raw_bounds)}")
+        raise fail(source, "bounds", f"expected [xmin, ymin, xmax, ymax], got {_describe(raw_bounds)}")
     bounds = tuple(_number(v, source, f"bounds[{k}]") for k, v in enumerate(raw_bounds))
     width, height = bounds[2] - bounds[0], bounds[3] - bounds[1]
     if not (width > 0 and height > 0):
-        raise _fail(source, "bounds", f"size must be positive, got {width:g} x {height:g}")
+        raise fail(source, "bounds", f"size must be positive, got {width:g} x {height:g}")
 
     raw_obstacles = doc["obstacles"]
     if not isinstance(raw_obstacles, (list, tuple)):
-        raise _fail(source, "obstacles", f"expected a list of polygons, got {_describe(raw_obstacles)}")
+        raise fail(source, "obstacles", f"expected a list of polygons, got {_describe(raw_obstacles)}")
     if len(raw_obstacles) > MAX_OBSTACLES:
-        raise _fail(source, "obstacles", f"{len(raw_obstacles)} obstacles exceed the limit {MAX_OBSTACLES}")
+        raise fail(source, "obstacles", f"{len(raw_obstacles)} obstacles exceed the limit {MAX_OBSTACLES}")
     total = sum(len(o) for o in raw_obstacles if isinstance(o, (list, tuple)))
     if total > MAX_VERTICES:
-        raise _fail(source, "obstacles", f"{total} vertices exceed the limit {MAX_VERTICES}")
+        raise fail(source, "obstacles", f"{total} vertices exceed the limit {MAX_VERTICES}")
     obstacles = tuple(_ring(o, source, f"obstacles[{k}]") for k, o in enumerate(raw_obstacles))
 
     start = _point(doc["start"], source, "start")
     goal = _point(doc["goal"], source, "goal")
     for label, pt in (("start", start), ("goal", goal)):
         if not (bounds[0] <= pt[0] <= bounds[2] and bounds[1] <= pt[1] <= bounds[3]):
-            raise _fail(source, label, f"({pt[0]:g}, {pt[1]:g}) lies outside the bounds {list(bounds)}")
+            raise fail(source, label, f"({pt[0]:g}, {pt[1]:g}) lies outside the bounds {list(bounds)}")
     _check_endpoints_not_inside(obstacles, start, goal, source, bounds=bounds)
 
     params = _params(doc.get("params", {}), source)
@@ -239,7 +217,7 @@ def _check_radius(params: Mapping[str, Any], bounds, obstacles, endpoints: dict[
     radius = params.get("robot_radius")
     problem = radius_problem(bounds, obstacles, endpoints, float(radius)) if radius else None
     if problem is not None:
-        raise _fail(source, "params.robot_radius" if problem[0] == "robot_radius" else problem[0], problem[1])
+        raise fail(source, "params.robot_radius" if problem[0] == "robot_radius" else problem[0], problem[1])
 
 
 @lru_cache(maxsize=16)
@@ -265,11 +243,11 @@ def _check_endpoints_not_inside(obstacles: tuple[Ring, ...], start: Vec, goal: V
         if union.contains(point):
             inside = [k for k, poly in enumerate(polygons) if poly.contains(point)]
             which = f"obstacle {inside[0]}" if inside else "the seam between touching obstacles"
-            raise _fail(source, label, f"({pt[0]:g}, {pt[1]:g}) lies inside {which}")
+            raise fail(source, label, f"({pt[0]:g}, {pt[1]:g}) lies inside {which}")
         if bounds is None or not (pt[0] in (bounds[0], bounds[2]) or pt[1] in (bounds[1], bounds[3])):
             continue
         if union.intersects(point) and not _free_region(obstacles, tuple(bounds)).covers(point):
-            raise _fail(source, label, f"({pt[0]:g}, {pt[1]:g}) lies on the bounds under an obstacle flush with them"
+            raise fail(source, label, f"({pt[0]:g}, {pt[1]:g}) lies on the bounds under an obstacle flush with them"
                                        " (no free space around it)")
 
 
@@ -301,44 +279,9 @@ def parse_scenario(text: str | bytes, source: str = "scenario") -> Scenario:
     try:
         return scenario_from_dict(doc, source)
     except RecursionError:
-        raise _fail(source, "file", "JSON nested too deeply") from None
+        raise fail(source, "file", "JSON nested too deeply") from None
 
 
-def strict_json(text: str | bytes, source: str, max_bytes: int = MAX_FILE_BYTES) -> Any:
-    """Decode a JSON document strictly (UTF-8, no NaN/Infinity, no duplicate keys, at most
-    `max_bytes`), or raise ScenarioError(source, "file", why): what every file format here reads."""
-    if isinstance(text, bytes):
-        if len(text) > max_bytes:
-            raise _fail(source, "file", f"{len(text)} bytes exceed the limit {max_bytes}")
-        try:
-            text = text.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            raise _fail(source, "file", f"not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    if len(text) > max_bytes:
-        raise _fail(source, "file", f"{len(text)} characters exceed the limit {max_bytes}")
-    if not text.strip():
-        raise _fail(source, "file", "empty file")
-
-    def reject_constant(name: str) -> None:
-        raise ValueError(f"{name} is not valid JSON")
-
-    def no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
-        out: dict[str, Any] = {}
-        for key, value in pairs:
-            if key in out:
-                raise ValueError(f"duplicate key {key!r}")
-            out[key] = value
-        return out
-
-    try:
-        doc = json.loads(text, parse_constant=reject_constant, object_pairs_hook=no_duplicates)
-    except json.JSONDecodeError as exc:
-        raise _fail(source, "file", f"not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})") from None
-    except RecursionError:
-        raise _fail(source, "file", "JSON nested too deeply") from None
-    except ValueError as exc:  # NaN/Infinity constants, duplicate keys, oversized integers
-        raise _fail(source, "file", f"not valid JSON ({str(exc).splitlines()[0]})") from None
-    return doc
 
 
 def load_scenario(path: str | os.PathLike[str]) -> Scenario:
@@ -347,13 +290,13 @@ def load_scenario(path: str | os.PathLike[str]) -> Scenario:
     try:
         size = os.path.getsize(path)
         if size > MAX_FILE_BYTES:
-            raise _fail(source, "file", f"{size} bytes exceed the limit {MAX_FILE_BYTES}")
+            raise fail(source, "file", f"{size} bytes exceed the limit {MAX_FILE_BYTES}")
         with open(path, "rb") as handle:
             data = handle.read()
     except ScenarioError:
         raise
     except OSError as exc:
-        raise _fail(source, "file", exc.strerror or str(exc)) from None
+        raise fail(source, "file", exc.strerror or str(exc)) from None
     return parse_scenario(data, source)
 
 
