@@ -38,6 +38,9 @@ _MODULES = {
                            "scenario_from_dict", "scenario_to_dict", "strict_json"),
     "scenarios.edit": ("translate_obstacle", "remove_obstacle", "clear_obstacles", "add_square", "default_square_side",
                        "free_spot"),
+    "scenarios.shapes": ("MITRE_LIMIT", "add_ring", "default_wall_thickness", "delete_vertex", "duplicate_obstacle",
+                         "insert_vertex", "move_vertex", "polygon_ring", "rectangle_ring", "replace_ring",
+                         "ring_centroid", "rotated_ring", "scaled_ring", "snap_point", "transform_obstacle", "wall_ring"),
     "scenarios.random": ("random_scenario", "placement_problem"),
     "scenarios.families": ("FAMILIES", "Family", "family_scene"),
     "scenarios.bundled": ("bundled_scenarios", "bundled_scenario", "DEFAULT_SCENARIO"),
@@ -52,14 +55,16 @@ _EXPORTS = {name: module for module, names in _MODULES.items() for name in names
 _RENAMED = {"prepare_compiled": "prepare"}  # public name -> the module's own name
 __all__ = [  # the public names: every key of _EXPORTS and the version (tests/test_plan.py checks)
     "Budget", "CSV_NAME", "DEFAULT_SCENARIO", "DescentTrace", "Escape", "FAMILIES", "FIELD_PRESETS", "Family",
-    "Field", "FieldParams", "FieldPreset", "FreeSpace", "GraphLayer", "PLANNERS", "PRUNING_OPTIONS",
+    "Field", "FieldParams", "FieldPreset", "FreeSpace", "GraphLayer", "MITRE_LIMIT", "PLANNERS", "PRUNING_OPTIONS",
     "ParameterError", "PlanCache", "PlanContext", "PlanResult", "Planner", "Plans", "Pruning", "REPORT_NAME",
-    "RunOutput", "Scenario", "ScenarioError", "TimeLimitReached", "VisibilityGraph", "__version__", "add_square",
-    "build_free_space", "bundled_scenario", "bundled_scenarios", "check_parameter", "check_pruning",
-    "clear_obstacles", "compute_field", "default_square_side", "dump_scenario", "family_scene", "found_path",
-    "free_spot", "load_scenario", "not_found", "parse_scenario", "placement_problem", "plan", "prepare_compiled",
-    "random_scenario", "register", "remove_obstacle", "run_bench", "save_scenario", "scenario_from_dict",
-    "scenario_to_dict", "strict_json", "translate_obstacle",
+    "RunOutput", "Scenario", "ScenarioError", "TimeLimitReached", "VisibilityGraph", "__version__", "add_ring",
+    "add_square", "build_free_space", "bundled_scenario", "bundled_scenarios", "check_parameter", "check_pruning",
+    "clear_obstacles", "compute_field", "default_square_side", "default_wall_thickness", "delete_vertex",
+    "dump_scenario", "duplicate_obstacle", "family_scene", "found_path", "free_spot", "insert_vertex",
+    "load_scenario", "move_vertex", "not_found", "parse_scenario", "placement_problem", "plan", "polygon_ring",
+    "prepare_compiled", "random_scenario", "rectangle_ring", "register", "remove_obstacle", "replace_ring",
+    "ring_centroid", "rotated_ring", "run_bench", "save_scenario", "scaled_ring", "scenario_from_dict",
+    "scenario_to_dict", "snap_point", "strict_json", "transform_obstacle", "translate_obstacle", "wall_ring",
 ]
 
 if TYPE_CHECKING:
@@ -75,6 +80,24 @@ if TYPE_CHECKING:
     from .run.planners import PLANNERS, PlanContext, Planner, RunOutput, register
     from .scenarios.bundled import DEFAULT_SCENARIO, bundled_scenario, bundled_scenarios
     from .scenarios.edit import add_square, clear_obstacles, default_square_side, free_spot, remove_obstacle, translate_obstacle
+    from .scenarios.shapes import (
+        MITRE_LIMIT,
+        add_ring,
+        default_wall_thickness,
+        delete_vertex,
+        duplicate_obstacle,
+        insert_vertex,
+        move_vertex,
+        polygon_ring,
+        rectangle_ring,
+        replace_ring,
+        ring_centroid,
+        rotated_ring,
+        scaled_ring,
+        snap_point,
+        transform_obstacle,
+        wall_ring,
+    )
     from .scenarios.families import FAMILIES, Family, family_scene
     from .scenarios.params import (
         FIELD_PRESETS,
