@@ -23,9 +23,13 @@ class Edits:
     drag_events: int
     _drag_ring: tuple[int, Any] | None
     _lock: threading.RLock
+    selection_changed: Callable[[], None]  # Reshape: rotate and scale start again
 
-    def _edited(self) -> None:
-        raise NotImplementedError  # Session: the scenario was edited, re-plan it
+    def _edited(self, group: Any = None) -> None:
+        raise NotImplementedError  # Session: the scenario was edited, re-plan it (an undo step of `group`)
+
+    def end_group(self) -> None:
+        raise NotImplementedError  # Session: a drag ended, the next edit is an undo step of its own
 
     def _clear_error(self) -> None:
         raise NotImplementedError  # Session: a valid state, the error shown goes
@@ -52,7 +56,7 @@ class Edits:
             self._refuse(f"{exc.field}: {exc.problem}" if exc.source == "edit" else str(exc), persistent)
             return None
 
-    def move_endpoint(self, which: str, xy: Sequence[float], move_handle: bool = True) -> bool:
+    def move_endpoint(self, which: str, xy: Sequence[float], move_handle: bool = True, group: Any = None) -> bool:
         """Move start or goal (typed or by the API; `move_handle` False: by its drag handle, which
         stays where the pointer left it); an invalid place is refused and the widget and the
         marker go back to the last valid place."""
@@ -74,14 +78,14 @@ class Edits:
             self.scenario = scenario
             if shown is not None:
                 shown.show_endpoint(which, target, move_handle)
-            self._edited()
+            self._edited(group)
             return True
 
     def drag_endpoint(self, which: str, xy: Sequence[float]) -> bool:
         """A drag event of start's or goal's handle: validated here (cheap), planned by the worker.
         `drag_events` counts the events handled (a waiter seeing the count has seen their effect)."""
         with self._lock:
-            moved = self.move_endpoint(which, xy, move_handle=False)
+            moved = self.move_endpoint(which, xy, move_handle=False, group=("endpoint", which))
             self.drag_events += 1
             return moved
 
@@ -93,7 +97,7 @@ class Edits:
                 return False
             if scenario.obstacles != self.scenario.obstacles:  # a drag's end repeats its last move: nothing new
                 self.scenario = scenario
-                self._edited()
+                self._edited(("obstacle", index) if dragging else None)
             return True
 
     def drag_obstacle(self, index: int, phase: str, dx: float = 0.0, dy: float = 0.0) -> bool:
@@ -103,11 +107,14 @@ class Edits:
                 if not 0 <= index < len(self.scenario.obstacles):
                     return False
                 self.select(index)
+                self.end_group()  # each drag is an undo step of its own
                 self._drag_ring = (index, self.scenario.obstacles[index])
                 return True
             if self._drag_ring is None or self._drag_ring[0] != index:
                 return False
             moved = self.move_obstacle(index, dx, dy, self._drag_ring[1], dragging=True)
+            if phase == "end":
+                self.end_group()
             if phase == "end" and not moved:
                 self._clear_error()  # dropped where it may not go: back at its last valid place, nothing invalid shown
             if self.view is not None:
@@ -138,12 +145,14 @@ class Edits:
             scenario = self._edit(lambda: clear_obstacles(self.scenario))
             return scenario is not None and self._replace_obstacles(scenario, None)
 
-    def _replace_obstacles(self, scenario: Scenario, select: int | None) -> bool:
+    def _replace_obstacles(self, scenario: Scenario, select: int | None, group: Any = None) -> bool:
+        if select != self.selected:
+            self.selection_changed()
         self.scenario = scenario
         self.selected = select
         if self.view is not None:
             self.view.show_obstacles(scenario, select)
-        self._edited()
+        self._edited(group)
         return True
 
     def select(self, index: int | None) -> None:
@@ -152,5 +161,7 @@ class Edits:
             if index is not None and not 0 <= index < len(self.scenario.obstacles):
                 index = None
             old, self.selected = self.selected, index
+            if old != index:
+                self.selection_changed()
             if self.view is not None and old != index:
                 self.view.show_selection(self.scenario, old, index)

@@ -21,9 +21,12 @@ from dapf_core import FieldParams, ParameterError, PlanCache, Plans, Pruning, Sc
 
 from . import scenarios
 from .edits import Edits
+from .history import History
 from .playback import Playback
 from .replanner import Replanner
 from .tabview import PlanRequest, TabView
+from .reshape import Reshape
+from .tools import Tools
 
 log = logging.getLogger("dapf.app")
 DEFAULT_TIME_LIMIT = 10.0  # seconds per planner per re-plan (`dapf serve --time-limit`)
@@ -33,7 +36,7 @@ DEFAULT_TIME_LIMIT = 10.0  # seconds per planner per re-plan (`dapf serve --time
 PLANNING_SLOTS = threading.BoundedSemaphore(max(1, os.cpu_count() or 1))
 
 
-class Session(Edits):
+class Session(Edits, Tools, Reshape):
     """One tab: its scenario, selection, parameters, last plans and the worker that plans them.
 
     Create it, then `attach` its views (they need the session's methods as callbacks).
@@ -70,6 +73,9 @@ class Session(Edits):
         self._lock = threading.RLock()
         self.playback = Playback(self._show_robot)
         self.replanner: Replanner[PlanRequest, Plans] = Replanner(self._snapshot, self._plan, self._show, self._failed)
+        self.history: History[tuple] = History(self._state())  # undo / redo of every edit of this tab
+        self.init_tools()
+        self.init_reshape()
 
     # ---- life ------------------------------------------------------------------------------
     def attach(self, view: TabView) -> None:
@@ -78,6 +84,8 @@ class Session(Edits):
             self.view = view
             view.show_settings(self.values, self.pruning)
             self._set_scenario(self.scenario, frame_camera=True)
+            self.history.reset(self._state())
+            view.show_history(False, False)
 
     def close(self) -> None:
         self.closed = True
@@ -95,6 +103,7 @@ class Session(Edits):
             if self.view is not None:
                 self.view.show_settings(self.values, self.pruning)
             self._set_scenario(scenario, frame_camera)
+            self._record()
 
     def _set_scenario(self, scenario: Scenario, frame_camera: bool) -> None:
         self.scenario = scenario
@@ -106,6 +115,7 @@ class Session(Edits):
         if self.view is not None:
             self.view.show_scenario(scenario, None, frame_camera)
             self.view.show_origin(self.origin_label)
+        self.selection_changed()
         self._changed()
 
     @property
@@ -118,6 +128,7 @@ class Session(Edits):
         with self._lock:
             self.edited = False
             self._set_scenario(self.original, frame_camera=False)
+            self._record()
 
     def load_with(self, loader: scenarios.Loader, origin: str | None = None) -> bool:
         """Show the scenario `loader` returns (a file, a generated scene); its error keeps the current one."""
@@ -159,7 +170,54 @@ class Session(Edits):
             self.values = {k: v for k, v in values.items() if v is not None}
             self.params, self.pruning = params, option
             self._changed()
+            self._record()
             return True
+
+    # ---- undo ------------------------------------------------------------------------------
+    def _state(self) -> tuple:
+        """What an undo step restores: the scenario, the parameters and where the scenario came from."""
+        return (self.scenario, tuple(sorted(self.values.items())), self.pruning, self.origin, self.original, self.edited)
+
+    def _record(self, group: Any = None) -> None:
+        """The state changed validly: the one before it becomes an undo step (a `group` of events: one step)."""
+        self.history.record(self._state(), group)
+        if self.view is not None:
+            self.view.show_history(self.history.can_undo, self.history.can_redo)
+
+    def end_group(self) -> None:
+        """A drag or a slider let go: the next change is an undo step of its own."""
+        with self._lock:
+            self.history.close_group()
+
+    def undo(self) -> bool:
+        """Back to the state before the last edit (an unfinished drawing loses its last point first)."""
+        with self._lock:
+            if self.drop_last_point():
+                return True
+            return self._restore(self.history.undo(), "nothing to undo")
+
+    def redo(self) -> bool:
+        with self._lock:
+            return self._restore(self.history.redo(), "nothing to redo")
+
+    def _restore(self, state: tuple | None, empty: str) -> bool:
+        if state is None:
+            return self._refuse(empty)
+        scenario, values, pruning, self.origin, self.original, self.edited = state
+        self.values, self.pruning = dict(values), pruning
+        self.params = FieldParams.from_values(self.values)
+        if self.view is not None:
+            self.view.show_settings(self.values, self.pruning)
+        if scenario != self.scenario:
+            same_place = scenario.bounds == self.scenario.bounds
+            self._set_scenario(scenario, frame_camera=not same_place)
+        else:
+            if self.view is not None:
+                self.view.show_origin(self.origin_label)
+            self._changed()
+        if self.view is not None:
+            self.view.show_history(self.history.can_undo, self.history.can_redo)
+        return True
 
     # ---- the re-plan cycle -----------------------------------------------------------------
     def _clear_error(self) -> None:
@@ -169,13 +227,14 @@ class Session(Edits):
             if self.view is not None:
                 self.view.show_error(None)
 
-    def _edited(self) -> None:
-        """The scenario was edited: its choice says so (once)."""
+    def _edited(self, group: Any = None) -> None:
+        """The scenario was edited: its choice says so (once), the edit is an undo step (of `group`)."""
         if not self.edited:
             self.edited = True
             if self.view is not None:
                 self.view.show_origin(self.origin_label)
         self._changed()
+        self._record(group)
 
     def _changed(self) -> None:
         """The state changed validly: the error goes, a replay ends, a re-plan of the newest state is due."""
