@@ -18,6 +18,7 @@ import viser
 from dapf_core import FIELD_PRESETS, FieldParams, Pruning
 
 from . import layers as layer_kinds
+from .editpanel import EditControls, EditEvents
 from .style import COLORS, LABELS, PRUNING_LABELS, legend_html, stats_html
 
 _DEFAULTS = FieldParams()
@@ -32,7 +33,7 @@ _NUMBERS: dict[str, tuple[str, float, str]] = {
 }
 
 
-class PanelEvents(Protocol):
+class PanelEvents(EditEvents, Protocol):
     """What the panel reports: the session's methods of the same names."""
 
     def choose_scenario(self, name: str) -> bool: ...
@@ -131,6 +132,7 @@ class Panel:
             self.delete_button = gui.add_button("Delete selected", disabled=True)
             self.delete_button.on_click(_click(events.delete_selected))
             gui.add_button("Clear all obstacles").on_click(_click(events.clear_obstacles))
+            self.edit = EditControls(gui, events)  # drawing tools, reshaping, undo
         with gui.add_folder("Planner", expand_by_default=False):
             self.field_choice = gui.add_dropdown("Field", list(FIELD_PRESETS), initial_value=_DEFAULTS.field)
             self.numbers = {
@@ -217,6 +219,7 @@ class Panel:
 
     def show_selection(self, selected: int | None) -> None:
         self.delete_button.disabled = selected is None
+        self.edit.show_selection(selected)
 
     def show_layers(self, names: Sequence[str]) -> None:
         for key, box in self.layers.items():

@@ -24,8 +24,8 @@ from .edits import Edits
 from .history import History
 from .playback import Playback
 from .replanner import Replanner
-from .tabview import PlanRequest, TabView
 from .reshape import Reshape
+from .tabview import PlanRequest, TabView
 from .tools import Tools
 
 log = logging.getLogger("dapf.app")

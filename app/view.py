@@ -282,5 +282,33 @@ class VisualTab:
         self.scene.show_robot(position)
 
     @_locked
+    def show_tool(self, tool: str | None, hint: str) -> None:
+        """The active drawing tool and its hint; while one is active the floating overview is folded
+        away, so that no click meant for the ground lands on it."""
+        self.panel.edit.show_tool(tool, hint)
+        self.scene.show_tool(tool)
+        if tool is None:
+            self.overlay.expand()
+        else:
+            self.overlay.minimize()
+
+    @_locked
+    def show_drawing(self, tool: str | None, points: Sequence[tuple[float, float]], thickness: float) -> None:
+        self.scene.show_drawing(points)
+        self.panel.edit.show_drawing(len(points), thickness)
+
+    @_locked
+    def show_history(self, can_undo: bool, can_redo: bool) -> None:
+        self.panel.edit.show_history(can_undo, can_redo)
+
+    @_locked
+    def show_transform(self, degrees: float, factor: float) -> None:
+        self.panel.edit.show_transform(degrees, factor)
+
+    @_locked
+    def show_vertex(self, vertex: int | None) -> None:
+        self.scene.show_vertex(vertex)
+
+    @_locked
     def send_file(self, name: str, content: bytes) -> None:
         self.client.send_file_download(name, content)

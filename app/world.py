@@ -164,3 +164,16 @@ def fit_camera(corners, view_from, fov: float, width: int, height: int, covered_
             look = look + right * (centre[0] - covered_left - visible_w / 2) * per_pixel \
                 - true_up * (centre[1] - height / 2) * per_pixel
     return look, look + back * distance
+
+
+def screen_ray(position, look_at, up, fov: float, aspect: float, u: float, v: float) -> np.ndarray:
+    """The direction of the ray through the canvas point (u, v) (0 to 1, from the top left), the
+    inverse of `project` for a camera at `position` (vertical field of view `fov`, width / height `aspect`)."""
+    pos = np.asarray(position, dtype=float)
+    forward = np.asarray(look_at, dtype=float) - pos
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, np.asarray(up, dtype=float))
+    right /= np.linalg.norm(right)
+    true_up = np.cross(right, forward)
+    t = np.tan(fov / 2)
+    return forward + (2 * u - 1) * t * aspect * right + (1 - 2 * v) * t * true_up

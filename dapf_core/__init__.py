@@ -80,24 +80,6 @@ if TYPE_CHECKING:
     from .run.planners import PLANNERS, PlanContext, Planner, RunOutput, register
     from .scenarios.bundled import DEFAULT_SCENARIO, bundled_scenario, bundled_scenarios
     from .scenarios.edit import add_square, clear_obstacles, default_square_side, free_spot, remove_obstacle, translate_obstacle
-    from .scenarios.shapes import (
-        MITRE_LIMIT,
-        add_ring,
-        default_wall_thickness,
-        delete_vertex,
-        duplicate_obstacle,
-        insert_vertex,
-        move_vertex,
-        polygon_ring,
-        rectangle_ring,
-        replace_ring,
-        ring_centroid,
-        rotated_ring,
-        scaled_ring,
-        snap_point,
-        transform_obstacle,
-        wall_ring,
-    )
     from .scenarios.families import FAMILIES, Family, family_scene
     from .scenarios.params import (
         FIELD_PRESETS,
@@ -120,6 +102,24 @@ if TYPE_CHECKING:
         scenario_from_dict,
         scenario_to_dict,
         strict_json,
+    )
+    from .scenarios.shapes import (
+        MITRE_LIMIT,
+        add_ring,
+        default_wall_thickness,
+        delete_vertex,
+        duplicate_obstacle,
+        insert_vertex,
+        move_vertex,
+        polygon_ring,
+        rectangle_ring,
+        replace_ring,
+        ring_centroid,
+        rotated_ring,
+        scaled_ring,
+        snap_point,
+        transform_obstacle,
+        wall_ring,
     )
     from .visibility.graph import GraphLayer, VisibilityGraph
 

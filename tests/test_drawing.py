@@ -155,11 +155,11 @@ def test_undo_restores_the_exact_previous_state_after_every_kind_of_edit(session
     step(lambda: s.clear_obstacles())
     step(lambda: s.generate(5, 1))
     step(lambda: s.choose_scenario("u_trap"))
-    for before, after in reversed(steps):
+    for before, _after in reversed(steps):
         assert s.undo()
         assert (s.scenario, dict(s.values), s.pruning) == before
     assert not s.undo() and view.notice == "nothing to undo"
-    for before, after in steps:
+    for _before, after in steps:
         assert s.redo()
         assert (s.scenario, dict(s.values), s.pruning) == after
     assert not s.redo()

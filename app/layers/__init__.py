@@ -15,6 +15,7 @@ from functools import partial
 from dapf_core import PLANNERS
 
 from .base import Canvas, Layer
+from .drawing import DrawingLayer
 from .graph import GraphLayer
 from .markers import MarkersLayer
 from .minima import MinimaLayer
@@ -38,6 +39,7 @@ class LayerKind:
 REGISTRY: list[LayerKind] = [
     LayerKind("obstacles", ObstaclesLayer),
     LayerKind("markers", MarkersLayer),
+    LayerKind("drawing", DrawingLayer),
     LayerKind("surface", SurfaceLayer, "potential surface"),
     *(LayerKind(p.name, partial(PathLayer, key=p.name), p.label) for p in PLANNERS),
     LayerKind("minima", MinimaLayer),
