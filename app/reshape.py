@@ -38,7 +38,7 @@ class Reshape:
         self.vertex: int | None = None  # the selected obstacle's chosen vertex (Delete vertex acts on it)
         self.transform = (0.0, 1.0)  # degrees and factor the panel shows, from `_base`
         self._base: tuple[int, Any] | None = None  # obstacle and its ring when rotate/scale began
-        self._vertex_drag: tuple[int, int] | None = None
+        self.vertex_drag: tuple[int, int] | None = None
 
 
 
@@ -102,10 +102,10 @@ class Reshape:
                 if not (0 <= index < len(self.scenario.obstacles) and 0 <= vertex < len(self.scenario.obstacles[index])):
                     return False
                 self.end_group()
-                self._vertex_drag = (index, vertex)
+                self.vertex_drag = (index, vertex)
                 self.vertex = vertex
                 return True
-            if self._vertex_drag != (index, vertex):
+            if self.vertex_drag != (index, vertex):
                 return False
             target = (float(xy[0]), float(xy[1]))
             moved = True
@@ -113,7 +113,7 @@ class Reshape:
                 scenario = self._edit(lambda: move_vertex(self.scenario, index, vertex, target), persistent=True)
                 moved = self._reshaped(scenario, index, ("vertex", index, vertex))
             if phase == "end":
-                self._vertex_drag = None
+                self.vertex_drag = None
                 self.end_group()
                 if not moved:
                     self._clear_error()

@@ -172,10 +172,20 @@ class Scene:
             self.handles[which].position = self._handle_position(which)
 
     def show_obstacles(self, scenario: Scenario, selected: int | None) -> None:
+        """Obstacles edited: those that changed (or changed selection) drawn again; while a vertex is
+        dragged its handles move in place (a handle removed under the pointer would end the drag)."""
+        before, was = self.scenario, self.selected
         self.scenario, self.selected = scenario, selected
         with self.client.atomic():
-            self.obstacles.show(scenario)
-            self.edit.redraw(scenario)
+            if before is None or before.bounds != scenario.bounds or len(before.obstacles) != len(scenario.obstacles):
+                self.obstacles.show(scenario)
+            else:
+                redraw = {k for k, (a, b) in enumerate(zip(before.obstacles, scenario.obstacles)) if a != b}
+                redraw |= {k for k in (was, selected) if k is not None and k < len(scenario.obstacles)}
+                for k in sorted(redraw):
+                    self.obstacles.draw_one(scenario, k)
+            if self._vertex_grab is None or not self.edit.move_handles(scenario):
+                self.edit.redraw(scenario)
 
     def show_selection(self, scenario: Scenario, old: int | None, new: int | None) -> None:
         self.scenario, self.selected = scenario, new

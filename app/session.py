@@ -208,11 +208,17 @@ class Session(Edits, Tools, Reshape):
         self.params = FieldParams.from_values(self.values)
         if self.view is not None:
             self.view.show_settings(self.values, self.pruning)
-        if scenario != self.scenario:
-            same_place = scenario.bounds == self.scenario.bounds
-            self._set_scenario(scenario, frame_camera=not same_place)
-        else:
+        if scenario.bounds != self.scenario.bounds:  # another scene (a load undone): drawn and framed afresh
+            self._set_scenario(scenario, frame_camera=True)
+        else:  # drawn in place, the selection kept where it still exists
+            self.scenario, self._drag_ring = scenario, None
+            if self.selected is not None and self.selected >= len(scenario.obstacles):
+                self.selected = None
+            self.selection_changed()
             if self.view is not None:
+                self.view.show_obstacles(scenario, self.selected)
+                for which in ("start", "goal"):
+                    self.view.show_endpoint(which, getattr(scenario, which), True)
                 self.view.show_origin(self.origin_label)
             self._changed()
         if self.view is not None:

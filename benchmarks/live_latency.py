@@ -1,10 +1,11 @@
 """Live latency of the visualiser: a move reaching the server -> new paths and surface sent.
 
-    python benchmarks/live_latency.py [--scenario static_scenarios/paper_n50.json] [--moves 40]
+    python benchmarks/live_latency.py [--scenario static_scenarios/paper_n50.json] [--moves 60]
 
 Serves the app on a free loopback port, connects a real headless Chromium tab, then calls the
-session's move handlers (what a drag event runs on arrival) for start and obstacle moves,
-one at a time, and times each until the session has sent that state's paths and surface.
+session's move handlers (what a drag event runs on arrival) for start, obstacle and vertex
+moves (a vertex handle's drag: start, one update, end), one at a time, and times each until
+the session has sent that state's paths and surface.
 Then sends a burst of 100 start moves in one second and counts the re-plans it caused.
 """
 
@@ -47,7 +48,7 @@ def instrument(session):
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--scenario", default=str(ROOT / "static_scenarios" / "paper_n50.json"))
-    ap.add_argument("--moves", type=int, default=40, help="timed moves (half start, half obstacle)")
+    ap.add_argument("--moves", type=int, default=60, help="timed moves (a third each: start, obstacle, vertex)")
     args = ap.parse_args()
     scenario = load_scenario(args.scenario)
     app = App(scenario, port=free_port())
@@ -57,9 +58,13 @@ def main() -> None:
             page, session = browser.open(app)
             shown, done = instrument(session)
             free = build_free_space(scenario)
-            latencies = {"start": [], "obstacle": []}
+            latencies: dict[str, list[float]] = {"start": [], "obstacle": [], "vertex": []}
             for k in range(args.moves):
-                kind = "start" if k % 2 == 0 else "obstacle"
+                kind = ("start", "obstacle", "vertex")[k % 3]
+                if kind == "vertex":  # grabbed first (as a drag's start event); the update is timed
+                    index = int(rng.integers(len(session.scenario.obstacles)))
+                    vertex = int(rng.integers(len(session.scenario.obstacles[index])))
+                    session.drag_vertex(index, vertex, "start")
                 t0 = time.perf_counter()
                 if kind == "start":
                     while True:
@@ -67,9 +72,13 @@ def main() -> None:
                         if free.point_is_free(xy):
                             break
                     ok = session.move_endpoint("start", xy)
-                else:
+                elif kind == "obstacle":
                     ok = session.move_obstacle(int(rng.integers(len(session.scenario.obstacles))), *rng.uniform(-3, 3, 2))
-                if not ok:
+                else:
+                    xy = np.asarray(session.scenario.obstacles[index][vertex]) + rng.uniform(-2, 2, 2)
+                    ok = session.drag_vertex(index, vertex, "update", xy)
+                    session.drag_vertex(index, vertex, "end", xy)
+                if not ok:  # an invalid place (a vertex through an edge, a square onto the start): not timed
                     continue
                 serial = session.serial
                 with done:
@@ -95,7 +104,7 @@ def main() -> None:
             )
     finally:
         app.stop()
-    every = np.array(latencies["start"] + latencies["obstacle"]) * 1000
+    every = np.array(latencies["start"] + latencies["obstacle"] + latencies["vertex"]) * 1000
     for kind, values in latencies.items():
         v = np.array(values) * 1000
         print(f"{kind:>8} moves: n={len(v)} median {np.median(v):.1f} ms  p95 {np.percentile(v, 95):.1f} ms  max {v.max():.1f} ms")

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from shapely.geometry import Polygon
 
+from dapf.camera import PANEL_PIXELS
 from dapf.screenshot import project_to_pixels, settled_screenshot, wait_planned
 from dapf.style import OBSTACLE_COLOR, SELECTED_COLOR
 
@@ -47,6 +48,12 @@ def looking_down(view):
     return bool(np.linalg.norm(d[:2]) < 0.01 * abs(d[2]))  # the plan preset tilts a hair (its up vector)
 
 
+def shows_current(session):
+    """The tab shows the plan of the scenario as it is now (the edit's re-plan has been drawn)."""
+    with session._lock:
+        return session.shown_scenario == session.scenario and session.shown_serial == session.serial
+
+
 def pixel_of(view, xy, z=0.0):
     """Where the scenario point `xy` at scene height `z` is on the page."""
     p = view.scene.scene_xyz(np.array([[xy[0], xy[1], z]]))
@@ -59,8 +66,9 @@ def on_canvas(page, u, v):
 
 
 def obstacle_mask(img):
+    """The obstacles' pixels (grey, or the selected one's colour) on the canvas beside the panel."""
     grey = np.abs(img - np.array(OBSTACLE_COLOR)).max(axis=2) < 30
-    return grey | colour_mask(img, SELECTED_COLOR)
+    return (grey | colour_mask(img, SELECTED_COLOR))[:, : W - PANEL_PIXELS]
 
 
 def test_a_u_drawn_with_the_wall_tool_traps_the_classic_field(empty_plan_view):
@@ -78,7 +86,7 @@ def test_a_u_drawn_with_the_wall_tool_traps_the_classic_field(empty_plan_view):
     page.get_by_text("Edit", exact=True).click()  # the panel's Edit folder, where Finish is
     page.get_by_role("button", name="Finish").click()
     assert wait_for(lambda: len(session.scenario.obstacles) == 1), "Finish added no wall"
-    wait_planned(session)
+    assert wait_for(lambda: shows_current(session), 120), "the wall was never planned"
     plans = session.last_plans
     assert_path_valid(session.scenario, plans.tight.path)
     assert not plans.classic.found  # stuck in the cup
@@ -94,25 +102,32 @@ def test_dragging_a_vertex_replans_and_undo_restores_the_picture(empty_plan_view
     wait_planned(session)
     before_scene, before_img = session.scenario, obstacle_mask(pixels(settled_screenshot(page)))
     replans = session.replans
-    handle = view.scene.edit.vertex_handles[0]
-    u, v = project_to_pixels(view.client.camera, np.array([handle.position]), W, H)[0]
-    old = np.array(session.scenario.obstacles[0][0])
+    handles = view.scene.edit.vertex_handles
+    px = project_to_pixels(view.client.camera, np.array([h.position for h in handles]), W, H)
+    centre = pixel_of(view, Polygon(session.scenario.obstacles[0]).centroid.coords[0])
+    away = [40 * (p - centre) / np.linalg.norm(p - centre) for p in px]  # outwards: the wall stays simple
+    shown = [k for k, (u, v) in enumerate(px) if on_canvas(page, u, v) and on_canvas(page, *(px[k] + away[k]))]
+    assert shown, "no vertex handle of the wall is on the canvas"
+    k = shown[0]
+    (u, v), (du, dv) = px[k], away[k]
+    old = np.array(session.scenario.obstacles[0][k])
     page.mouse.move(float(u), float(v))
     page.mouse.down()
     for step in range(1, 9):
-        page.mouse.move(float(u) - 5 * step, float(v) - 4 * step)
+        page.mouse.move(float(u + du * step / 8), float(v + dv * step / 8))
     page.mouse.up()
-    assert wait_for(lambda: session.scenario.obstacles[0][0] != tuple(old)), "the vertex did not follow"
-    wait_planned(session)
-    assert session.replans > replans and session.shown_scenario == session.scenario
-    moved = np.array(session.scenario.obstacles[0][0])
+    assert wait_for(lambda: session.scenario.obstacles[0][k] != tuple(old)), "the vertex did not follow"
+    assert wait_for(lambda: session.vertex_drag is None), "the drag never ended"
+    assert wait_for(lambda: shows_current(session), 120), "the drag was never planned"
+    assert session.error is None and session.replans > replans and session.shown_scenario == session.scenario
+    moved = np.array(session.scenario.obstacles[0][k])
     mu, mv = pixel_of(view, moved)
-    assert np.hypot(mu - (u - 40), mv - (v - 32)) < 6  # where the pointer let go (ground vs top: a few pixels)
+    assert np.hypot(mu - (u + du), mv - (v + dv)) < 6  # where the pointer let go (ground vs top: a few pixels)
     dragged_img = obstacle_mask(pixels(settled_screenshot(page)))
     page.mouse.click(5, H - 5)  # the canvas has the focus for the hotkey
     page.keyboard.press("Control+z")
     assert wait_for(lambda: session.scenario == before_scene), "Ctrl+Z did not undo the drag"
-    wait_planned(session)
+    assert wait_for(lambda: shows_current(session), 120), "the undone state was never planned"
     undone_img = obstacle_mask(pixels(settled_screenshot(page)))
 
     def changed(a, b):

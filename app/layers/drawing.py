@@ -39,6 +39,23 @@ class DrawingLayer(Nodes):
         for node in old:
             node.remove()
 
+    def _handle_points(self, scenario: Scenario, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """Scene points of obstacle k's vertex handles (on its top) and its edges' middles."""
+        ring = np.asarray(scenario.obstacles[k], float)
+        top = (FLAT_OBSTACLE_TOP if self.canvas.flat else OBSTACLE_TOP) + 0.02
+        at = self.canvas.scene_xyz(np.column_stack([ring, np.full(len(ring), top)]))
+        return at, (at + np.roll(at, -1, axis=0)) / 2
+
+    def move_handles(self, scenario: Scenario) -> bool:
+        """Move the handles drawn to the selected obstacle's vertices, if it still has as many (else False)."""
+        k = self.canvas.selected
+        if k is None or k >= len(scenario.obstacles) or len(scenario.obstacles[k]) != len(self.vertex_handles):
+            return False
+        at, mids = self._handle_points(scenario, k)
+        for handle, p in zip(self.vertex_handles + self.midpoint_handles, np.vstack([at, mids])):
+            handle.position = tuple(float(c) for c in p)
+        return True
+
     def draw(self, scenario: Scenario, plans: Plans | None) -> None:
         canvas = self.canvas
         scene = canvas.client.scene
@@ -59,10 +76,7 @@ class DrawingLayer(Nodes):
     def _handles(self, scenario: Scenario, k: int) -> None:
         canvas = self.canvas
         scene = canvas.client.scene
-        ring = np.asarray(scenario.obstacles[k], float)
-        top = (FLAT_OBSTACLE_TOP if canvas.flat else OBSTACLE_TOP) + 0.02
-        at = canvas.scene_xyz(np.column_stack([ring, np.full(len(ring), top)]))
-        mids = (at + np.roll(at, -1, axis=0)) / 2
+        at, mids = self._handle_points(scenario, k)
         chosen = canvas.vertex
         for v, p in enumerate(at):
             handle = scene.add_icosphere(canvas.unique(f"/drawing/vertex-{v}"), radius=HANDLE_RADIUS,
