@@ -292,10 +292,12 @@ class Scene(Pointer):
             self._apply_layers()
 
     def show_handles(self, visible: bool) -> None:
-        """Show or hide the drag handles of start and goal (figures hide them; markers stay)."""
+        """Show or hide the drag handles of start, goal and vertices (figures hide them; markers stay)."""
         self.handles_visible = visible
         for handle in self.handles.values():
             handle.visible = visible
+        if self.scenario is not None:
+            self.edit.redraw(self.scenario)  # and the selected obstacle's vertex handles
 
     def frame_camera(self, preset: str | None = None) -> None:
         """Frame the whole scene from a preset (style.CAMERA_PRESETS) in the canvas beside the panel."""
