@@ -141,6 +141,9 @@ def test_a_rectangle_dragged_in_the_plan_view_lands_where_it_was_dragged(empty_p
     app, page, session, view = empty_plan_view
     assert looking_down(view)
     assert session.set_tool("rectangle")
+    # The overview folds away in the same message stream that turns the box gesture on: once it
+    # is gone from under (170, 200), the client takes a drag as a box.
+    assert wait_for(lambda: on_canvas(page, 170, 200)), "the overview never folded away"
     count = len(session.scenario.obstacles)
     a, b = pixel_of(view, (560.0, 640.0)), pixel_of(view, (700.0, 520.0))
     page.mouse.move(float(a[0]), float(a[1]))
