@@ -124,6 +124,7 @@ def test_dragging_a_vertex_replans_and_undo_restores_the_picture(empty_plan_view
     mu, mv = pixel_of(view, moved)
     assert np.hypot(mu - (u + du), mv - (v + dv)) < 6  # where the pointer let go (ground vs top: a few pixels)
     dragged_img = obstacle_mask(pixels(settled_screenshot(page)))
+    moved = tuple(float(c) for c in moved)
     page.mouse.click(5, H - 5)  # the canvas has the focus for the hotkey
     page.keyboard.press("Control+z")
     assert wait_for(lambda: session.scenario == before_scene), "Ctrl+Z did not undo the drag"
@@ -135,6 +136,8 @@ def test_dragging_a_vertex_replans_and_undo_restores_the_picture(empty_plan_view
 
     assert changed(before_img, dragged_img) > 200  # the drag changed the picture ...
     assert changed(before_img, undone_img) < 0.1 * changed(before_img, dragged_img)  # ... undo put it back
+    page.keyboard.press("Control+Shift+z")
+    assert wait_for(lambda: session.scenario.obstacles[0][k] == tuple(moved)), "Ctrl+Shift+Z did not redo the drag"
 
 
 def test_a_rectangle_dragged_in_the_plan_view_lands_where_it_was_dragged(empty_plan_view):
