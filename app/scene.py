@@ -13,7 +13,7 @@ from __future__ import annotations
 import threading
 from collections.abc import Sequence
 from functools import partial
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 import viser
@@ -22,26 +22,19 @@ from dapf_core import Plans, Scenario
 
 from . import layers as layer_kinds
 from .camera import Camera
+from .layers.drawing import DrawingLayer
 from .layers.graph import GraphLayer
 from .layers.markers import MarkersLayer
 from .layers.obstacles import ObstaclesLayer
 from .layers.stack import LayerStack
+from .pointer import Pointer, SceneEvents
 from .robot import RobotMarker, robot_radius
 from .style import LABEL_HEIGHT, PATH_LIFT, SURFACE_HEIGHT
 from .surface import SurfaceGrid, drape, surface_grid
-from .world import ray_heightfield, ray_plane, scene_size, to_scenario, to_scene, world_scale
+from .world import scene_size, to_scene, world_scale
 
 
-class SceneEvents(Protocol):
-    """What the scene reports, in scenario units: the session's methods of the same names."""
-
-    def drag_endpoint(self, which: str, xy: Sequence[float]) -> bool: ...
-    def drag_obstacle(self, index: int, phase: str, dx: float = 0.0, dy: float = 0.0) -> bool: ...
-    def select(self, index: int | None) -> None: ...
-    def add_obstacle(self, center: Sequence[float] | None = None) -> bool: ...
-
-
-class Scene:
+class Scene(Pointer):
     """One tab's scene on `client`; `events` hears the pointer."""
 
     def __init__(self, client: viser.ClientHandle, events: SceneEvents):
@@ -63,11 +56,17 @@ class Scene:
         self.handles_visible = True
         self.replaying = False  # a replay of the method is on screen: the layers that step aside are hidden
         self._drag_grab: tuple[int, np.ndarray] | None = None  # obstacle and the scene point grabbed
+        self._vertex_grab: tuple[int, int, np.ndarray, np.ndarray] | None = None  # obstacle, vertex, its place, grab point
+        self.tool: str | None = None  # the active drawing tool (plain clicks go to it)
+        self.drawing: tuple[tuple[float, float], ...] = ()  # the unfinished shape's points
+        self.vertex: int | None = None  # the selected obstacle's chosen vertex
         self._pointer_lock = threading.Lock()
         self.stack = LayerStack(self, layer_kinds.REGISTRY)  # one of each registered layer, drawn alike
         self.obstacles = self.stack.get("obstacles", ObstaclesLayer)  # the layers the scene's own calls move
         self.markers = self.stack.get("markers", MarkersLayer)
+        self.edit = self.stack.get("drawing", DrawingLayer)
         client.scene.on_click(modifier="shift")(self._shift_click)
+        client.scene.on_click()(self._plain_click)
 
     def unique(self, name: str) -> str:
         """A fresh node name: drawings are replaced by new nodes under new names, the old removed."""
@@ -160,78 +159,45 @@ class Scene:
             self.handles[which].position = self._handle_position(which)
 
     def show_obstacles(self, scenario: Scenario, selected: int | None) -> None:
+        """Obstacles edited: those that changed (or changed selection) drawn again; while a vertex is
+        dragged its handles move in place (a handle removed under the pointer would end the drag)."""
+        before, was = self.scenario, self.selected
         self.scenario, self.selected = scenario, selected
         with self.client.atomic():
-            self.obstacles.show(scenario)
+            if before is None or before.bounds != scenario.bounds or len(before.obstacles) != len(scenario.obstacles):
+                self.obstacles.show(scenario)
+            else:
+                redraw = {k for k, (a, b) in enumerate(zip(before.obstacles, scenario.obstacles)) if a != b}
+                redraw |= {k for k in (was, selected) if k is not None and k < len(scenario.obstacles)}
+                for k in sorted(redraw):
+                    self.obstacles.draw_one(scenario, k)
+            if self._vertex_grab is None or not self.edit.move_handles(scenario):
+                self.edit.redraw(scenario)
 
     def show_selection(self, scenario: Scenario, old: int | None, new: int | None) -> None:
         self.scenario, self.selected = scenario, new
+        self.vertex = None
         for k in {old, new} - {None}:
             if k is not None and k < len(scenario.obstacles):
                 self.obstacles.draw_one(scenario, k)
+        self.edit.redraw(scenario)
+
+    # ---- drawing ---------------------------------------------------------------------------
+    def show_drawing(self, points: Sequence[tuple[float, float]]) -> None:
+        self.drawing = tuple(points)
+        if self.scenario is not None:
+            self.edit.redraw(self.scenario)
+
+    def show_vertex(self, vertex: int | None) -> None:
+        self.vertex = vertex
+        if self.scenario is not None:
+            self.edit.redraw(self.scenario)
 
     def show_obstacle_offset(self, index: int, dx: float, dy: float) -> None:
         """Show obstacle `index` moved by (dx, dy) scenario units while it is dragged."""
         if self.scenario is not None:
             s = world_scale(self.scenario.bounds)
             self.obstacles.offset(index, float(dx * s), float(dy * s))
-
-    # ---- the pointer -----------------------------------------------------------------------
-    def _handle_event(self, which: str, event: Any) -> None:
-        # viser runs callbacks on a thread pool: two drag events may be handled at once. Reading the
-        # handle's position and reporting it under one lock makes the last report the newest place
-        # (an older event's callback can no longer report its older position after a newer one).
-        with self._pointer_lock:
-            self._handle_moved(which, event.target.position)
-
-    def _handle_moved(self, which: str, position: Sequence[float]) -> None:
-        if self.scenario is not None:
-            self._events.drag_endpoint(which, tuple(float(v) for v in to_scenario(self.scenario.bounds, position)))
-
-    def obstacle_clicked(self, k: int, _: Any) -> None:
-        self._events.select(k)
-
-    def obstacle_dragged(self, k: int, event: Any) -> None:
-        """Drag an obstacle in the ground plane: the pointer's ray meets the grab point's height."""
-        if self.scenario is None:
-            return
-        if event.phase == "start":
-            self._drag_grab = (k, np.asarray(event.start_position, dtype=float))
-            self._events.drag_obstacle(k, "start")
-            return
-        if self._drag_grab is None or self._drag_grab[0] != k:
-            return
-        grab = self._drag_grab[1]
-        eye = np.asarray(self.client.camera.position, dtype=float)
-        end = np.asarray(event.end_position, dtype=float)
-        point = ray_plane(eye, end - eye, float(grab[2]))
-        point = end if point is None else point
-        delta = (point[:2] - grab[:2]) / world_scale(self.scenario.bounds)
-        phase = "end" if event.phase == "end" else "update"
-        if phase == "end":
-            self._drag_grab = None
-        self._events.drag_obstacle(k, phase, float(delta[0]), float(delta[1]))
-
-    def ground_point(self, origin, direction) -> tuple[float, float] | None:
-        """The scenario point a pointer ray shows: where it meets the visible surface (or the ground)."""
-        if self.scenario is None:
-            return None
-        hit = None
-        if not self.flat and self.grid is not None:
-            b = self.scenario.bounds
-            s = world_scale(b)
-            hit = ray_heightfield(origin, direction, (self.grid.xs - b[0]) * s, (self.grid.ys - b[1]) * s, self.grid.z)
-        if hit is None:
-            hit = ray_plane(origin, direction, 0.0)
-        if hit is None:
-            return None
-        xy = to_scenario(self.scenario.bounds, hit)
-        return float(xy[0]), float(xy[1])
-
-    def _shift_click(self, event: Any) -> None:
-        where = self.ground_point(event.ray_origin, event.ray_direction)
-        if where is not None:
-            self._events.add_obstacle(where)
 
     # ---- results ---------------------------------------------------------------------------
     def show_plans(self, scenario: Scenario, plans: Plans) -> None:
@@ -320,10 +286,12 @@ class Scene:
             self._apply_layers()
 
     def show_handles(self, visible: bool) -> None:
-        """Show or hide the drag handles of start and goal (figures hide them; markers stay)."""
+        """Show or hide the drag handles of start, goal and vertices (figures hide them; markers stay)."""
         self.handles_visible = visible
         for handle in self.handles.values():
             handle.visible = visible
+        if self.scenario is not None:
+            self.edit.redraw(self.scenario)  # and the selected obstacle's vertex handles
 
     def frame_camera(self, preset: str | None = None) -> None:
         """Frame the whole scene from a preset (style.CAMERA_PRESETS) in the canvas beside the panel."""

@@ -33,11 +33,14 @@ from dapf_core import (
 
 from . import scenarios
 from .edits import Edits
+from .history import History
 from .on_request import NO_SAMPLING, OnRequest, planner_options
 from .playback import Playback
 from .replanner import Replanner
+from .reshape import Reshape
 from .slots import FairSlots
 from .tabview import PlanRequest, TabView
+from .tools import Tools
 
 log = logging.getLogger("dapf.app")
 DEFAULT_TIME_LIMIT = 10.0  # seconds per planner per re-plan (`dapf serve --time-limit`)
@@ -47,7 +50,7 @@ DEFAULT_TIME_LIMIT = 10.0  # seconds per planner per re-plan (`dapf serve --time
 PLANNING_SLOTS = FairSlots(os.cpu_count() or 1)
 
 
-class Session(Edits, OnRequest):
+class Session(Edits, Tools, Reshape, OnRequest):
     """One tab: its scenario, selection, parameters, last plans and the worker that plans them.
 
     Create it, then `attach` its views (they need the session's methods as callbacks).
@@ -86,6 +89,9 @@ class Session(Edits, OnRequest):
         self._lock = threading.RLock()
         self.playback = Playback(self._show_robot)
         self.replanner: Replanner[PlanRequest, Plans] = Replanner(self._snapshot, self._plan, self._show, self._failed)
+        self.history: History[tuple] = History(self._state())  # undo / redo of every edit of this tab
+        self.init_tools()
+        self.init_reshape()
 
     # ---- life ------------------------------------------------------------------------------
     def attach(self, view: TabView) -> None:
@@ -94,6 +100,8 @@ class Session(Edits, OnRequest):
             self.view = view
             view.show_settings(self.values, self.pruning)
             self._set_scenario(self.scenario, frame_camera=True)
+            self.history.reset(self._state())
+            view.show_history(False, False)
 
     def close(self) -> None:
         self.closed = True
@@ -111,6 +119,7 @@ class Session(Edits, OnRequest):
             if self.view is not None:
                 self.view.show_settings(self.values, self.pruning)
             self._set_scenario(scenario, frame_camera)
+            self._record()
 
     def _set_scenario(self, scenario: Scenario, frame_camera: bool) -> None:
         self.scenario = scenario
@@ -122,6 +131,7 @@ class Session(Edits, OnRequest):
         if self.view is not None:
             self.view.show_scenario(scenario, None, frame_camera)
             self.view.show_origin(self.origin_label)
+        self.selection_changed()
         self._changed()
 
     @property
@@ -143,6 +153,7 @@ class Session(Edits, OnRequest):
                 if self.view is not None:
                     self.view.show_settings(self.values, self.pruning)
             self._set_scenario(scenario, frame_camera=False)
+            self._record()
 
     def load_with(self, loader: scenarios.Loader, origin: str | None = None) -> bool:
         """Show the scenario `loader` returns (a file, a generated scene); its error keeps the current one."""
@@ -189,7 +200,60 @@ class Session(Edits, OnRequest):
             self.values = {k: v for k, v in values.items() if v is not None}
             self.params, self.pruning = params, option
             self._changed()
+            self._record()
             return True
+
+    # ---- undo ------------------------------------------------------------------------------
+    def _state(self) -> tuple:
+        """What an undo step restores: the scenario, the parameters and where the scenario came from."""
+        return (self.scenario, tuple(sorted(self.values.items())), self.pruning, self.origin, self.original, self.edited)
+
+    def _record(self, group: Any = None) -> None:
+        """The state changed validly: the one before it becomes an undo step (a `group` of events: one step)."""
+        self.history.record(self._state(), group)
+        if self.view is not None:
+            self.view.show_history(self.history.can_undo, self.history.can_redo)
+
+    def end_group(self) -> None:
+        """A drag or a slider let go: the next change is an undo step of its own."""
+        with self._lock:
+            self.history.close_group()
+
+    def undo(self) -> bool:
+        """Back to the state before the last edit (an unfinished drawing loses its last point first)."""
+        with self._lock:
+            if self.drop_last_point():
+                return True
+            return self._restore(self.history.undo(), "nothing to undo")
+
+    def redo(self) -> bool:
+        with self._lock:
+            return self._restore(self.history.redo(), "nothing to redo")
+
+    def _restore(self, state: tuple | None, empty: str) -> bool:
+        if state is None:
+            return self._refuse(empty)
+        scenario, values, pruning, self.origin, self.original, self.edited = state
+        self.values, self.pruning = dict(values), pruning
+        self.params = FieldParams.from_values(self.values)
+        if self.view is not None:
+            self.view.show_settings(self.values, self.pruning)
+        if scenario.bounds != self.scenario.bounds:  # another scene (a load undone): drawn and framed afresh
+            self._set_scenario(scenario, frame_camera=True)
+        else:  # drawn in place, the selection kept where it still exists
+            self.scenario, self._drag_ring = scenario, None
+            if self.selected is not None and self.selected >= len(scenario.obstacles):
+                self.selected = None
+            self.selection_changed()
+            if self.view is not None:
+                self.view.show_obstacles(scenario, self.selected)
+                for which in ("start", "goal"):
+                    self.view.show_endpoint(which, getattr(scenario, which), True)
+                self.view.show_origin(self.origin_label)
+            self._changed()
+        if self.view is not None:
+            self.view.show_history(self.history.can_undo, self.history.can_redo)
+        return True
 
     # ---- the re-plan cycle -----------------------------------------------------------------
     def _clear_error(self) -> None:
@@ -199,13 +263,14 @@ class Session(Edits, OnRequest):
             if self.view is not None:
                 self.view.show_error(None)
 
-    def _edited(self) -> None:
-        """The scenario was edited: its choice says so (once)."""
+    def _edited(self, group: Any = None) -> None:
+        """The scenario was edited: its choice says so (once), the edit is an undo step (of `group`)."""
         if not self.edited:
             self.edited = True
             if self.view is not None:
                 self.view.show_origin(self.origin_label)
         self._changed()
+        self._record(group)
 
     def _changed(self) -> None:
         """The state changed validly: the error goes, a replay ends, a re-plan of the newest state is due."""

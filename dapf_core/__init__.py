@@ -42,6 +42,9 @@ _MODULES = {
                            "scenario_from_dict", "scenario_to_dict", "with_robot_radius"),
     "scenarios.edit": ("translate_obstacle", "remove_obstacle", "clear_obstacles", "add_square", "default_square_side",
                        "free_spot"),
+    "scenarios.shapes": ("MITRE_LIMIT", "add_ring", "default_wall_thickness", "delete_vertex", "duplicate_obstacle",
+                         "insert_vertex", "move_vertex", "polygon_ring", "rectangle_ring", "replace_ring",
+                         "ring_centroid", "rotated_ring", "scaled_ring", "snap_point", "transform_obstacle", "wall_ring"),
     "scenarios.random": ("random_scenario", "placement_problem"),
     "scenarios.families": ("FAMILIES", "Family", "family_scene"),
     "scenarios.bundled": ("bundled_scenarios", "bundled_scenario", "DEFAULT_SCENARIO"),
@@ -60,17 +63,20 @@ _RENAMED = {"prepare_compiled": "prepare", "available_planners": "available", "S
             "SCEN_REPORT_NAME": "REPORT_NAME"}  # public name -> the module's own name
 __all__ = [  # the public names: every key of _EXPORTS and the version (tests/test_plan.py checks)
     "Budget", "CSV_NAME", "DEFAULT_SCENARIO", "DescentTrace", "Escape", "FAMILIES", "FIELD_PRESETS", "Family",
-    "Field", "FieldParams", "FieldPreset", "FreeSpace", "GraphLayer", "MapError", "MapOptions", "ON_REQUEST",
-    "OccupancyGrid", "PLANNERS", "PLANNER_NAMES", "PRUNING_OPTIONS", "ParameterError", "PlanCache", "PlanContext",
-    "PlanResult", "Planner", "Plans", "Pruning", "REPORT_NAME", "RunOutput", "SCEN_CSV_NAME", "SCEN_REPORT_NAME",
-    "SCEN_SUFFIX", "SamplingOptions", "Scenario", "ScenarioError", "TimeLimitReached", "VisibilityGraph",
-    "__version__", "add_square", "all_names", "available_planners", "build_free_space", "bundled_scenario",
-    "bundled_scenarios", "check_parameter", "check_pruning", "clear_obstacles", "compute_field",
-    "default_square_side", "dump_scenario", "family_scene", "found_path", "free_spot", "grid_scenario",
-    "is_map_file", "load_map", "load_scenario", "map_scenario", "not_found", "parse_scenario", "placement_problem",
-    "plan", "planners_problem", "prepare_compiled", "random_scenario", "register", "remove_obstacle", "run_bench",
-    "run_scen_bench", "save_scenario", "scen_scenarios", "scenario_from_dict", "scenario_to_dict", "strict_json",
-    "translate_obstacle", "with_robot_radius",
+    "Field", "FieldParams", "FieldPreset", "FreeSpace", "GraphLayer", "MITRE_LIMIT", "MapError", "MapOptions",
+    "ON_REQUEST", "OccupancyGrid", "PLANNERS", "PLANNER_NAMES", "PRUNING_OPTIONS", "ParameterError", "PlanCache",
+    "PlanContext", "PlanResult", "Planner", "Plans", "Pruning", "REPORT_NAME", "RunOutput", "SCEN_CSV_NAME",
+    "SCEN_REPORT_NAME", "SCEN_SUFFIX", "SamplingOptions", "Scenario", "ScenarioError", "TimeLimitReached",
+    "VisibilityGraph", "__version__", "add_ring", "add_square", "all_names", "available_planners",
+    "build_free_space", "bundled_scenario", "bundled_scenarios", "check_parameter", "check_pruning",
+    "clear_obstacles", "compute_field", "default_square_side", "default_wall_thickness", "delete_vertex",
+    "dump_scenario", "duplicate_obstacle", "family_scene", "found_path", "free_spot", "grid_scenario",
+    "insert_vertex", "is_map_file", "load_map", "load_scenario", "map_scenario", "move_vertex", "not_found",
+    "parse_scenario", "placement_problem", "plan", "planners_problem", "polygon_ring", "prepare_compiled",
+    "random_scenario", "rectangle_ring", "register", "remove_obstacle", "replace_ring", "ring_centroid",
+    "rotated_ring", "run_bench", "run_scen_bench", "save_scenario", "scaled_ring", "scen_scenarios",
+    "scenario_from_dict", "scenario_to_dict", "snap_point", "strict_json", "transform_obstacle",
+    "translate_obstacle", "wall_ring", "with_robot_radius",
 ]
 
 if TYPE_CHECKING:
@@ -124,6 +130,24 @@ if TYPE_CHECKING:
         scenario_from_dict,
         scenario_to_dict,
         with_robot_radius,
+    )
+    from .scenarios.shapes import (
+        MITRE_LIMIT,
+        add_ring,
+        default_wall_thickness,
+        delete_vertex,
+        duplicate_obstacle,
+        insert_vertex,
+        move_vertex,
+        polygon_ring,
+        rectangle_ring,
+        replace_ring,
+        ring_centroid,
+        rotated_ring,
+        scaled_ring,
+        snap_point,
+        transform_obstacle,
+        wall_ring,
     )
     from .visibility.graph import GraphLayer, VisibilityGraph
 

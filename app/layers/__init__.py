@@ -15,6 +15,7 @@ from functools import partial
 from dapf_core import ON_REQUEST, PLANNERS, planners_problem
 
 from .base import Canvas, Layer
+from .drawing import DrawingLayer
 from .graph import GraphLayer
 from .markers import MarkersLayer
 from .minima import MinimaLayer
@@ -41,6 +42,7 @@ class LayerKind:
 REGISTRY: list[LayerKind] = [
     LayerKind("obstacles", ObstaclesLayer),
     LayerKind("markers", MarkersLayer),
+    LayerKind("drawing", DrawingLayer),
     LayerKind("surface", SurfaceLayer, "potential surface"),
     *(LayerKind(p.name, partial(PathLayer, key=p.name), p.label) for p in PLANNERS),
     LayerKind("space", SpaceLayer, "configuration space (obstacles grown by the robot radius)"),
