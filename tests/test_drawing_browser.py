@@ -7,11 +7,11 @@ import pytest
 from shapely.geometry import Polygon
 
 from dapf.camera import PANEL_PIXELS
-from dapf.screenshot import project_to_pixels, settled_screenshot, wait_planned
+from dapf.screenshot import settled_screenshot, wait_planned
 from dapf.style import OBSTACLE_COLOR, SELECTED_COLOR
 
 from .conftest import assert_path_valid, served_in_browser
-from .pixels import colour_mask, pixels
+from .pixels import colour_mask, pixels, project_to_pixels
 
 pytestmark = pytest.mark.browser
 W, H = 1100, 700

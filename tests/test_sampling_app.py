@@ -229,9 +229,9 @@ def test_the_stats_give_clearance_and_say_not_found_within_the_budget():
 
 @pytest.mark.browser
 def test_ticking_the_voronoi_layer_in_the_browser_draws_its_path():
-    from dapf.screenshot import project_to_pixels, settled_screenshot, wait_planned
+    from dapf.screenshot import settled_screenshot, wait_planned
 
-    from .pixels import pixels
+    from .pixels import pixels, project_to_pixels
 
     width, height = 1000, 700
     with served_in_browser("u_trap", width, height) as (app, page, session):
