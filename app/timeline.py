@@ -1,7 +1,7 @@
 """The replay's timeline: a traced plan cut into events, and what the picture shows after any of them.
 
 Events, in order: each step of the classic field's walk (the textbook method, to where it
-stops; when asked for), each node taken by the descent from the start, then by the descent
+stops; unless left out), each node taken by the descent from the start, then by the descent
 from the goal (when it ran), each sight line of the pruning (Fig. 4: from a kept waypoint to
 the farthest point of the raw path it sees), each pass of the tightening, and the end.
 `Timeline.at(k)` says what is on screen once k events are done. Pure: no viser, so it is
@@ -63,9 +63,9 @@ class Frame:
 
 class Timeline:
     """The events of one traced plan (`plans.dapf.traces`; a plan without traces has none), led
-    by the classic field's walk when `classic`."""
+    by the classic field's walk (unless not `classic`: the replay without the classic layer)."""
 
-    def __init__(self, plans: Plans, classic: bool = False):
+    def __init__(self, plans: Plans, classic: bool = True):
         self.plans = plans
         self.traces: dict[str, DescentTrace] = {t.source: t for t in plans.dapf.traces}
         self.pruned = plans.pruned.path if plans.pruned.found else np.zeros((0, 2))

@@ -24,7 +24,7 @@ def u_trap():
 
 def test_the_timeline_is_the_descents_then_the_pruning_then_the_tightening(u_trap):
     _, plans = u_trap
-    t = Timeline(plans)
+    t = Timeline(plans, classic=False)  # DAPF's own events (the classic walk's phase: below)
     start, goal = (next(x for x in plans.dapf.traces if x.source == s) for s in ("start", "goal"))
     segments = len(plans.pruned.path) - 1
     assert [p for p, _ in t.phases] == ["start", "goal", "prune", "tighten", "done"]
@@ -56,7 +56,7 @@ def test_the_timeline_is_the_descents_then_the_pruning_then_the_tightening(u_tra
 
 def test_the_narration_announces_each_minimum_while_the_basin_fills(u_trap):
     _, plans = u_trap
-    t = Timeline(plans)
+    t = Timeline(plans, classic=False)
     start = next(x for x in plans.dapf.traces if x.source == "start")
     e = start.escapes[0]
     before = t.at(e.step)  # the walk has not yet had to climb
@@ -76,7 +76,7 @@ def test_the_narration_announces_each_minimum_while_the_basin_fills(u_trap):
 
 def test_the_replay_frames_follow_its_pace_and_end_on_the_result(u_trap):
     _, plans = u_trap
-    t = Timeline(plans)
+    t = Timeline(plans, classic=False)
     frames = t.frames(24)
     assert len(frames) == 24 and frames[0] == 0 and frames[-1] == t.total
     assert all(a < b for a, b in zip(frames[:-1], frames[1:]))
@@ -176,7 +176,7 @@ def test_each_descent_holds_its_arrival_and_an_open_scene_says_what_did_not_happ
     from dapf.timeline import HOLD_SECONDS
 
     _, plans = u_trap
-    t = Timeline(plans)
+    t = Timeline(plans, classic=False)
     start = t.phases[0][1]
     assert t.seconds_per_event(start) == HOLD_SECONDS  # "reached the goal" stays readable
     assert t.seconds_per_event(start - 1) < 0.1 and t.seconds_per_event(start + 1) < 0.1
@@ -189,7 +189,7 @@ def test_each_descent_holds_its_arrival_and_an_open_scene_says_what_did_not_happ
 
 def test_the_classic_phase_walks_the_classic_path_to_where_it_stops(u_trap):
     _, plans = u_trap
-    t = Timeline(plans, classic=True)
+    t = Timeline(plans)  # the replay's default: the classic walk first
     walk = np.asarray(plans.classic.stats["walk"])
     steps = len(walk) - 1
     assert t.phases[0] == ("classic", steps) and [p for p, _ in t.phases[1:3]] == ["start", "goal"]
@@ -203,4 +203,4 @@ def test_the_classic_phase_walks_the_classic_path_to_where_it_stops(u_trap):
     after = t.at(steps + 1)  # then DAPF descends the same field, the classic walk staying drawn
     assert after.phase == "start" and after.classic_steps == steps + 1 and after.steps["start"] == 1
     assert t.seconds_per_event(steps) == HOLD_SECONDS  # the stuck walk holds before DAPF starts
-    assert Timeline(plans).phases[0][0] == "start"  # without it, the replay starts with DAPF
+    assert Timeline(plans, classic=False).phases[0][0] == "start"  # without it, the replay starts with DAPF

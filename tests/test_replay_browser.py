@@ -167,3 +167,48 @@ def test_the_replay_follows_the_view_and_the_layers(replaying):
     assert "raw-start" not in view.replay_layer.lines  # its layer is off: no raw path
     view.show_layers(["surface", "dapf"])
     assert "raw-start" in view.replay_layer.lines
+
+
+def test_the_classic_walk_is_drawn_step_by_step_to_where_it_is_stuck(replaying):
+    """With the classic layer shown the replay starts with the classic field's walk: after k
+    steps its line is the walk's first k + 1 points on screen (none of the rest), then the
+    point where it stopped is marked "stuck: no lower neighbour"."""
+    from dapf.screenshot import project_to_pixels
+
+    page, session, view = replaying
+    session_of[id(view)] = session
+    view.end_replay()
+    view.show_layers(["classic"])  # on white: the viridis sheet has the classic path's yellow
+    assert session.replay()
+    view.replay_clock.pause()
+    walk = view.timeline.classic_walk
+    steps = len(walk) - 1
+    assert view.timeline.phases[0] == ("classic", steps) and steps >= 10
+    x, y = session.last_plans.classic.stats["stuck_at"]
+    np.testing.assert_allclose(walk[-1], (x, y))
+    counts = []
+    for k in (steps // 3, steps):
+        img = shown_at(page, view, k)
+        frame = view.frame_shown
+        assert frame.phase == "classic" and frame.classic_steps == k + 1
+        np.testing.assert_array_equal(view.replay_layer.lines["classic"][0], walk[: k + 1])
+        mask = colour_mask(img, COLORS["classic"])
+        mask[-90:, :90] = False  # the axes' gizmo has a yellow centre
+        ys, xs = np.nonzero(mask)
+        here = np.column_stack([xs, ys]).astype(float)
+        drawn = project_to_pixels(view.client.camera, view.path_points("classic", walk[: k + 1]), W, H)
+        near = distance_to_polyline(here, drawn) < 8
+        assert len(xs) > 30 and near.mean() > 0.85, f"step {k}: {near.mean():.0%} of the yellow lies on the walk so far"
+        if k < steps:  # the walk's last stretch is not drawn yet
+            rest = project_to_pixels(view.client.camera, view.path_points("classic", walk[k + 3:]), W, H)
+            far = distance_to_polyline(here, rest) > 8 + distance_to_polyline(here, drawn)
+            assert far.mean() > 0.5 or len(walk) - k < 6
+            assert not view.replay_layer.stuck and view.replay_layer.walker is not None
+        counts.append(len(xs))
+    assert counts[1] > counts[0]
+    assert view.replay_layer.stuck and view.replay_layer.walker is None
+    assert "no lower neighbour" in view.frame_shown.text
+    assert view.replay_layer.stuck[1].text == "stuck: no lower neighbour"
+    view.replay_clock.seek(steps + 1)  # then DAPF descends the same field, the walk staying drawn
+    assert view.frame_shown.phase == "start" and "classic" in view.replay_layer.lines
+    view.end_replay()

@@ -1,6 +1,7 @@
 """The replay layer: the method replayed on the surface, one `Frame` of a Timeline at a time.
 
-It draws the cells each descent has taken tinted on the surface, the frontier, the current
+It draws the classic field's walk point by point to where it stops (marked "stuck" when it
+does), the cells each descent has taken tinted on the surface, the frontier, the current
 node, each escaped minimum and the rim it spilled over, then the raw paths, the pruning's sight
 lines and the tight path (each only while its planner's layer is shown). Cells go out in blocks
 of point clouds: a step changes one small block, never one node per cell, and never the whole set.
@@ -56,6 +57,8 @@ class ReplayLayer:
         self.frontier: Any = None
         self.current: Any = None
         self.anchor: Any = None  # the pruning's current waypoint
+        self.walker: Any = None  # the classic walk's current point, while it walks
+        self.stuck: list[Any] = []  # the classic walk's end marker and its label, once it is stuck
         self.marks: dict[tuple[str, int, str], list[Any]] = {}  # (descent, minimum, "at"/"spill") -> nodes
         self.lines: dict[str, tuple[Any, list[Any]]] = {}  # what a line shows -> (its key, its nodes)
         self.sent_points = 0  # cell and frontier points sent (the benchmark reads it)
@@ -75,14 +78,15 @@ class ReplayLayer:
             for blocks in self.blocks.values():
                 for handle, _, _ in blocks:
                     handle.remove()
-            for handle in [self.frontier, self.current, self.anchor]:
+            for handle in [self.frontier, self.current, self.anchor, self.walker]:
                 if handle is not None:
                     handle.remove()
-            for nodes in [*self.marks.values(), *(n for _, n in self.lines.values())]:
+            for nodes in [*self.marks.values(), *(n for _, n in self.lines.values()), self.stuck]:
                 for handle in nodes:
                     handle.remove()
         self.blocks, self.cells, self.block, self.marks, self.lines, self.raw = {}, {}, {}, {}, {}, {}
-        self.frontier = self.current = self.anchor = None
+        self.frontier = self.current = self.anchor = self.walker = None
+        self.stuck = []
         self.timeline = None
 
     # ---- the layer protocol (a replay shows while loaded; `clear` ends it) ---------------------
@@ -103,19 +107,20 @@ class ReplayLayer:
 
     def marks_changed(self) -> None:
         """Drop the minima's markers (the next `show` draws them again, e.g. at a new label size)."""
-        for nodes in self.marks.values():
+        for nodes in [*self.marks.values(), self.stuck]:
             for handle in nodes:
                 handle.remove()
-        self.marks = {}
+        self.marks, self.stuck = {}, []
 
     # ---- one frame ---------------------------------------------------------------------------
-    def show(self, frame: Frame, layers: Collection[str] = ("dapf", "pruned", "tight")) -> None:
+    def show(self, frame: Frame, layers: Collection[str] = ("classic", "dapf", "pruned", "tight")) -> None:
         """Draw `frame`; the paths among them only where their planner's layer is shown. After
         the descents their cells fade; at the end only the faded cells stay under the picture."""
         timeline = self.timeline
         if timeline is None:
             return
         with self.client.atomic():
+            self._classic(frame, "classic" in layers)
             for source, steps in frame.steps.items():
                 self._tint(source, steps, dim=frame.current is None)
                 self._escapes(source, steps if not frame.final else 0)
@@ -184,6 +189,39 @@ class ReplayLayer:
                                                            color=ROBOT_COLOR, position=_xyz(here))
         else:
             self.current.position = _xyz(here)
+
+    def _classic(self, frame: Frame, shown: bool) -> None:
+        """The classic walk's first `frame.classic_steps` points as its line, its current point
+        while it walks, and where it stopped ("stuck: no lower neighbour") once it has."""
+        timeline = self.timeline
+        assert timeline is not None
+        walk = timeline.classic_walk
+        steps = frame.classic_steps if shown and not frame.final else 0
+        self._line("classic", "classic", walk[:steps] if steps >= 2 else None)
+        walking = steps >= 1 and frame.phase == "classic" and steps < len(walk)
+        here = _xyz(self.geometry.surface_xyz(walk[steps - 1: steps], 0.13)[0]) if walking else None
+        if here is None and self.walker is not None:
+            self.walker.remove()
+            self.walker = None
+        elif here is not None and self.walker is None:
+            self.walker = self.client.scene.add_icosphere(self.geometry.unique("/replay/classic-walker"), radius=0.12,
+                                                          color=ROBOT_COLOR, position=here)
+        elif here is not None:
+            self.walker.position = here
+        stuck = steps >= 2 and steps == len(walk) and not timeline.plans.classic.found
+        if stuck and not self.stuck:
+            p = self.geometry.surface_xyz(walk[-1:], 0.06)[0]
+            scene = self.client.scene
+            self.stuck = [
+                scene.add_icosphere(self.geometry.unique("/replay/classic-stuck"), radius=0.13, color=COLORS["classic"],
+                                    position=_xyz(p)),
+                scene.add_label(self.geometry.unique("/replay/classic-stuck-label"), "stuck: no lower neighbour",
+                                position=_xyz(p + [0.0, 0.0, -0.05]), anchor="top-right", font_screen_scale=self.label_scale),
+            ]
+        elif not stuck and self.stuck:
+            for handle in self.stuck:
+                handle.remove()
+            self.stuck = []
 
     def _anchor(self, point: np.ndarray | None) -> None:
         """The pruning's current waypoint: where the sight line being examined starts."""
