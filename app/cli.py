@@ -121,7 +121,7 @@ def _serve(args: argparse.Namespace) -> int:
         return _error(f"--time-limit: must be a positive number of seconds, got {args.time_limit}")
     from .server import serve
 
-    return serve(args.scenario, host=args.host, port=args.port, time_limit=args.time_limit)
+    return serve(args.scenario, host=args.host, port=args.port, time_limit=args.time_limit, lesson_name=args.lesson)
 
 
 # ---- dapf shot -------------------------------------------------------------------------------
@@ -286,6 +286,8 @@ def build_parser() -> argparse.ArgumentParser:
     serve_cmd.add_argument("--host", default="127.0.0.1", help="interface to bind; anything but loopback exposes the app")
     serve_cmd.add_argument("--port", type=int, default=8080, help="port (the next free one if taken)")
     serve_cmd.add_argument("--time-limit", type=float, default=10.0, help="seconds each planner may take per re-plan")
+    serve_cmd.add_argument("--lesson", default=None, metavar="NAME|FILE",
+                           help="open every tab on a lesson's first step (bundled: potential-fields)")
     serve_cmd.set_defaults(run=_serve)
 
     shot_cmd = sub.add_parser("shot", help="render scenarios in headless Chromium to PNG", formatter_class=fmt,

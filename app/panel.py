@@ -60,6 +60,17 @@ class ReplayControls(Protocol):
     def replay_end(self) -> None: ...
 
 
+class LessonControls(Protocol):
+    """The Lesson folder's controls (a LessonGuide): choose a lesson, Back/Next, leave it."""
+
+    def choose(self, name: str) -> bool: ...
+    def step(self, delta: int) -> None: ...
+    def leave(self) -> None: ...
+
+
+NO_LESSON = "(no lesson)"
+
+
 def _set(widget: Any, value: Any) -> None:
     """Set a widget's value (viser's handle classes declare `value` read-only to type checkers)."""
     widget.value = value
@@ -87,11 +98,19 @@ class Panel:
 
     def __init__(self, gui: viser.GuiApi, events: PanelEvents, scenario_names: Sequence[str],
                  on_layers: Callable[[list[str]], None], on_camera: Callable[[str], None],
-                 on_presentation: Callable[[bool], None], replay: ReplayControls):
+                 on_presentation: Callable[[bool], None], replay: ReplayControls,
+                 lesson: LessonControls | None = None, lesson_names: Sequence[str] = ()):
         self._events = events
         self._on_layers = on_layers
         self.names = list(scenario_names) or ["(none)"]
         self.scale = 1.0  # text size: 1 normally, larger in presentation mode
+        with gui.add_folder("Lesson"):  # first: what a lecturer reaches for
+            self.lesson_choice = gui.add_dropdown("Lesson", [NO_LESSON, *lesson_names], initial_value=NO_LESSON)
+            self.lesson_buttons = gui.add_button_group("Step", ["Back", "Next"])
+            self.lesson_step = gui.add_markdown("")
+            if lesson is not None:
+                self.lesson_choice.on_update(_by_user(lambda: self._lesson_chosen(lesson)))
+                self.lesson_buttons.on_click(lambda event: lesson.step(-1 if event.target.value == "Back" else 1))
         self.status = gui.add_markdown("")
         self.camera = gui.add_button_group("View", ["Oblique", "Plan", "Fit"])
         self.camera.on_click(lambda event: on_camera(str(event.target.value).lower()))
@@ -174,6 +193,12 @@ class Panel:
     def visible_layers(self) -> list[str]:
         return [name for name, box in self.layers.items() if box.value]
 
+    def _lesson_chosen(self, lesson: LessonControls) -> None:
+        if self.lesson_choice.value == NO_LESSON:
+            lesson.leave()
+        else:
+            lesson.choose(str(self.lesson_choice.value))
+
     def _play_key(self) -> str:
         return next(k for k, label in LABELS.items() if label == self.play_path.value)
 
@@ -200,6 +225,15 @@ class Panel:
         if tuple(self.scenario_choice.options) != tuple(options):
             self.scenario_choice.options = options
         _set(self.scenario_choice, label)
+
+    def show_lesson(self, name: str | None, index: int, total: int, title: str = "") -> None:
+        """The lesson chosen and its step number ("step 3 of 8"); None: no lesson."""
+        options = tuple(self.lesson_choice.options)
+        shown = name if name is not None else NO_LESSON
+        if shown not in options:
+            self.lesson_choice.options = [*options, shown]
+        _set(self.lesson_choice, shown)
+        self.lesson_step.content = "" if name is None else f"**{html.escape(title)}**  \nstep {index + 1} of {total}"
 
     def show_endpoint(self, which: str, xy: tuple[float, float]) -> None:
         """Show a place to two decimals (a dragged handle lands anywhere: 29.1458416... is noise)."""

@@ -14,8 +14,10 @@ import viser
 from dapf_core import Plans, Pruning, Scenario
 
 from .camera import PANEL_PIXELS
+from .caption import Caption
 from .layers.replay import ReplayLayer
-from .panel import Panel, PanelEvents
+from .lesson import Lesson
+from .panel import LessonControls, Panel, PanelEvents
 from .replay import ReplayClock
 from .scene import Scene, SceneEvents
 from .style import legend_html, replay_legend_html
@@ -59,12 +61,15 @@ def overlay_html(scenario: Scenario, potential_range, scale: float,
 class VisualTab:
     """The panel, the scene and the overlay of one client; `events` (the session) hears them."""
 
-    def __init__(self, client: viser.ClientHandle, events: TabEvents, scenario_names: Sequence[str]):
+    def __init__(self, client: viser.ClientHandle, events: TabEvents, scenario_names: Sequence[str],
+                 lesson: LessonControls | None = None, lesson_names: Sequence[str] = ()):
         self.client = client
         self._lock = threading.RLock()
         self.scene = Scene(client, events)
         self.panel = Panel(client.gui, events, scenario_names, on_layers=self.show_layers,
-                           on_camera=self.frame, on_presentation=self.present, replay=self)
+                           on_camera=self.frame, on_presentation=self.present, replay=self,
+                           lesson=lesson, lesson_names=lesson_names)
+        self.caption = Caption(client.gui)
         self.overlay = client.gui.add_panel()
         with self.overlay.add_tab("Overview"):
             self.overlay_text = client.gui.add_html("")
@@ -98,6 +103,7 @@ class VisualTab:
         self.overlay.float(x=12, y=12, width=int(OVERVIEW_WIDTH * scale))
         self.scene.camera.overview_pixels = int(OVERVIEW_WIDTH * scale) + 24
         self.replay_layer.label_scale = 1.2 * scale
+        self.caption.rescale(scale)
         self._refresh_text()
         if self.frame_shown is not None:  # the narration and the markers' labels at the new size
             self.panel.show_replay_frame(self.frame_shown.done, self.frame_shown.text)
@@ -130,10 +136,21 @@ class VisualTab:
         if self.plans is not None:
             self.panel.show_stats(self.plans, self.scene.potential_range)
 
+    @_locked
+    def show_lesson(self, lesson: Lesson | None, index: int) -> None:
+        """A lesson's step: its number in the panel and its caption large on the canvas (None: no lesson)."""
+        if lesson is None:
+            self.panel.show_lesson(None, -1, 0)
+            self.caption.show(None)
+            return
+        self.panel.show_lesson(lesson.name, index, len(lesson.steps), lesson.title)
+        self.caption.show(lesson.steps[index].caption, f"{index + 1} / {len(lesson.steps)}")
+
     # ---- the replay (its clock calls back from its own thread: no view lock held around it) --
-    def show_replay(self, scenario: Scenario, plans: Plans) -> None:
-        """Replay a traced plan of the state on screen, from its first step, playing."""
-        timeline = Timeline(plans)
+    def show_replay(self, scenario: Scenario, plans: Plans, play: bool = True) -> None:
+        """Replay a traced plan of the state on screen, from its first step, playing (unless not
+        `play`); the classic field's walk comes first while its layer is shown."""
+        timeline = Timeline(plans, classic="classic" in self.scene.layers)
         self.replay_clock.load(None)
         with self._lock:
             self.timeline = timeline
@@ -143,7 +160,8 @@ class VisualTab:
             self.panel.show_replay(timeline.total)
         self.replay_clock.load(timeline)
         self.replay_clock.seek(0)
-        self.replay_clock.play()
+        if play:
+            self.replay_clock.play()
 
     def end_replay(self) -> None:
         """Back to the plan's own drawing."""

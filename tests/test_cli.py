@@ -83,7 +83,9 @@ def test_serve_refuses_bad_options_and_files_before_starting(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text("[1, 2")
     for args, fragment in ((["serve", str(bad)], "not valid JSON"), (["serve", "--port", "0"], "--port"),
-                           (["serve", "--time-limit", "-3"], "--time-limit")):
+                           (["serve", "--time-limit", "-3"], "--time-limit"),
+                           (["serve", "--lesson", "no-such-lesson"], "no bundled lesson of that name"),
+                           (["serve", "--lesson", str(bad)], "bad.json")):
         out = run(*args)
         assert out.returncode == 2 and out.stderr.strip().count("\n") == 0 and fragment in out.stderr, out.stderr
 

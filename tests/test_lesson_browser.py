@@ -1,0 +1,104 @@
+"""The bundled lesson in the real web client (headless Chromium, marked browser): Next advances it
+through every step, and each step's caption, layers, camera and replay position reach the page."""
+
+import os
+import time
+
+import numpy as np
+import pytest
+
+from dapf.guide import replay_position
+from dapf.lesson import load_lesson
+from dapf.style import CAMERA_PRESETS
+
+pytestmark = pytest.mark.browser
+W, H = 1280, 800
+
+
+def until(condition, timeout=150.0, what="the state"):
+    """Wait for `condition()` to hold (polling a state, never a blind sleep)."""
+    deadline = time.time() + timeout
+    while not condition():
+        if time.time() > deadline:
+            raise AssertionError(f"{what} never came")
+        time.sleep(0.05)
+
+
+@pytest.fixture(scope="module")
+def lesson_tab():
+    from dapf.browser import Browser, browser_problem, free_port
+    from dapf.server import App
+
+    problem = browser_problem()
+    if problem:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"BROWSER MISSING ON CI: {problem}")
+        pytest.skip(f"BROWSER TESTS SKIPPED: {problem}")
+    lesson = load_lesson("potential-fields")
+    app = App(lesson.steps[0].scenario, port=free_port(), lesson=lesson)
+    browser = Browser()
+    try:
+        page, session = browser.open(app, W, H)
+        yield lesson, app, page, session
+    finally:
+        browser.close()
+        app.stop()
+
+
+def camera_direction(client):
+    """The direction towards the camera as the client last reported it (unit vector)."""
+    d = np.asarray(client.camera.position, dtype=float) - np.asarray(client.camera.look_at, dtype=float)
+    return d / np.linalg.norm(d)
+
+
+def test_next_walks_the_lesson_through_every_step_on_the_client(lesson_tab):
+    lesson, app, page, session = lesson_tab
+    guide, tab = app.guide_of(session), app.tab_of(session)
+    seconds = []
+    for k, step in enumerate(lesson.steps):
+        if k:
+            page.get_by_role("button", name="Next", exact=True).click()  # the lecturer's click
+        until(lambda k=k: guide.applied == k, what=f"step {k + 1} applied")
+        seconds.append(guide.seconds)
+        # The caption, large on the canvas, with its step counter.
+        box = page.wait_for_selector(f"[data-dapf-caption='{k + 1} / {len(lesson.steps)}']", state="visible",
+                                     timeout=60_000)
+        assert step.caption in box.inner_text()
+        assert page.get_by_text(f"step {k + 1} of {len(lesson.steps)}").count() >= 1
+        # The step's scenario and layers (the panel's boxes agree).
+        assert session.scenario is step.scenario
+        want = set(step.layers) if step.layers is not None else None
+        if want is not None:
+            assert tab.scene.layers == want and set(tab.panel.visible_layers()) == want
+        # The camera the client reports looks from the step's preset.
+        view_from = np.asarray(CAMERA_PRESETS[step.view].view_from, dtype=float)
+        view_from /= np.linalg.norm(view_from)
+        until(lambda v=view_from: float(camera_direction(tab.client) @ v) > 0.999, 60, f"step {k + 1}'s {step.view} camera")
+        # The replay stands where the step says, and the page holds that frame's marker.
+        if step.replay is not None:
+            assert tab.timeline is not None and tab.frame_shown is not None
+            done = replay_position(tab.timeline, step.replay)
+            assert tab.frame_shown.done == done and tab.frame_shown.phase in (step.replay.phase, "done")
+            page.wait_for_selector(f"[data-dapf-replay='{done}']", state="attached", timeout=60_000)
+        else:
+            assert tab.timeline is None
+    assert guide.applied == len(lesson.steps) - 1
+    page.get_by_role("button", name="Next", exact=True).click()  # past the end: it stays on the last step
+    assert guide.wait(60) and guide.index == len(lesson.steps) - 1
+    print("step change seconds (click to last message sent):", ", ".join(f"{s:.2f}" for s in seconds))
+
+
+def test_back_returns_and_leaving_keeps_the_scene_editable(lesson_tab):
+    lesson, app, page, session = lesson_tab
+    guide, tab = app.guide_of(session), app.tab_of(session)
+    guide.go(1)
+    until(lambda: guide.applied == 1, what="step 2")
+    page.get_by_role("button", name="Back", exact=True).click()
+    until(lambda: guide.applied == 0, what="back on step 1")
+    assert session.scenario is lesson.steps[0].scenario
+    guide.leave()
+    until(lambda: tab.caption.shown is None, what="the caption gone")
+    page.wait_for_selector("[data-dapf-caption]", state="detached", timeout=30_000)
+    scenario = session.scenario
+    assert session.add_obstacle((20.0, 20.0))  # the lesson's scene is an ordinary one now
+    assert len(session.scenario.obstacles) == len(scenario.obstacles) + 1
