@@ -8,7 +8,6 @@ each command checks the optional packages it needs before it does any work. Mach
 from __future__ import annotations
 
 import argparse
-import contextlib
 import importlib.util
 import json
 import os
@@ -124,79 +123,11 @@ def _serve(args: argparse.Namespace) -> int:
     return serve(args.scenario, host=args.host, port=args.port, time_limit=args.time_limit, lesson_name=args.lesson)
 
 
-# ---- dapf shot -------------------------------------------------------------------------------
+# ---- dapf shot (shotcmd.py) -----------------------------------------------------------------
 def _shot(args: argparse.Namespace) -> int:
-    problem = missing_extra("shot")
-    if problem:
-        return _error(problem)
-    animated = args.replay
-    args.width = args.width or (960 if animated else 1280)  # an animation renders every frame: smaller by default
-    args.height = args.height or (600 if animated else 800)
-    if not (16 <= args.width <= 8192 and 16 <= args.height <= 8192):
-        return _error(f"--width/--height: each between 16 and 8192, got {args.width} x {args.height}")
-    if args.browser:
-        os.environ["DAPF_CHROMIUM"] = args.browser
-    from dapf_core import ScenarioError, load_scenario
+    from .shotcmd import shot
 
-    from .browser import BrowserMissing, browser_problem
-    from .layers import check as check_layers
-    from .screenshot import Replay, plan_shots, render
-
-    replay, problem = _replay_options(args)
-    if problem:
-        return _error(problem)
-    try:
-        layers = check_layers([x.strip() for x in args.layers.split(",") if x.strip()]) if args.layers else None
-        cameras = [c.strip() for c in args.camera.split(",") if c.strip()]
-        scenarios = [load_scenario(path) for path in args.scenarios]
-        shots = plan_shots(scenarios, cameras, args.output, Replay(**replay) if replay is not None else None)
-    except ScenarioError as exc:
-        return _error(str(exc))
-    except ValueError as exc:  # an option: "layers: ..." or "--camera: ..."
-        return _error(str(exc) if str(exc).startswith("--") else f"--{exc}")
-    problem = browser_problem()
-    if problem:
-        return _error(f"cannot take screenshots: {problem}")
-    try:
-        with contextlib.redirect_stdout(sys.stderr):  # viser's own messages are not machine output
-            written = render(shots, args.width, args.height, layers=layers, panel=args.panel,
-                             progress=lambda line: print(line, file=sys.stderr, flush=True))
-    except BrowserMissing as exc:
-        return _error(f"cannot take screenshots: {exc}")
-    except (TimeoutError, ValueError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
-    for path in written:
-        print(path, flush=True)
-    return 0
-
-
-def _replay_options(args: argparse.Namespace) -> tuple[dict | None, str | None]:
-    """The replay options as Replay's fields (None: a still shot), or the problem with them."""
-    suffix = os.path.splitext(args.output)[1].lower()
-    if args.replay and args.step is not None:
-        return None, "--step: renders one step as a PNG; leave out --replay"
-    if not args.replay:
-        for flag, value in (("--frames", args.frames), ("--fps", args.fps)):
-            if value is not None:
-                return None, f"{flag}: only with --replay"
-        if args.step is None:
-            return None, None
-        if args.step < 0:
-            return None, f"--step: a step of the replay, 0 or more, got {args.step}"
-        if suffix not in ("", ".png") and not args.output.endswith("/"):
-            return None, f"-o: --step writes a PNG: name it .png, got {args.output!r}"
-        return {"step": args.step}, None
-    frames, fps = args.frames if args.frames is not None else 24, args.fps if args.fps is not None else 6.0
-    if not (2 <= frames <= 2000):
-        return None, f"--frames: between 2 and 2000, got {frames}"
-    if not (0.5 <= fps <= 60):
-        return None, f"--fps: between 0.5 and 60, got {fps}"
-    if suffix not in (".gif", ".mp4") and not args.output.endswith("/") and "{" not in args.output:
-        return None, f"-o: --replay writes an animation: name it .gif or .mp4, got {args.output!r}"
-    if suffix == ".mp4" and not (importlib.util.find_spec("imageio") and importlib.util.find_spec("imageio_ffmpeg")):
-        return None, "-o: an .mp4 needs imageio and imageio-ffmpeg (pip install imageio-ffmpeg); .gif needs nothing more"
-    return {"frames": frames, "fps": fps}, None
+    return shot(args)
 
 
 # ---- dapf bench ------------------------------------------------------------------------------
@@ -260,8 +191,19 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 # ---- the parser ------------------------------------------------------------------------------
+class _DefaultsOnce(argparse.ArgumentDefaultsHelpFormatter):
+    """Adds "(default: X)" to an option's help only where the help does not say its default
+    already and there is one to say (not None, not a flag's False)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if "default" in text or action.default in (None, False, argparse.SUPPRESS):
+            return text
+        return super()._get_help_string(action) or text
+
+
 def build_parser() -> argparse.ArgumentParser:
-    fmt = argparse.ArgumentDefaultsHelpFormatter
+    fmt = _DefaultsOnce
     parser = argparse.ArgumentParser(prog="dapf", description="Dynamic artificial potential field path planning: "
                                      "DAPF, its pruning and tightening, and the exact visibility graph.")
     parser.add_argument("--version", action="version", version=f"dapf {_version()}")
@@ -292,12 +234,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     shot_cmd = sub.add_parser("shot", help="render scenarios in headless Chromium to PNG", formatter_class=fmt,
                               description="Render the real web client headlessly (needs dapf[shot] and Chromium).")
-    shot_cmd.add_argument("scenarios", nargs="+", metavar="SCENARIO", help="scenario JSON files")
+    shot_cmd.add_argument("scenarios", nargs="*", metavar="SCENARIO", help="scenario JSON files (none with --lesson)")
+    shot_cmd.add_argument("--lesson", default=None, metavar="NAME|FILE",
+                          help="a slide deck: one PNG per step of a lesson (bundled: potential-fields) into -o DIR/; "
+                               "--step K renders step K (from 1) alone")
     shot_cmd.add_argument("-o", "--output", required=True,
                           help="PNG path; with several shots a directory or a {name}/{camera} pattern")
     shot_cmd.add_argument("--width", type=int, default=None, help="page width in pixels (default: 1280; 960 with --replay)")
     shot_cmd.add_argument("--height", type=int, default=None, help="page height in pixels (default: 800; 600 with --replay)")
-    shot_cmd.add_argument("--camera", default="oblique", help="camera preset(s), comma-separated: oblique, plan (or top), side")
+    shot_cmd.add_argument("--camera", default=None,
+                          help="camera preset(s), comma-separated: oblique, plan (or top), side (default: oblique)")
     shot_cmd.add_argument("--layers", default=None,
                           help="comma-separated layers to show, named as in the panel: surface, the planners' names, "
                                "graph, ... (default: those ticked at start; an unknown name lists the known ones)")
@@ -309,7 +255,8 @@ def build_parser() -> argparse.ArgumentParser:
     shot_cmd.add_argument("--frames", type=int, default=None, help="frames of a --replay animation (default: 24)")
     shot_cmd.add_argument("--fps", type=float, default=None, help="frames per second of a --replay animation (default: 6)")
     shot_cmd.add_argument("--step", type=int, default=None,
-                          help="render the replay after K steps as a PNG (the app's replay slider at K)")
+                          help="render the replay after K steps as a PNG (the app's replay slider at K); "
+                               "with --lesson, the lesson's step K")
     shot_cmd.set_defaults(run=_shot)
 
     bench_cmd = sub.add_parser("bench", help="the paper's experiment: tables, CSV and plots", formatter_class=fmt,

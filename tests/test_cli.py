@@ -168,3 +168,32 @@ def test_prepare_says_so_only_when_numba_compiles():
         assert fresh(1) == 2
         assert fresh(2.0) == 3.0
     assert heard == [NOTICE]
+
+
+def test_shot_lesson_refuses_bad_options_in_one_line_before_any_work(tmp_path):
+    for args, fragment in ((["--lesson", "no-such-lesson"], "no bundled lesson of that name"),
+                           (["--lesson", "potential-fields", "--step", "9"], "--step: a step of the lesson potential-fields, 1 to 8"),
+                           (["--lesson", "potential-fields", "--camera", "plan"], "--camera: not with --lesson"),
+                           (["--lesson", "potential-fields", str(tmp_path / "a.json")], "SCENARIO: not with --lesson"),
+                           (["--lesson", "potential-fields", "-o", str(tmp_path / "deck.png")], "8 steps need a directory")):
+        out = run("shot", *args, *([] if "-o" in args else ["-o", str(tmp_path) + "/"]))
+        assert out.returncode == 2 and out.stderr.strip().count("\n") == 0 and fragment in out.stderr, out.stderr
+    out = run("shot", "-o", str(tmp_path / "x.png"))
+    assert out.returncode == 2 and "SCENARIO" in out.stderr
+
+
+def test_shot_help_says_each_default_once():
+    out = run("shot", "--help")
+    assert out.returncode == 0
+    import re
+
+    entries: dict[str, str] = {}  # option -> its help text (an entry starts a line with the option)
+    name = None
+    for line in out.stdout.split("options:", 1)[1].splitlines():
+        start = re.match(r"^  (?:-\w, )?(--[\w-]+)", line)
+        name = start.group(1) if start else name
+        if name:
+            entries[name] = entries.get(name, "") + " " + line.strip()
+    for option in ("--width", "--height", "--frames", "--fps", "--camera"):
+        assert entries[option].count("default") == 1, f"{option}: {entries[option]}"
+    assert "(default: None)" not in out.stdout and "(default: False)" not in out.stdout

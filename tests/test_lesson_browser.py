@@ -102,3 +102,25 @@ def test_back_returns_and_leaving_keeps_the_scene_editable(lesson_tab):
     scenario = session.scenario
     assert session.add_obstacle((20.0, 20.0))  # the lesson's scene is an ordinary one now
     assert len(session.scenario.obstacles) == len(scenario.obstacles) + 1
+
+
+def test_dapf_shot_lesson_step_writes_that_slide(tmp_path):
+    """`--step K` renders the lesson's step K alone, to -o FILE.png or into -o DIR/ by number."""
+    import io
+    import subprocess
+    import sys
+
+    from PIL import Image
+
+    from .conftest import ROOT
+
+    for output, expected in ((str(tmp_path / "one.png"), tmp_path / "one.png"),
+                             (str(tmp_path / "deck") + "/", tmp_path / "deck" / "potential-fields-05.png")):
+        done = subprocess.run([sys.executable, "-m", "dapf", "shot", "--lesson", "potential-fields", "--step", "5",
+                               "-o", output, "--width", "1000", "--height", "640"],
+                              capture_output=True, text=True, timeout=600, cwd=ROOT)
+        assert done.returncode == 0, done.stderr
+        assert done.stdout.splitlines() == [str(expected)]
+        img = Image.open(io.BytesIO(expected.read_bytes()))
+        assert img.size == (1000, 640)
+        assert "[5/8] u_trap (plan)" in done.stderr
