@@ -69,6 +69,8 @@ class LessonControls(Protocol):
 
 
 NO_LESSON = "(no lesson)"
+#: The Descents choice: its entries and the `descents` parameter each stands for (None: the field preset's own).
+DESCENTS: dict[str, int | None] = {"by the field preset": None, "from the start only": 1, "both (start and goal)": 2}
 
 
 def _set(widget: Any, value: Any) -> None:
@@ -155,8 +157,11 @@ class Panel:
             self.numbers = {
                 key: gui.add_number(label, 0.0, step=step, hint=hint) for key, (label, step, hint) in _NUMBERS.items()
             }
+            self.descents = gui.add_dropdown("Descents", list(DESCENTS), initial_value=next(iter(DESCENTS)),
+                                             hint="the paper descends from the start only; the short field also "
+                                                  "from the goal, keeping the shorter (the replay shows each)")
             self.pruning = gui.add_dropdown("Pruning", list(PRUNING_LABELS.values()), initial_value=PRUNING_LABELS["tight"])
-            widgets: list[Any] = [self.field_choice, self.pruning, *self.numbers.values()]
+            widgets: list[Any] = [self.field_choice, self.descents, self.pruning, *self.numbers.values()]
             for widget in widgets:
                 widget.on_update(_by_user(self.submit_settings))
         with gui.add_folder("Layers", expand_by_default=False):
@@ -182,6 +187,7 @@ class Panel:
         for key, widget in self.numbers.items():
             number = float(widget.value)
             values[key] = None if number == 0 else (int(number) if key == "p" and number.is_integer() else number)
+        values["descents"] = DESCENTS.get(str(self.descents.value))
         pruning = next(k for k, label in PRUNING_LABELS.items() if label == self.pruning.value)
         return values, pruning
 
@@ -247,6 +253,7 @@ class Panel:
         for key, widget in self.numbers.items():
             default = getattr(_DEFAULTS, key) if key == "cutoff_cells" else 0.0
             _set(widget, float(values.get(key) or default))
+        _set(self.descents, next(label for label, n in DESCENTS.items() if n == values.get("descents")))
         _set(self.pruning, PRUNING_LABELS[pruning])
 
     def show_selection(self, selected: int | None) -> None:

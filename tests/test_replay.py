@@ -204,3 +204,45 @@ def test_the_classic_phase_walks_the_classic_path_to_where_it_stops(u_trap):
     assert after.phase == "start" and after.classic_steps == steps + 1 and after.steps["start"] == 1
     assert t.seconds_per_event(steps) == HOLD_SECONDS  # the stuck walk holds before DAPF starts
     assert Timeline(plans, classic=False).phases[0][0] == "start"  # without it, the replay starts with DAPF
+
+
+def test_the_descents_choice_reaches_the_planner_and_the_replay_follows_it():
+    """The Planner folder's Descents entry becomes the `descents` parameter (and back), and a
+    replay of one descent plays the start's alone, its legend naming only that one."""
+    import viser
+
+    from dapf.browser import free_port
+    from dapf.panel import DESCENTS, Panel
+    from dapf.style import replay_legend_html
+
+    class Events:
+        def __getattr__(self, name):
+            return lambda *args, **kwargs: True
+
+    server = viser.ViserServer(port=free_port(), verbose=False)
+    try:
+        panel = Panel(server.gui, Events(), ["u_trap"], on_layers=lambda names: None, on_camera=lambda preset: None,
+                      on_presentation=lambda on: None, replay=Events())
+        assert list(DESCENTS.values()) == [None, 1, 2]
+        for label, n in DESCENTS.items():
+            panel.descents.value = label
+            assert panel.settings()[0]["descents"] == n
+        panel.show_settings({"field": "short", "descents": 1}, "tight")
+        assert panel.descents.value == "from the start only"
+    finally:
+        server.stop()
+    s = Session(load_scenario(STATIC / "u_trap.json"))
+    view = FakeView()
+    s.attach(view)
+    try:
+        assert s.replanner.idle(60)
+        assert s.change_settings({"field": "short", "descents": 1}, "tight") and s.replanner.idle(60)
+        assert s.replay()
+        (_, (_, plans)), = [c for c in view.calls if c[0] == "show_replay"]
+        assert [t.source for t in plans.dapf.traces] == ["start"]
+        t = Timeline(plans)
+        assert [p for p, _ in t.phases] == ["classic", "start", "prune", "tighten", "done"]
+        legend = replay_legend_html(tuple(t.traces))
+        assert "cells taken from the start" in legend and "goal" not in legend
+    finally:
+        s.close()
