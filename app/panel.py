@@ -58,6 +58,7 @@ class ReplayControls(Protocol):
     def replay_seek(self, done: int) -> None: ...
     def replay_speed(self, speed: float) -> None: ...
     def replay_end(self) -> None: ...
+    def replay_to_end(self) -> None: ...
 
 
 class LessonControls(Protocol):
@@ -69,6 +70,18 @@ class LessonControls(Protocol):
 
 
 NO_LESSON = "(no lesson)"
+#: One-click layer sets (the Layers folder's Show buttons); "everything" is every layer with a box.
+LAYER_PRESETS: dict[str, tuple[str, ...]] = {
+    "classic vs DAPF": ("surface", "classic", "tight"),
+    "the method": ("surface", "dapf", "pruned", "tight"),
+    "everything": (),
+}
+
+
+def preset_layers(name: str) -> list[str]:
+    """The layers of a Show button, among those registered."""
+    known = layer_kinds.toggles()
+    return [n for n in (LAYER_PRESETS[name] or known) if n in known]
 #: The Descents choice: its entries and the `descents` parameter each stands for (None: the field preset's own).
 DESCENTS: dict[str, int | None] = {"by the field preset": None, "from the start only": 1, "both (start and goal)": 2}
 
@@ -119,9 +132,12 @@ class Panel:
         self.presentation = gui.add_checkbox("Presentation (large text)", False)
         self.presentation.on_update(_click(lambda: on_presentation(bool(self.presentation.value))))
         with gui.add_folder("Watch the method"):  # before the stats: in reach at any text size
-            gui.add_button("Replay the descent", hint="replay DAPF step by step: the cells it takes, the minima it "
-                           "escapes, then the pruning and the tightening").on_click(_click(events.replay))
+            gui.add_button("Replay the method", hint="replay step by step: the classic field's walk (with its layer), "
+                           "then DAPF's descent, the minima it escapes, the pruning and the tightening"
+                           ).on_click(_click(events.replay))
             self.replay_buttons = gui.add_button_group("Replay", ["Play", "Pause", "Step", "End"])
+            gui.add_button("Close the replay", hint="back to the plan's own drawing").on_click(
+                _click(replay.replay_end))
             self.replay_buttons.on_click(lambda event: self._replay_button(events, replay, str(event.target.value)))
             self.replay_slider = gui.add_slider("Step", 0, 1, 1, 0, disabled=True)
             self.replay_slider.on_update(_by_user(lambda: replay.replay_seek(int(self.replay_slider.value))))
@@ -135,6 +151,7 @@ class Panel:
             self.scenario_choice.on_update(_by_user(self._scenario_chosen))
             gui.add_button("Reload scenario").on_click(_click(events.reload))
             self.n_obstacles = gui.add_slider("Random: obstacles", 0, 200, 1, 50)
+            self.n_obstacles.on_update(lambda _: self._clamp_obstacles())  # a typed 915 would leave the slider at 200
             self.seed = gui.add_number("Random: seed", 0, min=0, max=2**31 - 1, step=1)
             gui.add_button("Generate random scene").on_click(_click(self._generate))
             gui.add_button("Download scenario").on_click(_click(events.download))
@@ -165,20 +182,22 @@ class Panel:
             for widget in widgets:
                 widget.on_update(_by_user(self.submit_settings))
         with gui.add_folder("Layers", expand_by_default=False):
+            self.layer_presets = gui.add_button_group("Show", list(LAYER_PRESETS))
+            self.layer_presets.on_click(lambda event: on_layers(preset_layers(str(event.target.value))))
             labels, ticked = layer_kinds.labels(), layer_kinds.default_toggles()
             self.layers = {name: gui.add_checkbox(labels.get(name, name), name in ticked) for name in layer_kinds.toggles()}
             for box in self.layers.values():
                 box.on_update(_click(lambda: on_layers(self.visible_layers())))
-        with gui.add_folder("Play", expand_by_default=False):
-            self.play_path = gui.add_dropdown("Robot follows", [LABELS[k] for k in COLORS], initial_value=LABELS["tight"])
-            gui.add_button("Play").on_click(_click(lambda: events.play(self._play_key())))
+        with gui.add_folder("Robot", expand_by_default=False):
+            self.play_path = gui.add_dropdown("Path to follow", [LABELS[k] for k in COLORS], initial_value=LABELS["tight"])
+            gui.add_button("Send the robot along it").on_click(_click(lambda: events.play(self._play_key())))
 
     def _replay_button(self, events: PanelEvents, replay: ReplayControls, which: str) -> None:
         if which == "Play" and self.replay_slider.disabled:  # no replay yet: Play starts one
             events.replay()
             return
         {"Play": replay.replay_resume, "Pause": replay.replay_pause, "Step": lambda: replay.replay_step(1),
-         "End": replay.replay_end}[which]()
+         "End": replay.replay_to_end}[which]()
 
     # ---- from the widgets ------------------------------------------------------------------
     def settings(self) -> tuple[dict[str, Any], str]:
@@ -215,7 +234,15 @@ class Panel:
     def _endpoint_typed(self, which: str) -> None:
         self._events.move_endpoint(which, tuple(float(v) for v in self.endpoints[which].value))
 
+    def _clamp_obstacles(self) -> None:
+        """The obstacle count within its slider's range, so the box and the slider say the same."""
+        value = float(self.n_obstacles.value)
+        clamped = int(round(min(max(value, self.n_obstacles.min), self.n_obstacles.max)))
+        if clamped != value:
+            _set(self.n_obstacles, clamped)
+
     def _generate(self) -> None:
+        self._clamp_obstacles()
         if self._events.generate(int(self.n_obstacles.value), int(self.seed.value)):
             _set(self.seed, int(self.seed.value) + 1)  # the next press gives the next scene
 

@@ -17,6 +17,8 @@ import threading
 from collections.abc import Callable, Mapping
 from typing import Any
 
+import numpy as np
+
 from dapf_core import FieldParams, ParameterError, PlanCache, Plans, Pruning, Scenario, check_pruning, dump_scenario, plan
 
 from . import scenarios
@@ -242,13 +244,16 @@ class Session(Edits):
 
     # ---- playback --------------------------------------------------------------------------
     def play(self, key: str) -> bool:
-        """A robot follows planner `key`'s last path; a new scenario stops it."""
+        """A robot follows planner `key`'s last path (a stalled planner's walk, to where it
+        stopped); a new scenario stops it."""
         with self._lock:
             plans = self.last_plans
             result = plans.results.get(key) if plans is not None else None
-            if result is None or not result.found or self.view is None:
+            walk = result.path if result is not None and result.found else \
+                (result.stats.get("walk") if result is not None else None)
+            if walk is None or len(walk) < 2 or self.view is None:
                 return self._refuse(f"no {key} path to follow")
-            points = self.view.path_points(key, result.path)
+            points = self.view.path_points(key, np.asarray(walk, dtype=float))
         self.playback.play(points)
         return True
 

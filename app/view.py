@@ -192,6 +192,12 @@ class VisualTab:
     def replay_end(self) -> None:
         self.end_replay()
 
+    def replay_to_end(self) -> None:
+        """The replay's last frame (the End button): the method's result, the replay still open."""
+        timeline = self.timeline
+        if timeline is not None:
+            self.replay_clock.seek(timeline.total)
+
     @_locked
     def _replay_frame(self, done: int) -> None:
         if self.timeline is None:

@@ -153,3 +153,19 @@ def test_an_unknown_layer_is_refused_naming_the_known_ones():
     scene = Scene(FakeClient(), Events())
     with pytest.raises(ValueError, match=r"layers: unknown nope \(known: surface, dapf, .*graph\)"):
         scene.show_layers(["surface", "nope"])
+
+
+def test_a_stuck_classic_walk_keeps_its_legend_row_in_figures(planned):
+    """`dapf shot`'s legend (figure rows) names the classic field where its walk is drawn, stuck,
+    and leaves out only planners that drew nothing."""
+    scenario, plans = planned
+    assert not plans.classic.found and plans.classic.stats.get("stuck_at") is not None
+    scene = Scene(FakeClient(), Events())
+    scene.show_scenario(scenario, None)
+    scene.show_plans(scenario, plans)
+    x, y = plans.classic.stats["stuck_at"]
+    steps = len(plans.classic.stats["walk"]) - 1
+    for figure in (True, False):
+        rows = [r for r in scene.legend_rows(figure=figure) if "classic potential field" in r]
+        assert len(rows) == 1 and f"stuck at ({x:.1f}, {y:.1f}) after {steps} steps" in rows[0]
+    assert live(scene, "classic")  # and its walk is what is drawn

@@ -212,3 +212,31 @@ def test_the_classic_walk_is_drawn_step_by_step_to_where_it_is_stuck(replaying):
     view.replay_clock.seek(steps + 1)  # then DAPF descends the same field, the walk staying drawn
     assert view.frame_shown.phase == "start" and "classic" in view.replay_layer.lines
     view.end_replay()
+
+
+def test_end_jumps_to_the_end_and_a_show_preset_ticks_its_layers(replaying):
+    """Clicked on the real panel: *End* shows the replay's last frame (the replay stays open),
+    *Close the replay* ends it, and a Show preset shows its layers with their boxes ticked."""
+    from dapf.panel import preset_layers
+
+    page, session, view = replaying
+    page.evaluate("() => document.body.classList.remove('dapf-hide-panel')")  # a shot's fixture hid the panel
+    view.show_layers(["surface", "dapf"])
+    if view.timeline is None:
+        assert session.replay()
+    view.replay_clock.seek(5)
+    deadline = time.time() + 60
+    page.get_by_role("button", name="End", exact=True).click()
+    while not (view.frame_shown is not None and view.frame_shown.done == view.timeline.total) and time.time() < deadline:
+        time.sleep(0.05)
+    assert view.frame_shown.final and view.timeline is not None and not view.replay_clock.playing
+    page.get_by_role("button", name="Close the replay", exact=True).click()
+    while view.timeline is not None and time.time() < deadline:
+        time.sleep(0.05)
+    assert view.timeline is None
+    page.get_by_text("Layers", exact=True).click()  # open the folder
+    page.get_by_role("button", name="classic vs DAPF", exact=True).click()
+    want = set(preset_layers("classic vs DAPF"))
+    while view.scene.layers != want and time.time() < deadline:
+        time.sleep(0.05)
+    assert view.scene.layers == want and set(view.panel.visible_layers()) == want

@@ -242,3 +242,19 @@ def test_the_scenario_choice_names_where_the_scene_came_from_and_reload_restores
     assert s.scenario == generated
     assert s.upload("../x/mine.json", (STATIC / "maze.json").read_bytes()) and origin() == "mine.json (uploaded)"
     assert s.choose_scenario("u_trap") and origin() == "u_trap"  # the same name again loads it again
+
+
+def test_the_robot_walks_a_stuck_classic_field_to_where_it_stopped():
+    s = Session(load_scenario(STATIC / "u_trap.json"))
+    view = FakeView()
+    s.attach(view)
+    try:
+        assert s.replanner.idle(60)
+        walk = np.asarray(s.last_plans.classic.stats["walk"])
+        assert not s.last_plans.classic.found and s.play("classic")
+        assert s.playback.wait(60)
+        points = [p for p in view.robot if p is not None]
+        assert len(points) >= 2
+        assert np.allclose(points[-1][:2], view.path_points("classic", walk)[-1][:2])  # it stops where the walk did
+    finally:
+        s.close()

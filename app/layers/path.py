@@ -48,9 +48,17 @@ class PathLayer(Nodes):
             handle.colors = np.broadcast_to(np.array(GREY, dtype=np.uint8), handle.colors.shape).copy()
 
     def legend(self, plans: Plans, figure: bool) -> str | None:
-        """Its length and ratio to the optimum; "not found" in the overview (a figure leaves it out)."""
+        """Its length and ratio to the optimum; "not found" in the overview, "stuck" where a stalled
+        walk is drawn (a figure leaves out a planner that found nothing and drew nothing)."""
         r = plans.results.get(self.key)
-        if r is None or (figure and not r.found):
+        if r is None:
+            return None
+        stuck = r.stats.get("stuck_at") if not r.found else None
+        if stuck is not None:
+            steps = len(r.stats.get("walk") or ()) - 1
+            text = f"stuck at ({stuck[0]:.1f}, {stuck[1]:.1f}) after {steps} steps, no path"
+            return f"<span style='white-space:nowrap'>{swatch_svg(self.key)} {html.escape(LABELS[self.key])}: {text}</span>"
+        if figure and not r.found:
             return None
         vg = plans.vg.length if plans.vg.found else None
         text = "not found" if r.length is None else f"{r.length:.1f}" + (f" ({r.length / vg:.3f}x)" if vg else "")
