@@ -143,8 +143,19 @@ class Session(Edits):
         return self.load_with(*scenarios.uploaded(name, content))
 
     def download(self) -> None:
+        """The scenario on screen as a file; an edited one says so in its name and description."""
         if self.view is not None:
-            self.view.send_file(f"{self.scenario.name}.json", dump_scenario(self.scenario).encode())
+            scenario = self.shown_as()
+            self.view.send_file(f"{scenario.name}.json", dump_scenario(scenario).encode())
+
+    def shown_as(self) -> Scenario:
+        """The scenario as it is named: an edited one "<name>-edited", its description saying
+        what it was edited from (the loaded file's description no longer describes it)."""
+        if not self.edited:
+            return self.scenario
+        base = self.original.name
+        return self.scenario.with_changes(name=f"{base}-edited"[:100],
+                                          description=f"edited in the app from {self.origin}")
 
     # ---- parameters ------------------------------------------------------------------------
     def change_settings(self, values: Mapping[str, Any], pruning: str) -> bool:

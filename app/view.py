@@ -43,12 +43,15 @@ class TabEvents(PanelEvents, SceneEvents, Protocol):
 
 
 def overlay_html(scenario: Scenario, potential_range, scale: float,
-                 narration: str | None = None, layer_rows: Sequence[str] = (), replay_sources: Sequence[str] = ()) -> str:
+                 narration: str | None = None, layer_rows: Sequence[str] = (), replay_sources: Sequence[str] = (),
+                 origin: str | None = None) -> str:
     """The live overlay, large enough to read from the back of a room: the scenario's name; during
     a replay, what the method is doing now; the legend rows of the layers shown (each path's length
-    and ratio to the optimum, the minima escaped, what the VG searched, ...) and the colour ramp."""
+    and ratio to the optimum, the minima escaped, what the VG searched, ...) and the colour ramp.
+    `origin` names the scene as the scenario choice does ("u_trap (edited)"; default: its name)."""
     n = len(scenario.obstacles)
-    rows = [f"<div style='font-size:1.15em'><b>{html.escape(scenario.name)}</b> &middot; {n} obstacle{'' if n == 1 else 's'}</div>"]
+    title = html.escape(origin or scenario.name)
+    rows = [f"<div style='font-size:1.15em'><b>{title}</b> &middot; {n} obstacle{'' if n == 1 else 's'}</div>"]
     if narration:
         rows.append(f"<div style='margin:4px 0;padding:4px 6px;background:#fff3d6;border-radius:4px'>{html.escape(narration)}</div>")
         rows.append(replay_legend_html(replay_sources))
@@ -83,6 +86,7 @@ class VisualTab:
         self.timeline: Timeline | None = None
         self.frame_shown: Frame | None = None  # the replay's state on screen (tests and shots wait for it)
         self.narration: str | None = None
+        self.origin: str | None = None  # the scenario choice's entry for the scene on screen
         self._replay_flat = False  # the heights the replay's drawing was made at
         self._frame_when_planned = False  # a new tab's canvas size arrives late: frame again once planned
 
@@ -132,7 +136,7 @@ class VisualTab:
         if self.scenario is not None:
             self.overlay_text.content = overlay_html(self.scenario, self.scene.potential_range, self.panel.scale,
                                                      self.narration, self.scene.legend_rows(),
-                                                     tuple(self.timeline.traces) if self.timeline else ())
+                                                     tuple(self.timeline.traces) if self.timeline else (), self.origin)
         if self.plans is not None:
             self.panel.show_stats(self.plans, self.scene.potential_range)
 
@@ -226,7 +230,10 @@ class VisualTab:
 
     @_locked
     def show_origin(self, label: str) -> None:
+        """Where the scenario came from ("u_trap", "u_trap (edited)"): the choice and the overview say it."""
+        self.origin = label
         self.panel.show_origin(label)
+        self._refresh_text()
 
     @_locked
     def show_obstacles(self, scenario: Scenario, selected: int | None) -> None:

@@ -169,3 +169,10 @@ def test_a_stuck_classic_walk_keeps_its_legend_row_in_figures(planned):
         rows = [r for r in scene.legend_rows(figure=figure) if "classic potential field" in r]
         assert len(rows) == 1 and f"stuck at ({x:.1f}, {y:.1f}) after {steps} steps" in rows[0]
     assert live(scene, "classic")  # and its walk is what is drawn
+
+
+def test_the_overview_names_an_edited_scene_as_edited(planned):
+    scenario, _ = planned
+    assert "<b>u_trap</b>" in overlay_html(scenario, None, 1.0)
+    edited = overlay_html(scenario.with_changes(obstacles=()), None, 1.0, origin="u_trap (edited)")
+    assert "<b>u_trap (edited)</b> &middot; 0 obstacles" in edited

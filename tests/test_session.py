@@ -258,3 +258,27 @@ def test_the_robot_walks_a_stuck_classic_field_to_where_it_stopped():
         assert np.allclose(points[-1][:2], view.path_points("classic", walk)[-1][:2])  # it stops where the walk did
     finally:
         s.close()
+
+
+def test_an_edited_scene_says_so_in_its_name_and_downloaded_file():
+    import json
+
+    s = Session(load_scenario(STATIC / "u_trap.json"))
+    view = FakeView()
+    s.attach(view)
+    try:
+        s.download()
+        name, content = view.calls[-1][1]
+        assert name == "u_trap.json" and json.loads(content)["name"] == "u_trap"
+        assert s.clear_obstacles()
+        assert ("show_origin", ("u_trap (edited)",)) in view.calls  # the choice and the overview
+        s.download()
+        name, content = view.calls[-1][1]
+        doc = json.loads(content)
+        assert name == "u_trap-edited.json" and doc["name"] == "u_trap-edited" and doc["obstacles"] == []
+        assert doc["description"] == "edited in the app from u_trap"
+        s.reload()
+        s.download()
+        assert view.calls[-1][1][0] == "u_trap.json"
+    finally:
+        s.close()
