@@ -254,6 +254,8 @@ def build_parser() -> argparse.ArgumentParser:
                           help="record the replay of the method (descents, escapes, pruning, tightening) as a .gif or .mp4")
     shot_cmd.add_argument("--frames", type=int, default=None, help="frames of a --replay animation (default: 24)")
     shot_cmd.add_argument("--fps", type=float, default=None, help="frames per second of a --replay animation (default: 6)")
+    shot_cmd.add_argument("--hold", type=float, default=None, metavar="S",
+                          help="seconds the last frame of a --replay animation stays before it loops (default: 2)")
     shot_cmd.add_argument("--step", type=int, default=None,
                           help="render the replay after K steps as a PNG (the app's replay slider at K); "
                                "with --lesson, the lesson's step K")

@@ -53,6 +53,7 @@ class Replay:
     frames: int = 24
     fps: float = 6.0
     step: int | None = None
+    hold: float = 2.0  # seconds the last frame stays before the animation loops
 
 
 @dataclass(frozen=True)
@@ -132,7 +133,7 @@ def render(
                     if shot.replay.step is not None:
                         shot.output.write_bytes(pngs[0])
                     else:
-                        write_animation(pngs, shot.output, shot.replay.fps)
+                        write_animation(pngs, shot.output, shot.replay.fps, shot.replay.hold)
                     tab.end_replay()
                 written.append(shot.output)
     finally:
@@ -169,8 +170,9 @@ def replay_frames(page, session, tab, replay: Replay, panel: bool, progress: Cal
     return pngs
 
 
-def write_animation(pngs: Sequence[bytes], output: Path, fps: float) -> None:
-    """Frames to a looping GIF (Pillow), or an MP4 (imageio with its ffmpeg plugin)."""
+def write_animation(pngs: Sequence[bytes], output: Path, fps: float, hold: float = 2.0) -> None:
+    """Frames to a looping GIF (Pillow), or an MP4 (imageio with its ffmpeg plugin); the last
+    frame stays `hold` seconds (at least one frame's time), so a slide can be read before it loops."""
     import io
 
     import numpy as np
@@ -181,7 +183,7 @@ def write_animation(pngs: Sequence[bytes], output: Path, fps: float) -> None:
         import imageio.v2 as imageio
 
         with imageio.get_writer(output, fps=fps, macro_block_size=1) as writer:
-            for frame in frames:
+            for frame in [*frames, *[frames[-1]] * max(0, round(hold * fps) - 1)]:
                 writer.append_data(np.asarray(frame))  # type: ignore[attr-defined]
         return
     # One palette for every frame (no flicker), made of the fixed colours of the picture (paths,
@@ -195,8 +197,12 @@ def write_animation(pngs: Sequence[bytes], output: Path, fps: float) -> None:
     rest = (sample.quantize(colors=256 - len(fixed), method=Image.Quantize.MEDIANCUT).getpalette() or [])[: 3 * (256 - len(fixed))]
     palette = Image.new("P", (1, 1))
     palette.putpalette([c for rgb in fixed for c in rgb] + rest)
-    coded = [f.quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
-    coded[0].save(output, save_all=True, append_images=coded[1:], duration=round(1000 / fps), loop=0, disposal=1)
+    # Dithered: the surface's smooth ramp would band in 256 colours; the fixed colours are in the
+    # palette exactly, so paths and markers take no dither noise.
+    coded = [f.quantize(palette=palette, dither=Image.Dither.FLOYDSTEINBERG) for f in frames]
+    step = round(1000 / fps)
+    durations = [step] * (len(coded) - 1) + [max(step, round(1000 * hold))]
+    coded[0].save(output, save_all=True, append_images=coded[1:], duration=durations, loop=0, disposal=1)
 
 
 def wait_planned(session, timeout: float = SETTLE_TIMEOUT) -> None:

@@ -77,7 +77,8 @@ def shot_lesson(args: argparse.Namespace) -> int:
     from .slides import render_lesson, slide_paths
 
     for flag, value in (("SCENARIO", args.scenarios), ("--camera", args.camera), ("--layers", args.layers),
-                        ("--replay", args.replay), ("--frames", args.frames), ("--fps", args.fps)):
+                        ("--replay", args.replay), ("--frames", args.frames), ("--fps", args.fps),
+                        ("--hold", args.hold)):
         if value:
             return error(f"{flag}: not with --lesson (each step says its scenario, view, layers and replay)")
     try:
@@ -113,7 +114,7 @@ def replay_options(args: argparse.Namespace) -> tuple[dict | None, str | None]:
     if args.replay and args.step is not None:
         return None, "--step: renders one step as a PNG; leave out --replay"
     if not args.replay:
-        for flag, value in (("--frames", args.frames), ("--fps", args.fps)):
+        for flag, value in (("--frames", args.frames), ("--fps", args.fps), ("--hold", args.hold)):
             if value is not None:
                 return None, f"{flag}: only with --replay"
         if args.step is None:
@@ -128,8 +129,11 @@ def replay_options(args: argparse.Namespace) -> tuple[dict | None, str | None]:
         return None, f"--frames: between 2 and 2000, got {frames}"
     if not (0.5 <= fps <= 60):
         return None, f"--fps: between 0.5 and 60, got {fps}"
+    hold = args.hold if args.hold is not None else 2.0
+    if not (0.0 <= hold <= 60):
+        return None, f"--hold: seconds from 0 to 60, got {hold}"
     if suffix not in (".gif", ".mp4") and not args.output.endswith("/") and "{" not in args.output:
         return None, f"-o: --replay writes an animation: name it .gif or .mp4, got {args.output!r}"
     if suffix == ".mp4" and not (importlib.util.find_spec("imageio") and importlib.util.find_spec("imageio_ffmpeg")):
         return None, "-o: an .mp4 needs imageio and imageio-ffmpeg (pip install imageio-ffmpeg); .gif needs nothing more"
-    return {"frames": frames, "fps": fps}, None
+    return {"frames": frames, "fps": fps, "hold": hold}, None

@@ -113,17 +113,40 @@ class Timeline:
         return 1.0 / self.descent_rate if phase in self.traces else SLOW_EVENT_SECONDS
 
     def frames(self, count: int) -> list[int]:
-        """`count` event counts spread evenly over the replay's time at speed 1 (an animation's
-        frames): from 0 to the end, strictly increasing, so the slow pruning gets frames of its own."""
+        """`count` event counts from 0 to the end, strictly increasing (an animation's frames):
+        every phase gets frames of its own, ending on its last event (the walk stuck, a descent
+        arrived, the last sight line), the rest shared by the phases' time at speed 1."""
         count = max(2, min(int(count), self.total + 1))
         durations = np.array([self.seconds_per_event(k) for k in range(self.total)])
         clock = np.r_[0.0, np.cumsum(durations)]
-        picks = np.searchsorted(clock, np.linspace(0.0, clock[-1], count), side="left")
-        for i in range(1, count):  # strictly increasing ...
-            picks[i] = max(picks[i], picks[i - 1] + 1)
-        for i in range(count - 1, -1, -1):  # ... and within 0 .. total, ending at total
-            picks[i] = min(picks[i], self.total - (count - 1 - i))
-        return [int(k) for k in picks]
+        ends = np.cumsum([n for _, n in self.phases])
+        starts = np.r_[0, ends[:-1]]
+        if count - 1 < len(self.phases):  # too few frames for one per phase: evenly in time
+            return _increasing(np.searchsorted(clock, np.linspace(0.0, clock[-1], count), side="left"), self.total)
+        sizes = ends - starts
+        share = np.array([clock[e] - clock[s] for s, e in zip(starts, ends)])
+        extra = (count - 1 - len(self.phases)) * share / max(share.sum(), 1e-12)
+        per = np.minimum(1 + np.floor(extra).astype(int), sizes)
+        for i in np.argsort(-(extra - np.floor(extra))):  # the frames left, to the largest remainders
+            if per.sum() >= count - 1:
+                break
+            if per[i] < sizes[i]:
+                per[i] += 1
+        for i in np.argsort(-share):  # any still left (phases full): wherever there is room
+            while per.sum() < count - 1 and per[i] < sizes[i]:
+                per[i] += 1
+        picks = [0]
+        for s, e, k in zip(starts, ends, per):
+            targets = np.linspace(clock[s], clock[e], int(k) + 1)[1:]
+            inside = np.clip(np.searchsorted(clock, targets, side="left"), s + 1, e)
+            inside[-1] = e
+            for i in range(len(inside) - 2, -1, -1):  # strictly increasing, within the phase
+                inside[i] = min(inside[i], inside[i + 1] - 1)
+            inside[0] = max(inside[0], s + 1)
+            for i in range(1, len(inside)):
+                inside[i] = max(inside[i], inside[i - 1] + 1)
+            picks += [int(x) for x in inside]
+        return picks
 
     def at(self, done: int) -> Frame:
         done = int(max(0, min(done, self.total)))
@@ -215,3 +238,13 @@ class Timeline:
             return f"{who}: {end} after {trace.steps} steps, {minima}"
         so_far = "no local minimum on the way" if not total else f"local minima escaped {escaped} of {total}"
         return f"{who}: rolling downhill, step {step} of {trace.steps}, {so_far}"
+
+
+def _increasing(picks: np.ndarray, total: int) -> list[int]:
+    """Event counts made strictly increasing, within 0 .. total and ending at total."""
+    count = len(picks)
+    for i in range(1, count):
+        picks[i] = max(picks[i], picks[i - 1] + 1)
+    for i in range(count - 1, -1, -1):
+        picks[i] = min(picks[i], total - (count - 1 - i))
+    return [int(k) for k in picks]

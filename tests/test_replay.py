@@ -82,6 +82,16 @@ def test_the_replay_frames_follow_its_pace_and_end_on_the_result(u_trap):
     assert all(a < b for a, b in zip(frames[:-1], frames[1:]))
     after_descents = t.phases[0][1] + t.phases[1][1]
     assert sum(f > after_descents for f in frames) >= 3  # the slow pruning gets frames of its own
+    # Frames per phase: each phase's last event is a frame (the walk stuck, a descent arrived, ...),
+    # for the classic walk's phase too, and for any count from one frame per phase up.
+    for classic in (True, False):
+        timeline = Timeline(plans, classic=classic)
+        ends = np.cumsum([n for _, n in timeline.phases])
+        for count in (len(timeline.phases) + 1, 12, 24, 60):
+            picks = timeline.frames(count)
+            assert len(picks) == count and picks[0] == 0 and picks[-1] == timeline.total
+            assert all(a < b for a, b in zip(picks[:-1], picks[1:]))
+            assert set(ends) <= set(picks), (count, ends, picks)
 
 
 def test_the_clock_plays_to_the_end_steps_and_seeks():

@@ -105,9 +105,12 @@ def test_dapf_shot_replay_writes_the_frames_asked_for(tmp_path):
     assert done.returncode == 0, done.stderr
     assert done.stdout.splitlines() == [str(out)]
     gif = Image.open(io.BytesIO(out.read_bytes()))
-    frames = [np.asarray(f.convert("RGB")).astype(int) for f in ImageSequence.Iterator(gif)]
+    frames, durations = [], []
+    for f in ImageSequence.Iterator(gif):
+        frames.append(np.asarray(f.convert("RGB")).astype(int))
+        durations.append(f.info["duration"])
     assert len(frames) == 20 and frames[0].shape == (520, 900, 3)
-    assert gif.info.get("duration") == 200
+    assert durations == [200] * 19 + [2000]  # the last frame held 2 s (--hold's default) before the loop
     changed = [(np.abs(a - b).sum(axis=2) > 30).mean() > 1e-4 for a, b in zip(frames[:-1], frames[1:])]
     assert sum(changed) >= 15, f"only {sum(changed)} of 19 frames differ from the one before"
     # The tint grows over the descent: more of it in the middle than at the start.

@@ -181,3 +181,51 @@ def test_dapf_shot_bad_input_is_one_line(tmp_path, capsys):
     assert main(["shot", str(STATIC / "u_trap.json"), "-o", str(tmp_path / "x.png"), "--camera", "fisheye"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "fisheye" in err
+
+
+def test_a_gif_holds_its_last_frame_and_does_not_band(tmp_path):
+    """write_animation: the last frame stays `hold` seconds; a smooth ramp (the surface) comes
+    back without bands (locally averaged, within a few levels of the original), while the
+    fixed colours (a path) come back exactly."""
+    import io
+
+    import numpy as np
+    from PIL import Image, ImageSequence
+
+    from dapf.screenshot import write_animation
+    from dapf.style import COLORS
+    from dapf.viridis import VIRIDIS
+
+    h, w = 120, 400
+    ramp = np.linspace(0, 255, w)  # viridis across the width, between its table's entries
+    lo = np.floor(ramp).astype(int)
+    frac = (ramp - lo)[:, None]
+    row = VIRIDIS[lo] * (1 - frac) + VIRIDIS[np.minimum(lo + 1, 255)] * frac
+    pngs, originals = [], []
+    for k in range(4):
+        img = np.repeat(row[None], h, axis=0) * (0.85 + 0.05 * k)  # shaded a little differently per frame
+        img[50:56, 20 + 40 * k: 140 + 40 * k] = COLORS["tight"]
+        img = img.clip(0, 255).astype(np.uint8)
+        originals.append(img.astype(float))
+        buf = io.BytesIO()
+        Image.fromarray(img).save(buf, format="PNG")
+        pngs.append(buf.getvalue())
+    out = tmp_path / "a.gif"
+    write_animation(pngs, out, fps=5, hold=2.5)
+    gif = Image.open(out)
+    durations, frames = [], []
+    for frame in ImageSequence.Iterator(gif):
+        durations.append(frame.info["duration"])
+        frames.append(np.asarray(frame.convert("RGB")).astype(float))
+    assert durations == [200, 200, 200, 2500]
+
+    def box(a, r=4):  # the mean over (2r+1)^2 pixels: what the eye sees of dither
+        c = np.cumsum(np.cumsum(np.pad(a, ((r + 1, r), (r + 1, r), (0, 0)), mode="edge"), 0), 1)
+        n = 2 * r + 1
+        return (c[n:, n:] - c[:-n, n:] - c[n:, :-n] + c[:-n, :-n]) / n**2
+
+    for got, want in zip(frames, originals):
+        sheet = np.r_[0:40, 70:h]  # rows of the ramp alone
+        assert np.abs(box(got[sheet]) - box(want[sheet]))[5:-5, 5:-5].max() < 4.0
+        line = np.all(want == COLORS["tight"], axis=2)
+        assert np.array_equal(got[line], want[line])
