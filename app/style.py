@@ -128,20 +128,21 @@ def stats_html(plans, scale: float = 1.0) -> str:
     """The stats box: per planner found, length, ratio to VG and time; the local minima escaped,
     which descent supplied pruned and tight, the parameter values used, and why a planner found nothing."""
     vg = plans.vg.length if plans.vg.found else None
-    cell = "padding:1px 6px;text-align:right"
+    cell = "padding:1px 3px;text-align:right;white-space:nowrap"  # numbers never wrap nor run off the panel
     rows = []
     for key in COLORS:
         r = plans.results.get(key)
         if r is None:
             continue
-        ratio = f"{r.length / vg:.4f}" if r.found and vg else "-"
+        ratio = f"{r.length / vg:.3f}" if r.found and vg else "-"
         length = f"{r.length:.1f}" if r.found else "-"
-        rows.append(f"<tr><td style='padding:1px 4px'>{swatch_svg(key, 26, 10)} {html.escape(LABELS[key])}</td>"
+        rows.append(f"<tr><td style='padding:1px 3px'>{swatch_svg(key, 20, 10)} {html.escape(LABELS[key])}</td>"
                     f"<td style='{cell}'>{'yes' if r.found else '<b>no</b>'}</td><td style='{cell}'>{length}</td>"
                     f"<td style='{cell}'>{ratio}</td><td style='{cell}'>{r.seconds * 1000:.1f}</td></tr>")
     head = "".join(f"<th style='{cell}'>{h}</th>" for h in ("found", "length", "/ VG", "ms"))
-    lines = [f"<table style='border-collapse:collapse;font-size:{0.85 * scale:.2f}em'>"
-             f"<tr><th style='text-align:left;padding:1px 4px'>planner</th>{head}</tr>{''.join(rows)}</table>"]
+    # The table fits the panel's width at any text size: it grows less than the rest in presentation mode.
+    lines = [f"<table style='border-collapse:collapse;width:100%;font-size:{0.85 * min(scale, 1.25):.2f}em'>"
+             f"<tr><th style='text-align:left;padding:1px 3px'>planner</th>{head}</tr>{''.join(rows)}</table>"]
     notes = [f"local minima escaped: <b>{plans.dapf.stats.get('local_minima', 0)}</b>"]
     label = lambda s: DESCENT_LABELS.get(s, html.escape(str(s)))  # noqa: E731
     pruned_from, tight_from = plans.pruned.stats.get("descent_from"), plans.tight.stats.get("descent_from")

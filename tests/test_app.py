@@ -39,7 +39,7 @@ def test_page_connects_plans_and_replans_on_moves(served):
     plans = session.last_plans
     assert plans is not None and plans.vg.found and plans.dapf.found
     stats = app.tab_of(session).panel.stats.content
-    assert "visibility graph (optimal)</td><td style='padding:1px 6px;text-align:right'>yes" in stats
+    assert "visibility graph (optimal)</td><td style='padding:1px 3px;text-align:right;white-space:nowrap'>yes" in stats
     first = plans.vg.length
 
     assert session.move_endpoint("start", (120.0, 300.0))

@@ -163,11 +163,10 @@ def test_a_stuck_classic_walk_keeps_its_legend_row_in_figures(planned):
     scene = Scene(FakeClient(), Events())
     scene.show_scenario(scenario, None)
     scene.show_plans(scenario, plans)
-    x, y = plans.classic.stats["stuck_at"]
     steps = len(plans.classic.stats["walk"]) - 1
     for figure in (True, False):
         rows = [r for r in scene.legend_rows(figure=figure) if "classic potential field" in r]
-        assert len(rows) == 1 and f"stuck at ({x:.1f}, {y:.1f}) after {steps} steps" in rows[0]
+        assert len(rows) == 1 and f"classic potential field: stuck after {steps} steps" in rows[0]
     assert live(scene, "classic")  # and its walk is what is drawn
 
 

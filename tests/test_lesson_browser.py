@@ -124,3 +124,30 @@ def test_dapf_shot_lesson_step_writes_that_slide(tmp_path):
         img = Image.open(io.BytesIO(expected.read_bytes()))
         assert img.size == (1000, 640)
         assert "[5/8] u_trap (plan)" in done.stderr
+
+
+def test_presentation_mode_keeps_the_stats_table_inside_the_panel(lesson_tab):
+    """At 1280 x 800 with Presentation on, every column of the stats table (the ms last) lies
+    inside the panel: nothing wraps off or is cut at its right edge."""
+    lesson, app, page, session = lesson_tab
+    tab = app.tab_of(session)
+    page.get_by_text("Presentation (large text)").click()
+    until(lambda: tab.panel.scale > 1.0, 30, "presentation mode")
+    measure = """() => {
+      const t = [...document.querySelectorAll('table')].find(t => t.textContent.includes('planner'));
+      if (!t || !t.textContent.includes('ms')) return null;
+      const box = t.closest('.mantine-Paper-root') || document.body;
+      const cells = [...t.querySelectorAll('tr:first-child th')].map(c => c.getBoundingClientRect().right);
+      const rows = [...t.querySelectorAll('tr')].slice(1).map(r => r.getBoundingClientRect().height);
+      const line = parseFloat(getComputedStyle(t).lineHeight) || 1.5 * parseFloat(getComputedStyle(t).fontSize);
+      return [Math.max(...cells), t.getBoundingClientRect().right, box.getBoundingClientRect().right,
+              t.scrollWidth, t.clientWidth, window.innerWidth, parseFloat(getComputedStyle(t).fontSize),
+              Math.max(...rows) / line];
+    }"""
+    until(lambda: page.evaluate(measure) is not None and page.evaluate(measure)[6] > 13.0, 30, "the enlarged table")
+    last_header, table_right, panel_right, scroll, client, width, _, lines = page.evaluate(measure)
+    assert last_header <= panel_right + 0.5 and table_right <= panel_right + 0.5 and table_right <= width
+    assert scroll <= client + 1
+    assert lines < 2.6, f"a row of the table runs to {lines:.1f} lines"  # before: 'visibility graph (optimal)' took 3
+    page.get_by_text("Presentation (large text)").click()
+    until(lambda: tab.panel.scale == 1.0, 30, "presentation off")

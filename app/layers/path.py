@@ -56,7 +56,7 @@ class PathLayer(Nodes):
         stuck = r.stats.get("stuck_at") if not r.found else None
         if stuck is not None:
             steps = len(r.stats.get("walk") or ()) - 1
-            text = f"stuck at ({stuck[0]:.1f}, {stuck[1]:.1f}) after {steps} steps, no path"
+            text = f"stuck after {steps} steps"  # where: the marker on screen and the stats box
             return f"<span style='white-space:nowrap'>{swatch_svg(self.key)} {html.escape(LABELS[self.key])}: {text}</span>"
         if figure and not r.found:
             return None
