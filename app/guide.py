@@ -67,7 +67,8 @@ class LessonGuide:
         self.lesson = lesson
         self.index = -1
         self.applied = -1  # the last step whose scenario, layers, view and replay are all on screen
-        self.seconds = 0.0  # how long that step took from the click to its last message sent
+        self.seconds = 0.0  # how long that step took from the click to its last message sent (plan drawn)
+        self.sent_seconds = 0.0  # ... to its caption, scene, layers and camera sent (before its plan)
         self._on_applied = on_applied
         self._serial = 0
         self._lock = threading.Lock()
@@ -143,6 +144,7 @@ class LessonGuide:
         session.set_scenario(step.scenario, frame_camera=False, origin=f"{lesson.name} {index + 1}: {step.scenario.name}")
         view.show_layers(list(step.layers) if step.layers is not None else list(layer_kinds.default_toggles()))
         view.frame(step.view)
+        self.sent_seconds = time.perf_counter() - clicked
         if step.replay is not None:
             if not self._planned(serial) or not self._current(serial):
                 return

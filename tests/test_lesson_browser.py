@@ -59,7 +59,7 @@ def test_next_walks_the_lesson_through_every_step_on_the_client(lesson_tab):
         if k:
             page.get_by_role("button", name="Next", exact=True).click()  # the lecturer's click
         until(lambda k=k: guide.applied == k, what=f"step {k + 1} applied")
-        seconds.append(guide.seconds)
+        seconds.append((guide.sent_seconds, guide.seconds))
         # The caption, large on the canvas, with its step counter.
         box = page.wait_for_selector(f"[data-dapf-caption='{k + 1} / {len(lesson.steps)}']", state="visible",
                                      timeout=60_000)
@@ -85,7 +85,8 @@ def test_next_walks_the_lesson_through_every_step_on_the_client(lesson_tab):
     assert guide.applied == len(lesson.steps) - 1
     page.get_by_role("button", name="Next", exact=True).click()  # past the end: it stays on the last step
     assert guide.wait(60) and guide.index == len(lesson.steps) - 1
-    print("step change seconds (click to last message sent):", ", ".join(f"{s:.2f}" for s in seconds))
+    print("step change seconds, click to scene sent / to plan drawn:",
+          ", ".join(f"{a:.2f}/{b:.2f}" for a, b in seconds))
 
 
 def test_back_returns_and_leaving_keeps_the_scene_editable(lesson_tab):
