@@ -69,6 +69,7 @@ class LessonGuide:
         self.applied = -1  # the last step whose scenario, layers, view and replay are all on screen
         self.seconds = 0.0  # how long that step took from the click to its last message sent (plan drawn)
         self.sent_seconds = 0.0  # ... to its caption, scene, layers and camera sent (before its plan)
+        self.presses = 0  # Back/Next presses heard (a press at either end changes nothing)
         self._on_applied = on_applied
         self._serial = 0
         self._lock = threading.Lock()
@@ -98,9 +99,12 @@ class LessonGuide:
         return True
 
     def step(self, delta: int) -> None:
-        """Next (+1) or Back (-1); at either end it stays."""
+        """Next (+1) or Back (-1); at either end it stays (the step is not applied again)."""
+        self.presses += 1
         if self.lesson is not None:
-            self.go(max(0, min(self.index + delta, len(self.lesson.steps) - 1)))
+            index = max(0, min(self.index + delta, len(self.lesson.steps) - 1))
+            if index != self.index:
+                self.go(index)
 
     def leave(self) -> None:
         """Out of the lesson: the caption goes, the scene stays as it is (editable, planned)."""

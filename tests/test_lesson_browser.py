@@ -83,8 +83,10 @@ def test_next_walks_the_lesson_through_every_step_on_the_client(lesson_tab):
         else:
             assert tab.timeline is None
     assert guide.applied == len(lesson.steps) - 1
+    presses = guide.presses
     page.get_by_role("button", name="Next", exact=True).click()  # past the end: it stays on the last step
-    assert guide.wait(60) and guide.index == len(lesson.steps) - 1
+    until(lambda: guide.presses == presses + 1, 30, "the press past the end")
+    assert guide.wait(60) and guide.index == guide.applied == len(lesson.steps) - 1
     print("step change seconds, click to scene sent / to plan drawn:",
           ", ".join(f"{a:.2f}/{b:.2f}" for a, b in seconds))
 
