@@ -151,9 +151,9 @@ class VisualTab:
         self.caption.show(lesson.steps[index].caption, f"{index + 1} / {len(lesson.steps)}")
 
     # ---- the replay (its clock calls back from its own thread: no view lock held around it) --
-    def show_replay(self, scenario: Scenario, plans: Plans, play: bool = True) -> None:
-        """Replay a traced plan of the state on screen, from its first step, playing (unless not
-        `play`); the classic field's walk comes first while its layer is shown."""
+    def show_replay(self, scenario: Scenario, plans: Plans) -> None:
+        """Replay a traced plan of the state on screen, from its first step, playing; the classic
+        field's walk comes first while its layer is shown."""
         timeline = Timeline(plans, classic="classic" in self.scene.layers)
         self.replay_clock.load(None)
         with self._lock:
@@ -164,8 +164,7 @@ class VisualTab:
             self.panel.show_replay(timeline.total)
         self.replay_clock.load(timeline)
         self.replay_clock.seek(0)
-        if play:
-            self.replay_clock.play()
+        self.replay_clock.play()
 
     def end_replay(self) -> None:
         """Back to the plan's own drawing."""
