@@ -8,9 +8,7 @@ each command checks the optional packages it needs before it does any work. Mach
 from __future__ import annotations
 
 import argparse
-import contextlib
 import importlib.util
-import json
 import os
 import sys
 from collections.abc import Sequence
@@ -35,7 +33,7 @@ def _version() -> str:
     return __version__
 
 
-def _error(message: str) -> int:
+def error(message: str) -> int:
     print(f"error: {message}", file=sys.stderr)
     return EXIT_INVALID
 
@@ -55,298 +53,65 @@ def missing_extra(extra: str) -> str | None:
     return f"this needs the {extra} extra ({', '.join(missing)} missing): pip install 'dapf[{extra}]'"
 
 
-# ---- dapf plan -------------------------------------------------------------------------------
+# ---- dapf plan (plancmd.py) ------------------------------------------------------------------
 def _plan(args: argparse.Namespace) -> int:
-    from dapf_core import FieldParams, ParameterError, ScenarioError, plan, with_robot_radius
+    from .plancmd import plan_command
 
-    try:  # the options are checked once, before any file
-        FieldParams(field=args.field or "short", dh=args.dh, p=args.p, robot_radius=_radius_or_zero(args))
-        if args.time_limit is not None and not args.time_limit > 0:
-            raise ParameterError("time-limit", f"must be a positive number of seconds, got {args.time_limit}")
-    except ParameterError as exc:
-        return _error(f"--{exc.field.replace('_', '-')}: {exc.problem}")
-    if args.files.count("-") > 1:
-        return _error("-: standard input can be read only once")
-    chosen, sampling, problem = _planner_options(args)
-    if problem:
-        return _error(problem)
-    from .mapplan import parse_point, plan_jobs
+    return plan_command(args)
 
-    try:
-        parse_point(args.start, "--start"), parse_point(args.goal, "--goal")
-    except ValueError as exc:
-        return _error(str(exc))
-    from dapf_core import prepare_compiled as prepare
-
-    prepare()  # compiles the kernels on a first run after install (and says so on stderr if that is slow)
-    from dapf_core import PlanCache
-
-    status = 0
-    for path in args.files:
-        cache = PlanCache() if path.endswith(".scen") else None  # one map: its free space and graph once
-        try:
-            jobs = plan_jobs(path, args, sys.stdin.buffer)
-            for label, scenario, extra in jobs:
-                scenario = with_robot_radius(scenario, args.robot_radius, source=label)
-                params = FieldParams.from_scenario(scenario, field=args.field, dh=args.dh, p=args.p)
-                plans = plan(scenario, params, time_limit=args.time_limit, trace=args.trace, cache=cache, planners=chosen,
-                             sampling=sampling)
-                if args.json:
-                    print(json.dumps({"scenario": label, "name": scenario.name, **extra, **plans.to_json()}), flush=True)
-                else:
-                    _print_table(label, scenario.name, plans)
-                    if extra:
-                        print(f"  published optimum {extra['published_optimum']:.4f} (8-connected), bucket {extra['bucket']}")
-        except (ScenarioError, ParameterError) as exc:
-            print(f"error: {exc}", file=sys.stderr)
-            status = EXIT_INVALID
-        except (ValueError, MemoryError) as exc:
-            print(f"error: {path}: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", file=sys.stderr)
-            status = EXIT_INVALID
-    return status
-
-
-def _planner_options(args: argparse.Namespace):
-    """(planner names or None for the default set, SamplingOptions, problem) from the options."""
-    from dapf_core import SamplingOptions, all_names, available_planners as available, planners_problem
-
-    chosen = None
-    if args.planners is not None:
-        names = [n.strip() for n in args.planners.split(",") if n.strip()]
-        if names == ["all"]:
-            names = list(available())
-            left_out = [n for n in all_names() if n not in names]
-            if left_out:
-                print(f"note: {', '.join(left_out)} left out: {missing_extra('sampling')}", file=sys.stderr)
-        problem = planners_problem(names) if names else f"name at least one planner ({', '.join(all_names())}) or all"
-        if problem:
-            return None, None, f"--planners: {problem}"
-        chosen = names
-    try:
-        sampling = SamplingOptions(args.sampling_time, args.seed, args.sampling_checks)
-    except ValueError as exc:
-        return None, None, f"--{exc}"
-    return chosen, sampling, None
-
-
-def _radius_or_zero(args: argparse.Namespace) -> float:
-    return args.robot_radius if args.robot_radius is not None else 0.0
-
-
-def _radius_problem(args: argparse.Namespace) -> str | None:
-    """The one-line error of a --robot-radius that no scene takes (negative, NaN, infinite)."""
-    from dapf_core import ParameterError, check_parameter
-
-    try:
-        check_parameter("robot_radius", args.robot_radius)
-    except ParameterError as exc:
-        return f"--robot-radius: {exc.problem}"
-    return None
-
-
-def _print_table(path: str, name: str, plans) -> None:
-    vg = plans.results["vg"].length if "vg" in plans.results else None
-    width = max(8, *(len(key) for key in plans.results))
-    radius = plans.results["dapf"].stats.get("params", {}).get("robot_radius", 0.0) if "dapf" in plans.results else 0.0
-    print(f"{path}  ({name})" + (f"  robot radius {radius:g}" if radius else ""))
-    print(f"  {'planner':<{width}} {'found':<6} {'length':>10} {'/ VG':>7} {'seconds':>9} {'clearance':>9}  notes")
-    for key, r in plans.results.items():
-        length = f"{r.length:10.2f}" if r.found else f"{'-':>10}"
-        ratio = f"{r.length / vg:7.4f}" if r.found and vg else f"{'-':>7}"
-        clear = f"{r.stats['clearance']:9.3f}" if r.stats.get("clearance") is not None else f"{'-':>9}"
-        notes = r.reason if not r.found else ""
-        if r.found and r.stats.get("clearance") is not None:
-            simplified = r.stats.get("simplified_length")
-            notes = (f"seed {r.stats['seed']}, simplified {simplified:.2f}, " if simplified is not None else "") + \
-                f"clearance {r.stats['clearance']:.3g}"
-        used = r.stats.get("params") if key == "dapf" and r.found else None
-        if used and "grid" in used:
-            notes = (f"local minima {r.stats['local_minima']}, grid {used['grid'][0]}x{used['grid'][1]}, "
-                     f"dh {used['dh']:.3g} ({used['dh_rule']})")
-        print(f"  {key:<{width}} {str(r.found).lower():<6} {length} {ratio} {r.seconds:9.4f} {clear}  {notes}", flush=True)
-    traces = plans.results["dapf"].traces if "dapf" in plans.results else ()
-    for trace in traces:  # --trace: the descents' story, one line per escaped minimum
-        count = len(trace.escapes)
-        print(f"  descent from the {trace.source}: {trace.steps} nodes taken, {count} local minim{'um' if count == 1 else 'a'}")
-        for n, e in enumerate(trace.escapes, 1):
-            x, y = trace.point(e.at)
-            spill = "reached the goal before spilling over" if e.spill_at is None else \
-                "spilled over at ({:.2f}, {:.2f}) at step {}".format(*trace.point(e.spill_at), e.spill_step)
-            print(f"    local minimum {n} at ({x:.2f}, {y:.2f}), step {e.step}: filled the basin, {spill}")
 
 
 # ---- dapf serve ------------------------------------------------------------------------------
 def _serve(args: argparse.Namespace) -> int:
     if not 0 < args.port < 65536:
-        return _error(f"--port: must be between 1 and 65535, got {args.port}")
+        return error(f"--port: must be between 1 and 65535, got {args.port}")
     if args.time_limit is not None and not args.time_limit > 0:
-        return _error(f"--time-limit: must be a positive number of seconds, got {args.time_limit}")
-    problem = _radius_problem(args)
+        return error(f"--time-limit: must be a positive number of seconds, got {args.time_limit}")
+    from .plancmd import radius_problem
+
+    problem = radius_problem(args)
     token = args.token or os.environ.get("DAPF_TOKEN") or None
     extra = missing_extra("classroom") if args.present else None
     problem = problem or room_problem(args, token) or (f"--present: {extra}" if extra else None)
     if problem:
-        return _error(problem)
+        return error(problem)
     from .server import serve
 
     return serve(args.scenario, host=args.host, port=args.port, time_limit=args.time_limit,
                  robot_radius=args.robot_radius, token=token, no_token=args.no_token, require_token=args.require_token,
-                 max_sessions=args.max_sessions, idle_minutes=args.idle_minutes, present=args.present)
+                 max_sessions=args.max_sessions, idle_minutes=args.idle_minutes, present=args.present,
+                 lesson_name=args.lesson)
 
 
-# ---- dapf shot -------------------------------------------------------------------------------
+# ---- dapf shot (shotcmd.py) -----------------------------------------------------------------
 def _shot(args: argparse.Namespace) -> int:
-    problem = missing_extra("shot")
-    if problem:
-        return _error(problem)
-    animated = args.replay
-    args.width = args.width or (960 if animated else 1280)  # an animation renders every frame: smaller by default
-    args.height = args.height or (600 if animated else 800)
-    problem = _radius_problem(args)
-    if problem:
-        return _error(problem)
-    if not (16 <= args.width <= 8192 and 16 <= args.height <= 8192):
-        return _error(f"--width/--height: each between 16 and 8192, got {args.width} x {args.height}")
-    if args.browser:
-        os.environ["DAPF_CHROMIUM"] = args.browser
-    from dapf_core import ScenarioError, load_scenario, with_robot_radius
+    from .shotcmd import shot
 
-    from .browser import BrowserMissing, browser_problem
-    from .layers import check as check_layers
-    from .screenshot import Replay, plan_shots, render
-
-    replay, problem = _replay_options(args)
-    if problem:
-        return _error(problem)
-    try:
-        layers = check_layers([x.strip() for x in args.layers.split(",") if x.strip()]) if args.layers else None
-        cameras = [c.strip() for c in args.camera.split(",") if c.strip()]
-        scenarios = [with_robot_radius(load_scenario(path), args.robot_radius, source=path) for path in args.scenarios]
-        shots = plan_shots(scenarios, cameras, args.output, Replay(**replay) if replay is not None else None)
-    except ScenarioError as exc:
-        return _error(str(exc))
-    except ValueError as exc:  # an option: "layers: ..." or "--camera: ..."
-        return _error(str(exc) if str(exc).startswith("--") else f"--{exc}")
-    problem = browser_problem()
-    if problem:
-        return _error(f"cannot take screenshots: {problem}")
-    try:
-        with contextlib.redirect_stdout(sys.stderr):  # viser's own messages are not machine output
-            written = render(shots, args.width, args.height, layers=layers, panel=args.panel,
-                             progress=lambda line: print(line, file=sys.stderr, flush=True))
-    except BrowserMissing as exc:
-        return _error(f"cannot take screenshots: {exc}")
-    except (TimeoutError, ValueError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
-    for path in written:
-        print(path, flush=True)
-    return 0
+    return shot(args)
 
 
-def _replay_options(args: argparse.Namespace) -> tuple[dict | None, str | None]:
-    """The replay options as Replay's fields (None: a still shot), or the problem with them."""
-    suffix = os.path.splitext(args.output)[1].lower()
-    if args.replay and args.step is not None:
-        return None, "--step: renders one step as a PNG; leave out --replay"
-    if not args.replay:
-        for flag, value in (("--frames", args.frames), ("--fps", args.fps)):
-            if value is not None:
-                return None, f"{flag}: only with --replay"
-        if args.step is None:
-            return None, None
-        if args.step < 0:
-            return None, f"--step: a step of the replay, 0 or more, got {args.step}"
-        if suffix not in ("", ".png") and not args.output.endswith("/"):
-            return None, f"-o: --step writes a PNG: name it .png, got {args.output!r}"
-        return {"step": args.step}, None
-    frames, fps = args.frames if args.frames is not None else 24, args.fps if args.fps is not None else 6.0
-    if not (2 <= frames <= 2000):
-        return None, f"--frames: between 2 and 2000, got {frames}"
-    if not (0.5 <= fps <= 60):
-        return None, f"--fps: between 0.5 and 60, got {fps}"
-    if suffix not in (".gif", ".mp4") and not args.output.endswith("/") and "{" not in args.output:
-        return None, f"-o: --replay writes an animation: name it .gif or .mp4, got {args.output!r}"
-    if suffix == ".mp4" and not (importlib.util.find_spec("imageio") and importlib.util.find_spec("imageio_ffmpeg")):
-        return None, "-o: an .mp4 needs imageio and imageio-ffmpeg (pip install imageio-ffmpeg); .gif needs nothing more"
-    return {"frames": frames, "fps": fps}, None
-
-
-# ---- dapf bench ------------------------------------------------------------------------------
+# ---- dapf bench (benchcmd.py) ----------------------------------------------------------------
 def _bench(args: argparse.Namespace) -> int:
-    if args.scen is not None:  # a Moving AI scenario file instead of random scenes
-        from .mapplan import scen_bench
+    from .benchcmd import bench_command
 
-        return scen_bench(args, _error, missing_extra)
-    try:
-        counts = [int(c) for c in args.counts.split(",") if c.strip()]
-    except ValueError:
-        return _error(f"--counts: expected comma-separated integers, got {args.counts!r}")
-    problems = [
-        (not counts or any(not 0 <= c <= 2000 for c in counts), f"--counts: each between 0 and 2000, got {args.counts!r}"),
-        (args.scenes < 1, f"--scenes: at least 1, got {args.scenes}"),
-        (args.jobs < 1, f"--jobs: at least 1, got {args.jobs}"),
-        (not args.sampling_time > 0, f"--sampling-time: must be a positive number of seconds, got {args.sampling_time}"),
-    ]
-    for bad, message in problems:
-        if bad:
-            return _error(message)
-    for extra, needed in (("bench", True), ("cluster", args.executor is not None)):
-        problem = missing_extra(extra) if needed else None
-        if problem:
-            return _error(problem)
-    from dapf_core import PLANNER_NAMES, planners_problem
+    return bench_command(args)
 
-    planners = tuple(n.strip() for n in args.planners.split(",") if n.strip()) if args.planners else PLANNER_NAMES
-    problem = planners_problem(planners) if planners else "name at least one planner"
-    if problem:
-        return _error(f"--planners: {problem}")
-    from pathlib import Path
-
-    from tqdm import tqdm
-
-    from dapf_core import placement_problem
-
-    for count in counts:  # a count the scenes cannot hold fails now, not after minutes of sampling
-        problem = placement_problem(count)
-        if problem:
-            return _error(f"--counts: {problem}")
-
-    from dapf_core import CSV_NAME, REPORT_NAME, run_bench
-
-    out = Path(args.out)
-    bar = None
-
-    def progress(total: int, already: int):
-        nonlocal bar
-        bar = tqdm(total=total, initial=already, unit="scene", desc="dapf bench", file=sys.stderr)
-        return bar.update
-
-    try:
-        done = run_bench(counts, args.scenes, out, seed=args.seed, jobs=args.jobs, field=args.field,
-                         resume=args.resume, executor=args.executor, progress=progress, planners=planners,
-                         sampling_seconds=args.sampling_time)
-    except KeyboardInterrupt:
-        if bar is not None:
-            bar.close()
-        print(f"interrupted: the finished scenes are kept in {out / CSV_NAME}; rerun with --resume to finish",
-              file=sys.stderr)
-        return 130
-    except (OSError, ImportError, ValueError) as exc:
-        if bar is not None:
-            bar.close()
-        return _error(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)
-    finally:
-        if bar is not None:
-            bar.close()
-    skipped = f" ({done['skipped']} already done)" if done["skipped"] else ""
-    print(f"{done['scenes']} scenes{skipped}: {out / CSV_NAME}, {out / REPORT_NAME} and plots in {out}")
-    return 0
 
 
 # ---- the parser ------------------------------------------------------------------------------
+class _DefaultsOnce(argparse.ArgumentDefaultsHelpFormatter):
+    """Adds "(default: X)" to an option's help only where the help does not say its default
+    already and there is one to say (not None, not a flag's False)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if "default" in text or action.default in (None, False, argparse.SUPPRESS):
+            return text
+        return super()._get_help_string(action) or text
+
+
 def build_parser() -> argparse.ArgumentParser:
-    fmt = argparse.ArgumentDefaultsHelpFormatter
+    fmt = _DefaultsOnce
     parser = argparse.ArgumentParser(prog="dapf", description="Dynamic artificial potential field path planning: "
                                      "DAPF, its pruning and tightening, and the exact visibility graph.")
     parser.add_argument("--version", action="version", version=f"dapf {_version()}")
@@ -389,16 +154,22 @@ def build_parser() -> argparse.ArgumentParser:
     serve_cmd.add_argument("--robot-radius", type=float, default=None, metavar="R",
                           help="plan for a disc robot of radius R (every path keeps that clearance; default: the file's, else 0)")
     add_room_arguments(serve_cmd)
+    serve_cmd.add_argument("--lesson", default=None, metavar="NAME|FILE",
+                           help="open every tab on a lesson's first step (bundled: potential-fields)")
     serve_cmd.set_defaults(run=_serve)
 
     shot_cmd = sub.add_parser("shot", help="render scenarios in headless Chromium to PNG", formatter_class=fmt,
                               description="Render the real web client headlessly (needs dapf[shot] and Chromium).")
-    shot_cmd.add_argument("scenarios", nargs="+", metavar="SCENARIO", help="scenario JSON files")
+    shot_cmd.add_argument("scenarios", nargs="*", metavar="SCENARIO", help="scenario JSON files (none with --lesson)")
+    shot_cmd.add_argument("--lesson", default=None, metavar="NAME|FILE",
+                          help="a slide deck: one PNG per step of a lesson (bundled: potential-fields) into -o DIR/; "
+                               "--step K renders step K (from 1) alone")
     shot_cmd.add_argument("-o", "--output", required=True,
                           help="PNG path; with several shots a directory or a {name}/{camera} pattern")
     shot_cmd.add_argument("--width", type=int, default=None, help="page width in pixels (default: 1280; 960 with --replay)")
     shot_cmd.add_argument("--height", type=int, default=None, help="page height in pixels (default: 800; 600 with --replay)")
-    shot_cmd.add_argument("--camera", default="oblique", help="camera preset(s), comma-separated: oblique, plan (or top), side")
+    shot_cmd.add_argument("--camera", default=None,
+                          help="camera preset(s), comma-separated: oblique, plan (or top), side (default: oblique)")
     shot_cmd.add_argument("--layers", default=None,
                           help="comma-separated layers to show, named as in the panel: surface, the planners' names, "
                                "graph, ... (default: those ticked at start; an unknown name lists the known ones)")
@@ -409,8 +180,11 @@ def build_parser() -> argparse.ArgumentParser:
                           help="record the replay of the method (descents, escapes, pruning, tightening) as a .gif or .mp4")
     shot_cmd.add_argument("--frames", type=int, default=None, help="frames of a --replay animation (default: 24)")
     shot_cmd.add_argument("--fps", type=float, default=None, help="frames per second of a --replay animation (default: 6)")
+    shot_cmd.add_argument("--hold", type=float, default=None, metavar="S",
+                          help="seconds the last frame of a --replay animation stays before it loops (default: 2)")
     shot_cmd.add_argument("--step", type=int, default=None,
-                          help="render the replay after K steps as a PNG (the app's replay slider at K)")
+                          help="render the replay after K steps as a PNG (the app's replay slider at K); "
+                               "with --lesson, the lesson's step K")
     shot_cmd.add_argument("--robot-radius", type=float, default=None, metavar="R",
                           help="plan for a disc robot of radius R (every path keeps that clearance; default: the file's, else 0)")
     shot_cmd.set_defaults(run=_shot)

@@ -59,6 +59,32 @@ class ReplayControls(Protocol):
     def replay_seek(self, done: int) -> None: ...
     def replay_speed(self, speed: float) -> None: ...
     def replay_end(self) -> None: ...
+    def replay_to_end(self) -> None: ...
+
+
+class LessonControls(Protocol):
+    """The Lesson folder's controls (a LessonGuide): choose a lesson, Back/Next, leave it."""
+
+    def choose(self, name: str) -> bool: ...
+    def step(self, delta: int) -> None: ...
+    def leave(self) -> None: ...
+
+
+NO_LESSON = "(no lesson)"
+#: One-click layer sets (the Layers folder's Show buttons); "everything" is every layer with a box.
+LAYER_PRESETS: dict[str, tuple[str, ...]] = {
+    "classic vs DAPF": ("surface", "classic", "tight"),
+    "the method": ("surface", "dapf", "pruned", "tight"),
+    "everything": (),
+}
+
+
+def preset_layers(name: str) -> list[str]:
+    """The layers of a Show button, among those registered."""
+    known = layer_kinds.toggles()
+    return [n for n in (LAYER_PRESETS[name] or known) if n in known]
+#: The Descents choice: its entries and the `descents` parameter each stands for (None: the field preset's own).
+DESCENTS: dict[str, int | None] = {"by the field preset": None, "from the start only": 1, "both (start and goal)": 2}
 
 
 def _set(widget: Any, value: Any) -> None:
@@ -88,20 +114,31 @@ class Panel:
 
     def __init__(self, gui: viser.GuiApi, events: PanelEvents, scenario_names: Sequence[str],
                  on_layers: Callable[[list[str]], None], on_camera: Callable[[str], None],
-                 on_presentation: Callable[[bool], None], replay: ReplayControls):
+                 on_presentation: Callable[[bool], None], replay: ReplayControls,
+                 lesson: LessonControls | None = None, lesson_names: Sequence[str] = ()):
         self._events = events
         self._on_layers = on_layers
         self.names = list(scenario_names) or ["(none)"]
         self.scale = 1.0  # text size: 1 normally, larger in presentation mode
+        with gui.add_folder("Lesson"):  # first: what a lecturer reaches for
+            self.lesson_choice = gui.add_dropdown("Lesson", [NO_LESSON, *lesson_names], initial_value=NO_LESSON)
+            self.lesson_buttons = gui.add_button_group("Step", ["Back", "Next"])
+            self.lesson_step = gui.add_markdown("")
+            if lesson is not None:
+                self.lesson_choice.on_update(_by_user(lambda: self._lesson_chosen(lesson)))
+                self.lesson_buttons.on_click(lambda event: lesson.step(-1 if event.target.value == "Back" else 1))
         self.status = gui.add_markdown("")
         self.camera = gui.add_button_group("View", ["Oblique", "Plan", "Fit"])
         self.camera.on_click(lambda event: on_camera(str(event.target.value).lower()))
         self.presentation = gui.add_checkbox("Presentation (large text)", False)
         self.presentation.on_update(_click(lambda: on_presentation(bool(self.presentation.value))))
         with gui.add_folder("Watch the method"):  # before the stats: in reach at any text size
-            gui.add_button("Replay the descent", hint="replay DAPF step by step: the cells it takes, the minima it "
-                           "escapes, then the pruning and the tightening").on_click(_click(events.replay))
+            gui.add_button("Replay the method", hint="replay step by step: the classic field's walk (with its layer), "
+                           "then DAPF's descent, the minima it escapes, the pruning and the tightening"
+                           ).on_click(_click(events.replay))
             self.replay_buttons = gui.add_button_group("Replay", ["Play", "Pause", "Step", "End"])
+            gui.add_button("Close the replay", hint="back to the plan's own drawing").on_click(
+                _click(replay.replay_end))
             self.replay_buttons.on_click(lambda event: self._replay_button(events, replay, str(event.target.value)))
             self.replay_slider = gui.add_slider("Step", 0, 1, 1, 0, disabled=True)
             self.replay_slider.on_update(_by_user(lambda: replay.replay_seek(int(self.replay_slider.value))))
@@ -115,6 +152,7 @@ class Panel:
             self.scenario_choice.on_update(_by_user(self._scenario_chosen))
             gui.add_button("Reload scenario").on_click(_click(events.reload))
             self.n_obstacles = gui.add_slider("Random: obstacles", 0, 200, 1, 50)
+            self.n_obstacles.on_update(lambda _: self._clamp_obstacles())  # a typed 915 would leave the slider at 200
             self.seed = gui.add_number("Random: seed", 0, min=0, max=2**31 - 1, step=1)
             gui.add_button("Generate random scene").on_click(_click(self._generate))
             gui.add_button("Download scenario").on_click(_click(events.download))
@@ -138,27 +176,32 @@ class Panel:
             self.numbers = {
                 key: gui.add_number(label, 0.0, step=step, hint=hint) for key, (label, step, hint) in _NUMBERS.items()
             }
+            self.descents = gui.add_dropdown("Descents", list(DESCENTS), initial_value=next(iter(DESCENTS)),
+                                             hint="the paper descends from the start only; the short field also "
+                                                  "from the goal, keeping the shorter (the replay shows each)")
             self.pruning = gui.add_dropdown("Pruning", list(PRUNING_LABELS.values()), initial_value=PRUNING_LABELS["tight"])
             self.radius = gui.add_slider("Robot radius", 0.0, 1.0, 0.01, 0.0,
                                          hint="plan for a disc robot: every path keeps this clearance (0: a point)")
-            widgets: list[Any] = [self.field_choice, self.pruning, self.radius, *self.numbers.values()]
+            widgets: list[Any] = [self.field_choice, self.descents, self.pruning, self.radius, *self.numbers.values()]
             for widget in widgets:
                 widget.on_update(_by_user(self.submit_settings))
         with gui.add_folder("Layers", expand_by_default=False):
+            self.layer_presets = gui.add_button_group("Show", list(LAYER_PRESETS))
+            self.layer_presets.on_click(lambda event: on_layers(preset_layers(str(event.target.value))))
             labels, ticked = layer_kinds.labels(), layer_kinds.default_toggles()
             self.layers = {name: gui.add_checkbox(labels.get(name, name), name in ticked) for name in layer_kinds.toggles()}
             for box in self.layers.values():
                 box.on_update(_click(lambda: on_layers(self.visible_layers())))
-        with gui.add_folder("Play", expand_by_default=False):
-            self.play_path = gui.add_dropdown("Robot follows", [LABELS[k] for k in COLORS], initial_value=LABELS["tight"])
-            gui.add_button("Play").on_click(_click(lambda: events.play(self._play_key())))
+        with gui.add_folder("Robot", expand_by_default=False):
+            self.play_path = gui.add_dropdown("Path to follow", [LABELS[k] for k in COLORS], initial_value=LABELS["tight"])
+            gui.add_button("Send the robot along it").on_click(_click(lambda: events.play(self._play_key())))
 
     def _replay_button(self, events: PanelEvents, replay: ReplayControls, which: str) -> None:
         if which == "Play" and self.replay_slider.disabled:  # no replay yet: Play starts one
             events.replay()
             return
         {"Play": replay.replay_resume, "Pause": replay.replay_pause, "Step": lambda: replay.replay_step(1),
-         "End": replay.replay_end}[which]()
+         "End": replay.replay_to_end}[which]()
 
     # ---- from the widgets ------------------------------------------------------------------
     def settings(self) -> tuple[dict[str, Any], str]:
@@ -168,6 +211,7 @@ class Panel:
             number = float(widget.value)
             values[key] = None if number == 0 else (int(number) if key == "p" and number.is_integer() else number)
         values["robot_radius"] = float(self.radius.value)
+        values["descents"] = DESCENTS.get(str(self.descents.value))
         pruning = next(k for k, label in PRUNING_LABELS.items() if label == self.pruning.value)
         return values, pruning
 
@@ -179,6 +223,12 @@ class Panel:
     def visible_layers(self) -> list[str]:
         return [name for name, box in self.layers.items() if box.value]
 
+    def _lesson_chosen(self, lesson: LessonControls) -> None:
+        if self.lesson_choice.value == NO_LESSON:
+            lesson.leave()
+        else:
+            lesson.choose(str(self.lesson_choice.value))
+
     def _play_key(self) -> str:
         return next(k for k, label in LABELS.items() if label == self.play_path.value)
 
@@ -189,7 +239,15 @@ class Panel:
     def _endpoint_typed(self, which: str) -> None:
         self._events.move_endpoint(which, tuple(float(v) for v in self.endpoints[which].value))
 
+    def _clamp_obstacles(self) -> None:
+        """The obstacle count within its slider's range, so the box and the slider say the same."""
+        value = float(self.n_obstacles.value)
+        clamped = int(round(min(max(value, self.n_obstacles.min), self.n_obstacles.max)))
+        if clamped != value:
+            _set(self.n_obstacles, clamped)
+
     def _generate(self) -> None:
+        self._clamp_obstacles()
         if self._events.generate(int(self.n_obstacles.value), int(self.seed.value)):
             _set(self.seed, int(self.seed.value) + 1)  # the next press gives the next scene
 
@@ -206,6 +264,15 @@ class Panel:
             self.scenario_choice.options = options
         _set(self.scenario_choice, label)
 
+    def show_lesson(self, name: str | None, index: int, total: int, title: str = "") -> None:
+        """The lesson chosen and its step number ("step 3 of 8"); None: no lesson."""
+        options = tuple(self.lesson_choice.options)
+        shown = name if name is not None else NO_LESSON
+        if shown not in options:
+            self.lesson_choice.options = [*options, shown]
+        _set(self.lesson_choice, shown)
+        self.lesson_step.content = "" if name is None else f"**{html.escape(title)}**  \nstep {index + 1} of {total}"
+
     def show_endpoint(self, which: str, xy: tuple[float, float]) -> None:
         """Show a place to two decimals (a dragged handle lands anywhere: 29.1458416... is noise)."""
         shown = (round(float(xy[0]), 2), round(float(xy[1]), 2))
@@ -221,6 +288,7 @@ class Panel:
         radius = float(values.get("robot_radius") or 0.0)
         self.radius.max = max(float(self.radius.max), radius)
         _set(self.radius, radius)
+        _set(self.descents, next(label for label, n in DESCENTS.items() if n == values.get("descents")))
         _set(self.pruning, PRUNING_LABELS[pruning])
 
     def show_radius_range(self, limit: float) -> None:

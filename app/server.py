@@ -22,6 +22,8 @@ from dapf_core import (
 from .access import FOLLOW, Access, Limits, new_key
 from .classroom import Classroom, Follower, restore
 from .guard import Guard
+from .guide import LessonGuide
+from .lesson import Lesson, LessonError, load_lesson
 from .session import DEFAULT_TIME_LIMIT, Session
 from .view import VisualTab
 
@@ -35,9 +37,10 @@ class App:
     def __init__(self, scenario: Scenario, host: str = "127.0.0.1", port: int = 8080,
                  time_limit: float | None = DEFAULT_TIME_LIMIT, access: Access | None = None,
                  limits: Limits | None = None, prepare: Callable[[], None] | None = None,
-                 follow_url: str | None = None):
+                 follow_url: str | None = None, lesson: Lesson | None = None):
         self.scenario = scenario
         self.time_limit = time_limit
+        self.lesson = lesson  # every new tab opens on its first step
         self.scenario_names = list(bundled_scenarios())
         # Every request passes the guard first: keys, the session cap, idle tabs, message rates.
         self.guard = Guard(access or Access(), limits or Limits(), prepare)
@@ -54,6 +57,7 @@ class App:
         if self.guard.access.follow_key is not None:
             url = follow_url or f"http://{host}:{self.server.get_port()}/?follow={self.guard.access.follow_key}"
             self.classroom = Classroom(url, self._fork)
+        self.guides: dict[int, LessonGuide] = {}
         self.server.on_client_connect(self._connect)
         self.server.on_client_disconnect(self._disconnect)
 
@@ -67,16 +71,20 @@ class App:
                               planner=self.guard.planner)
             if self.classroom is not None:
                 restore(session, self.classroom.start_state())  # a new presenter takes over where the last one was
-            tab = VisualTab(client, session, self.scenario_names)
+            guide = LessonGuide(session, self.lesson)
+            tab = VisualTab(client, session, self.scenario_names, lesson=guide, lesson_names=guide.names())
             self.sessions[client.client_id], self.tabs[client.client_id] = session, tab
+            self.guides[client.client_id] = guide
             session.attach(tab)
             self.guard.joined(client.client_id, session, tab)
             if self.classroom is not None:
                 self.classroom.present(client.client_id, session, tab, client)
+            guide.attach(tab)
         except Exception:  # one tab's failure must not take the server down
             log.exception("could not start a session for client %s", client.client_id)
             self.sessions.pop(client.client_id, None)
             self.tabs.pop(client.client_id, None)
+            self.guides.pop(client.client_id, None)
             if session is not None:
                 session.close()  # its worker thread ends too
 
@@ -93,8 +101,13 @@ class App:
             self.classroom.left(client.client_id)
         session = self.sessions.pop(client.client_id, None)
         self.tabs.pop(client.client_id, None)
+        self.guides.pop(client.client_id, None)
         if session is not None:
             session.close()
+
+    def guide_of(self, session: Session) -> LessonGuide:
+        """The lesson guide of a session's tab."""
+        return next(self.guides[k] for k, s in self.sessions.items() if s is session)
 
     def tab_of(self, session: Session) -> VisualTab:
         """The views of a session (tests and `dapf shot` drive both)."""
@@ -127,8 +140,8 @@ def reachable_host(host: str) -> str:
 def serve(path: str | None, host: str = "127.0.0.1", port: int = 8080,
           time_limit: float | None = DEFAULT_TIME_LIMIT, robot_radius: float | None = None, token: str | None = None,
           no_token: bool = False, require_token: bool = False, max_sessions: int = 60, idle_minutes: float = 30.0,
-          present: bool = False) -> int:
-    """`dapf serve`: validate the file first (exit 2 on error), then serve until Ctrl-C.
+          present: bool = False, lesson_name: str | None = None) -> int:
+    """`dapf serve`: validate the file (and the lesson) first (exit 2 on error), then serve until Ctrl-C.
 
     `robot_radius` (None: the file's) is the disc robot's radius every tab starts with. Off
     loopback (or with `require_token`) a key is needed: `token`, else a random one; the address
@@ -136,9 +149,12 @@ def serve(path: str | None, host: str = "127.0.0.1", port: int = 8080,
     try:
         scenario = load_scenario(path) if path else bundled_scenario(DEFAULT_SCENARIO)
         scenario = with_robot_radius(scenario, robot_radius, source=path or DEFAULT_SCENARIO)
-    except ScenarioError as exc:
+        lesson = load_lesson(lesson_name) if lesson_name else None
+    except (ScenarioError, LessonError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    if lesson is not None and not path:
+        scenario = lesson.steps[0].scenario
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     logging.getLogger("websockets").setLevel(logging.WARNING)  # not every connection, only problems
     from dapf_core import prepare_compiled as prepare
@@ -153,13 +169,14 @@ def serve(path: str | None, host: str = "127.0.0.1", port: int = 8080,
     shown_host = reachable_host(host)
     app = App(scenario, host=host, port=port, time_limit=time_limit, access=Access(token=token, follow_key=follow_key),
               limits=limits, prepare=lambda: prepare(lambda text: print(text, file=sys.stderr, flush=True)),
-              follow_url=None)
+              follow_url=None, lesson=lesson)
     where = "this machine only" if host in LOOPBACK else f"every client that can reach {host}"
     port = app.server.get_port()  # viser moves to the next free port when the one asked for is taken
     if app.classroom is not None:
         app.classroom.follow_url = f"http://{shown_host}:{port}/?follow={follow_key}"
     address = f"http://{shown_host}:{port}/" + (f"?token={token}" if token else "")
-    print(f"dapf: serving {scenario.name} at {address} (reachable from {where}"
+    what = f"the lesson {lesson.name}" if lesson is not None else scenario.name
+    print(f"dapf: serving {what} at {address} (reachable from {where}"
           f"{', with its token' if token else ''}); Ctrl-C stops", flush=True)
     if app.classroom is not None:
         print(f"dapf: followers open {app.classroom.follow_url} (read-only; shown with a QR code in the presenter's tab)",

@@ -17,6 +17,8 @@ import threading
 from collections.abc import Callable, Mapping
 from typing import Any
 
+import numpy as np
+
 from dapf_core import (
     FieldParams,
     ParameterError,
@@ -177,8 +179,19 @@ class Session(Edits, Tools, Reshape, OnRequest):
         return self.load_with(*scenarios.uploaded(name, content))
 
     def download(self) -> None:
+        """The scenario on screen as a file; an edited one says so in its name and description."""
         if self.view is not None:
-            self.view.send_file(f"{self.scenario.name}.json", dump_scenario(self.scenario).encode())
+            scenario = self.shown_as()
+            self.view.send_file(f"{scenario.name}.json", dump_scenario(scenario).encode())
+
+    def shown_as(self) -> Scenario:
+        """The scenario as it is named: an edited one "<name>-edited", its description saying
+        what it was edited from (the loaded file's description no longer describes it)."""
+        if not self.edited:
+            return self.scenario
+        base = self.original.name
+        return self.scenario.with_changes(name=f"{base}-edited"[:100],
+                                          description=f"edited in the app from {self.origin}")
 
     # ---- parameters ------------------------------------------------------------------------
     def change_settings(self, values: Mapping[str, Any], pruning: str) -> bool:
@@ -338,13 +351,16 @@ class Session(Edits, Tools, Reshape, OnRequest):
 
     # ---- playback --------------------------------------------------------------------------
     def play(self, key: str) -> bool:
-        """A robot follows planner `key`'s last path; a new scenario stops it."""
+        """A robot follows planner `key`'s last path (a stalled planner's walk, to where it
+        stopped); a new scenario stops it."""
         with self._lock:
             plans = self.last_plans
             result = plans.results.get(key) if plans is not None else None
-            if result is None or not result.found or self.view is None:
+            walk = result.path if result is not None and result.found else \
+                (result.stats.get("walk") if result is not None else None)
+            if walk is None or len(walk) < 2 or self.view is None:
                 return self._refuse(f"no {key} path to follow")
-            points = self.view.path_points(key, result.path)
+            points = self.view.path_points(key, np.asarray(walk, dtype=float))
         self.playback.play(points)
         return True
 

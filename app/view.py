@@ -15,8 +15,10 @@ from dapf_core import Plans, Pruning, SamplingOptions, Scenario
 
 from . import layers as layer_kinds
 from .camera import PANEL_PIXELS
+from .caption import Caption
 from .layers.replay import ReplayLayer
-from .panel import Panel, PanelEvents
+from .lesson import Lesson
+from .panel import LessonControls, Panel, PanelEvents
 from .replay import ReplayClock
 from .sampling_controls import SamplingControls, SamplingEvents
 from .scene import Scene, SceneEvents
@@ -43,12 +45,15 @@ class TabEvents(PanelEvents, SceneEvents, SamplingEvents, Protocol):
 
 
 def overlay_html(scenario: Scenario, potential_range, scale: float,
-                 narration: str | None = None, layer_rows: Sequence[str] = (), replay_sources: Sequence[str] = ()) -> str:
+                 narration: str | None = None, layer_rows: Sequence[str] = (), replay_sources: Sequence[str] = (),
+                 origin: str | None = None) -> str:
     """The live overlay, large enough to read from the back of a room: the scenario's name; during
     a replay, what the method is doing now; the legend rows of the layers shown (each path's length
-    and ratio to the optimum, the minima escaped, what the VG searched, ...) and the colour ramp."""
+    and ratio to the optimum, the minima escaped, what the VG searched, ...) and the colour ramp.
+    `origin` names the scene as the scenario choice does ("u_trap (edited)"; default: its name)."""
     n = len(scenario.obstacles)
-    rows = [f"<div style='font-size:1.15em'><b>{html.escape(scenario.name)}</b> &middot; {n} obstacle{'' if n == 1 else 's'}</div>"]
+    title = html.escape(origin or scenario.name)
+    rows = [f"<div style='font-size:1.15em'><b>{title}</b> &middot; {n} obstacle{'' if n == 1 else 's'}</div>"]
     if narration:
         rows.append(f"<div style='margin:4px 0;padding:4px 6px;background:#fff3d6;border-radius:4px'>{html.escape(narration)}</div>")
         rows.append(replay_legend_html(replay_sources))
@@ -61,14 +66,17 @@ def overlay_html(scenario: Scenario, potential_range, scale: float,
 class VisualTab:
     """The panel, the scene and the overlay of one client; `events` (the session) hears them."""
 
-    def __init__(self, client: viser.ClientHandle, events: TabEvents, scenario_names: Sequence[str]):
+    def __init__(self, client: viser.ClientHandle, events: TabEvents, scenario_names: Sequence[str],
+                 lesson: LessonControls | None = None, lesson_names: Sequence[str] = ()):
         self.client = client
         self._lock = threading.RLock()
         self.scene = Scene(client, events)
         self._events = events
         self.panel = Panel(client.gui, events, scenario_names, on_layers=self.choose_layers,
-                           on_camera=self.frame, on_presentation=self.present, replay=self)
+                           on_camera=self.frame, on_presentation=self.present, replay=self,
+                           lesson=lesson, lesson_names=lesson_names)
         self.sampling = SamplingControls(client.gui, events, self.panel.layers, layer_kinds.unavailable())
+        self.caption = Caption(client.gui)
         self.overlay = client.gui.add_panel()
         with self.overlay.add_tab("Overview"):
             self.overlay_text = client.gui.add_html("")
@@ -82,6 +90,7 @@ class VisualTab:
         self.timeline: Timeline | None = None
         self.frame_shown: Frame | None = None  # the replay's state on screen (tests and shots wait for it)
         self.narration: str | None = None
+        self.origin: str | None = None  # the scenario choice's entry for the scene on screen
         self._replay_flat = False  # the heights the replay's drawing was made at
         self._frame_when_planned = False  # a new tab's canvas size arrives late: frame again once planned
 
@@ -102,6 +111,7 @@ class VisualTab:
         self.overlay.float(x=12, y=12, width=int(OVERVIEW_WIDTH * scale))
         self.scene.camera.overview_pixels = int(OVERVIEW_WIDTH * scale) + 24
         self.replay_layer.label_scale = 1.2 * scale
+        self.caption.rescale(scale)
         self._refresh_text()
         if self.frame_shown is not None:  # the narration and the markers' labels at the new size
             self.panel.show_replay_frame(self.frame_shown.done, self.frame_shown.text)
@@ -136,15 +146,26 @@ class VisualTab:
         if self.scenario is not None:
             self.overlay_text.content = overlay_html(self.scenario, self.scene.potential_range, self.panel.scale,
                                                      self.narration, self.scene.legend_rows(),
-                                                     tuple(self.timeline.traces) if self.timeline else ())
+                                                     tuple(self.timeline.traces) if self.timeline else (), self.origin)
         if self.plans is not None:
             self.panel.show_stats(self.plans, self.scene.potential_range)
+
+    @_locked
+    def show_lesson(self, lesson: Lesson | None, index: int) -> None:
+        """A lesson's step: its number in the panel and its caption large on the canvas (None: no lesson)."""
+        if lesson is None:
+            self.panel.show_lesson(None, -1, 0)
+            self.caption.show(None)
+            return
+        self.panel.show_lesson(lesson.name, index, len(lesson.steps), lesson.title)
+        self.caption.show(lesson.steps[index].caption, f"{index + 1} / {len(lesson.steps)}")
 
     # ---- the replay (its clock calls back from its own thread: no view lock held around it) --
     def show_replay(self, scenario: Scenario, plans: Plans, play: bool = True) -> None:
         """Replay a traced plan of the state on screen, from its first step, playing (`play`
-        False: paused there, for a follower whose position the presenter sets)."""
-        timeline = Timeline(plans)
+        False: paused there, for a follower whose position the presenter sets); the classic
+        field's walk comes first while its layer is shown."""
+        timeline = Timeline(plans, classic="classic" in self.scene.layers)
         self.replay_clock.load(None)
         with self._lock:
             self.timeline = timeline
@@ -186,6 +207,12 @@ class VisualTab:
     def replay_end(self) -> None:
         self.end_replay()
 
+    def replay_to_end(self) -> None:
+        """The replay's last frame (the End button): the method's result, the replay still open."""
+        timeline = self.timeline
+        if timeline is not None:
+            self.replay_clock.seek(timeline.total)
+
     @_locked
     def _replay_frame(self, done: int) -> None:
         if self.timeline is None:
@@ -215,7 +242,10 @@ class VisualTab:
 
     @_locked
     def show_origin(self, label: str) -> None:
+        """Where the scenario came from ("u_trap", "u_trap (edited)"): the choice and the overview say it."""
+        self.origin = label
         self.panel.show_origin(label)
+        self._refresh_text()
 
     @_locked
     def show_obstacles(self, scenario: Scenario, selected: int | None) -> None:

@@ -202,3 +202,25 @@ def test_the_play_robot_is_a_disc_of_the_robot_radius(planned):
     assert scene.robot.handle is disc and disc.position[:2] == (2.0, 1.0)  # moved, not drawn again
     scene.show_robot(None)
     assert disc.removed and scene.robot.handle is None
+
+
+def test_a_stuck_classic_walk_keeps_its_legend_row_in_figures(planned):
+    """`dapf shot`'s legend (figure rows) names the classic field where its walk is drawn, stuck,
+    and leaves out only planners that drew nothing."""
+    scenario, plans = planned
+    assert not plans.classic.found and plans.classic.stats.get("stuck_at") is not None
+    scene = Scene(FakeClient(), Events())
+    scene.show_scenario(scenario, None)
+    scene.show_plans(scenario, plans)
+    steps = len(plans.classic.stats["walk"]) - 1
+    for figure in (True, False):
+        rows = [r for r in scene.legend_rows(figure=figure) if "classic potential field" in r]
+        assert len(rows) == 1 and f"classic potential field: stuck after {steps} steps" in rows[0]
+    assert live(scene, "classic")  # and its walk is what is drawn
+
+
+def test_the_overview_names_an_edited_scene_as_edited(planned):
+    scenario, _ = planned
+    assert "<b>u_trap</b>" in overlay_html(scenario, None, 1.0)
+    edited = overlay_html(scenario.with_changes(obstacles=()), None, 1.0, origin="u_trap (edited)")
+    assert "<b>u_trap (edited)</b> &middot; 0 obstacles" in edited

@@ -24,7 +24,7 @@ def u_trap():
 
 def test_the_timeline_is_the_descents_then_the_pruning_then_the_tightening(u_trap):
     _, plans = u_trap
-    t = Timeline(plans)
+    t = Timeline(plans, classic=False)  # DAPF's own events (the classic walk's phase: below)
     start, goal = (next(x for x in plans.dapf.traces if x.source == s) for s in ("start", "goal"))
     segments = len(plans.pruned.path) - 1
     assert [p for p, _ in t.phases] == ["start", "goal", "prune", "tighten", "done"]
@@ -56,7 +56,7 @@ def test_the_timeline_is_the_descents_then_the_pruning_then_the_tightening(u_tra
 
 def test_the_narration_announces_each_minimum_while_the_basin_fills(u_trap):
     _, plans = u_trap
-    t = Timeline(plans)
+    t = Timeline(plans, classic=False)
     start = next(x for x in plans.dapf.traces if x.source == "start")
     e = start.escapes[0]
     before = t.at(e.step)  # the walk has not yet had to climb
@@ -76,12 +76,22 @@ def test_the_narration_announces_each_minimum_while_the_basin_fills(u_trap):
 
 def test_the_replay_frames_follow_its_pace_and_end_on_the_result(u_trap):
     _, plans = u_trap
-    t = Timeline(plans)
+    t = Timeline(plans, classic=False)
     frames = t.frames(24)
     assert len(frames) == 24 and frames[0] == 0 and frames[-1] == t.total
     assert all(a < b for a, b in zip(frames[:-1], frames[1:]))
     after_descents = t.phases[0][1] + t.phases[1][1]
     assert sum(f > after_descents for f in frames) >= 3  # the slow pruning gets frames of its own
+    # Frames per phase: each phase's last event is a frame (the walk stuck, a descent arrived, ...),
+    # for the classic walk's phase too, and for any count from one frame per phase up.
+    for classic in (True, False):
+        timeline = Timeline(plans, classic=classic)
+        ends = np.cumsum([n for _, n in timeline.phases])
+        for count in (len(timeline.phases) + 1, 12, 24, 60):
+            picks = timeline.frames(count)
+            assert len(picks) == count and picks[0] == 0 and picks[-1] == timeline.total
+            assert all(a < b for a, b in zip(picks[:-1], picks[1:]))
+            assert set(ends) <= set(picks), (count, ends, picks)
 
 
 def test_the_clock_plays_to_the_end_steps_and_seeks():
@@ -176,7 +186,7 @@ def test_each_descent_holds_its_arrival_and_an_open_scene_says_what_did_not_happ
     from dapf.timeline import HOLD_SECONDS
 
     _, plans = u_trap
-    t = Timeline(plans)
+    t = Timeline(plans, classic=False)
     start = t.phases[0][1]
     assert t.seconds_per_event(start) == HOLD_SECONDS  # "reached the goal" stays readable
     assert t.seconds_per_event(start - 1) < 0.1 and t.seconds_per_event(start + 1) < 0.1
@@ -189,7 +199,7 @@ def test_each_descent_holds_its_arrival_and_an_open_scene_says_what_did_not_happ
 
 def test_the_classic_phase_walks_the_classic_path_to_where_it_stops(u_trap):
     _, plans = u_trap
-    t = Timeline(plans, classic=True)
+    t = Timeline(plans)  # the replay's default: the classic walk first
     walk = np.asarray(plans.classic.stats["walk"])
     steps = len(walk) - 1
     assert t.phases[0] == ("classic", steps) and [p for p, _ in t.phases[1:3]] == ["start", "goal"]
@@ -203,4 +213,46 @@ def test_the_classic_phase_walks_the_classic_path_to_where_it_stops(u_trap):
     after = t.at(steps + 1)  # then DAPF descends the same field, the classic walk staying drawn
     assert after.phase == "start" and after.classic_steps == steps + 1 and after.steps["start"] == 1
     assert t.seconds_per_event(steps) == HOLD_SECONDS  # the stuck walk holds before DAPF starts
-    assert Timeline(plans).phases[0][0] == "start"  # without it, the replay starts with DAPF
+    assert Timeline(plans, classic=False).phases[0][0] == "start"  # without it, the replay starts with DAPF
+
+
+def test_the_descents_choice_reaches_the_planner_and_the_replay_follows_it():
+    """The Planner folder's Descents entry becomes the `descents` parameter (and back), and a
+    replay of one descent plays the start's alone, its legend naming only that one."""
+    import viser
+
+    from dapf.browser import free_port
+    from dapf.panel import DESCENTS, Panel
+    from dapf.style import replay_legend_html
+
+    class Events:
+        def __getattr__(self, name):
+            return lambda *args, **kwargs: True
+
+    server = viser.ViserServer(port=free_port(), verbose=False)
+    try:
+        panel = Panel(server.gui, Events(), ["u_trap"], on_layers=lambda names: None, on_camera=lambda preset: None,
+                      on_presentation=lambda on: None, replay=Events())
+        assert list(DESCENTS.values()) == [None, 1, 2]
+        for label, n in DESCENTS.items():
+            panel.descents.value = label
+            assert panel.settings()[0]["descents"] == n
+        panel.show_settings({"field": "short", "descents": 1}, "tight")
+        assert panel.descents.value == "from the start only"
+    finally:
+        server.stop()
+    s = Session(load_scenario(STATIC / "u_trap.json"))
+    view = FakeView()
+    s.attach(view)
+    try:
+        assert s.replanner.idle(60)
+        assert s.change_settings({"field": "short", "descents": 1}, "tight") and s.replanner.idle(60)
+        assert s.replay()
+        (_, (_, plans)), = [c for c in view.calls if c[0] == "show_replay"]
+        assert [t.source for t in plans.dapf.traces] == ["start"]
+        t = Timeline(plans)
+        assert [p for p, _ in t.phases] == ["classic", "start", "prune", "tighten", "done"]
+        legend = replay_legend_html(tuple(t.traces))
+        assert "cells taken from the start" in legend and "goal" not in legend
+    finally:
+        s.close()

@@ -107,9 +107,12 @@ def test_dapf_shot_replay_writes_the_frames_asked_for(tmp_path):
     assert done.returncode == 0, done.stderr
     assert done.stdout.splitlines() == [str(out)]
     gif = Image.open(io.BytesIO(out.read_bytes()))
-    frames = [np.asarray(f.convert("RGB")).astype(int) for f in ImageSequence.Iterator(gif)]
+    frames, durations = [], []
+    for f in ImageSequence.Iterator(gif):
+        frames.append(np.asarray(f.convert("RGB")).astype(int))
+        durations.append(f.info["duration"])
     assert len(frames) == 20 and frames[0].shape == (520, 900, 3)
-    assert gif.info.get("duration") == 200
+    assert durations == [200] * 19 + [2000]  # the last frame held 2 s (--hold's default) before the loop
     changed = [(np.abs(a - b).sum(axis=2) > 30).mean() > 1e-4 for a, b in zip(frames[:-1], frames[1:])]
     assert sum(changed) >= 15, f"only {sum(changed)} of 19 frames differ from the one before"
     # The tint grows over the descent: more of it in the middle than at the start.
@@ -171,3 +174,76 @@ def test_the_replay_follows_the_view_and_the_layers(replaying):
     assert "raw-start" not in view.replay_layer.lines  # its layer is off: no raw path
     view.show_layers(["surface", "dapf"])
     assert "raw-start" in view.replay_layer.lines
+
+
+def test_the_classic_walk_is_drawn_step_by_step_to_where_it_is_stuck(replaying):
+    """With the classic layer shown the replay starts with the classic field's walk: after k
+    steps its line is the walk's first k + 1 points on screen (none of the rest), then the
+    point where it stopped is marked "stuck: no lower neighbour"."""
+    from dapf.screenshot import project_to_pixels
+
+    page, session, view = replaying
+    session_of[id(view)] = session
+    view.end_replay()
+    view.show_layers(["classic"])  # on white: the viridis sheet has the classic path's yellow
+    assert session.replay()
+    view.replay_clock.pause()
+    walk = view.timeline.classic_walk
+    steps = len(walk) - 1
+    assert view.timeline.phases[0] == ("classic", steps) and steps >= 10
+    x, y = session.last_plans.classic.stats["stuck_at"]
+    np.testing.assert_allclose(walk[-1], (x, y))
+    counts = []
+    for k in (steps // 3, steps):
+        img = shown_at(page, view, k)
+        frame = view.frame_shown
+        assert frame.phase == "classic" and frame.classic_steps == k + 1
+        np.testing.assert_array_equal(view.replay_layer.lines["classic"][0], walk[: k + 1])
+        mask = colour_mask(img, COLORS["classic"])
+        mask[-90:, :90] = False  # the axes' gizmo has a yellow centre
+        ys, xs = np.nonzero(mask)
+        here = np.column_stack([xs, ys]).astype(float)
+        drawn = project_to_pixels(view.client.camera, view.path_points("classic", walk[: k + 1]), W, H)
+        near = distance_to_polyline(here, drawn) < 8
+        assert len(xs) > 30 and near.mean() > 0.85, f"step {k}: {near.mean():.0%} of the yellow lies on the walk so far"
+        if k < steps:  # the walk's last stretch is not drawn yet
+            rest = project_to_pixels(view.client.camera, view.path_points("classic", walk[k + 3:]), W, H)
+            far = distance_to_polyline(here, rest) > 8 + distance_to_polyline(here, drawn)
+            assert far.mean() > 0.5 or len(walk) - k < 6
+            assert not view.replay_layer.stuck and view.replay_layer.walker is not None
+        counts.append(len(xs))
+    assert counts[1] > counts[0]
+    assert view.replay_layer.stuck and view.replay_layer.walker is None
+    assert "no lower neighbour" in view.frame_shown.text
+    assert view.replay_layer.stuck[1].text == "stuck: no lower neighbour"
+    view.replay_clock.seek(steps + 1)  # then DAPF descends the same field, the walk staying drawn
+    assert view.frame_shown.phase == "start" and "classic" in view.replay_layer.lines
+    view.end_replay()
+
+
+def test_end_jumps_to_the_end_and_a_show_preset_ticks_its_layers(replaying):
+    """Clicked on the real panel: *End* shows the replay's last frame (the replay stays open),
+    *Close the replay* ends it, and a Show preset shows its layers with their boxes ticked."""
+    from dapf.panel import preset_layers
+
+    page, session, view = replaying
+    page.evaluate("() => document.body.classList.remove('dapf-hide-panel')")  # a shot's fixture hid the panel
+    view.show_layers(["surface", "dapf"])
+    if view.timeline is None:
+        assert session.replay()
+    view.replay_clock.seek(5)
+    deadline = time.time() + 60
+    page.get_by_role("button", name="End", exact=True).click()
+    while not (view.frame_shown is not None and view.frame_shown.done == view.timeline.total) and time.time() < deadline:
+        time.sleep(0.05)
+    assert view.frame_shown.final and view.timeline is not None and not view.replay_clock.playing
+    page.get_by_role("button", name="Close the replay", exact=True).click()
+    while view.timeline is not None and time.time() < deadline:
+        time.sleep(0.05)
+    assert view.timeline is None
+    page.get_by_text("Layers", exact=True).click()  # open the folder
+    page.get_by_role("button", name="classic vs DAPF", exact=True).click()
+    want = set(preset_layers("classic vs DAPF"))
+    while view.scene.layers != want and time.time() < deadline:
+        time.sleep(0.05)
+    assert view.scene.layers == want and set(view.panel.visible_layers()) == want
