@@ -191,7 +191,7 @@ class Panel:
             labels, ticked = layer_kinds.labels(), layer_kinds.default_toggles()
             self.layers = {name: gui.add_checkbox(labels.get(name, name), name in ticked) for name in layer_kinds.toggles()}
             for box in self.layers.values():
-                box.on_update(_click(lambda: on_layers(self.visible_layers())))
+                box.on_update(_by_user(lambda: on_layers(self.visible_layers())))  # not when shown from here
         with gui.add_folder("Robot", expand_by_default=False):
             self.play_path = gui.add_dropdown("Path to follow", [LABELS[k] for k in COLORS], initial_value=LABELS["tight"])
             gui.add_button("Send the robot along it").on_click(_click(lambda: events.play(self._play_key())))

@@ -223,7 +223,7 @@ def test_the_stats_give_clearance_and_say_not_found_within_the_budget():
     text = stats_html(plans)
     assert not plans.rrt_star.found and "RRT* (OMPL): no path found within the budget of 5 motion checks" in text
     assert ">clearance</th>" in text and f">{plans.voronoi.stats['clearance']:.2f}</td>" in text
-    assert f">{plans.voronoi.length / plans.vg.length:.4f}</td>" in text
+    assert f">{plans.voronoi.length / plans.vg.length:.3f}</td>" in text
     assert ">clearance</th>" not in stats_html(plan(scenario))  # the default set: as before
 
 
