@@ -43,6 +43,7 @@ from .reshape import Reshape
 from .slots import FairSlots
 from .tabview import PlanRequest, TabView
 from .tools import Tools
+from .undo import Undo
 
 log = logging.getLogger("dapf.app")
 DEFAULT_TIME_LIMIT = 10.0  # seconds per planner per re-plan (`dapf serve --time-limit`)
@@ -52,7 +53,7 @@ DEFAULT_TIME_LIMIT = 10.0  # seconds per planner per re-plan (`dapf serve --time
 PLANNING_SLOTS = FairSlots(os.cpu_count() or 1)
 
 
-class Session(Edits, Tools, Reshape, OnRequest):
+class Session(Undo, Edits, Tools, Reshape, OnRequest):
     """One tab: its scenario, selection, parameters, last plans and the worker that plans them.
 
     Create it, then `attach` its views (they need the session's methods as callbacks).
@@ -215,58 +216,6 @@ class Session(Edits, Tools, Reshape, OnRequest):
             self._changed()
             self._record()
             return True
-
-    # ---- undo ------------------------------------------------------------------------------
-    def _state(self) -> tuple:
-        """What an undo step restores: the scenario, the parameters and where the scenario came from."""
-        return (self.scenario, tuple(sorted(self.values.items())), self.pruning, self.origin, self.original, self.edited)
-
-    def _record(self, group: Any = None) -> None:
-        """The state changed validly: the one before it becomes an undo step (a `group` of events: one step)."""
-        self.history.record(self._state(), group)
-        if self.view is not None:
-            self.view.show_history(self.history.can_undo, self.history.can_redo)
-
-    def end_group(self) -> None:
-        """A drag or a slider let go: the next change is an undo step of its own."""
-        with self._lock:
-            self.history.close_group()
-
-    def undo(self) -> bool:
-        """Back to the state before the last edit (an unfinished drawing loses its last point first)."""
-        with self._lock:
-            if self.drop_last_point():
-                return True
-            return self._restore(self.history.undo(), "nothing to undo")
-
-    def redo(self) -> bool:
-        with self._lock:
-            return self._restore(self.history.redo(), "nothing to redo")
-
-    def _restore(self, state: tuple | None, empty: str) -> bool:
-        if state is None:
-            return self._refuse(empty)
-        scenario, values, pruning, self.origin, self.original, self.edited = state
-        self.values, self.pruning = dict(values), pruning
-        self.params = FieldParams.from_values(self.values)
-        if self.view is not None:
-            self.view.show_settings(self.values, self.pruning)
-        if scenario.bounds != self.scenario.bounds:  # another scene (a load undone): drawn and framed afresh
-            self._set_scenario(scenario, frame_camera=True)
-        else:  # drawn in place, the selection kept where it still exists
-            self.scenario, self._drag_ring = scenario, None
-            if self.selected is not None and self.selected >= len(scenario.obstacles):
-                self.selected = None
-            self.selection_changed()
-            if self.view is not None:
-                self.view.show_obstacles(scenario, self.selected)
-                for which in ("start", "goal"):
-                    self.view.show_endpoint(which, getattr(scenario, which), True)
-                self.view.show_origin(self.origin_label)
-            self._changed()
-        if self.view is not None:
-            self.view.show_history(self.history.can_undo, self.history.can_redo)
-        return True
 
     # ---- the re-plan cycle -----------------------------------------------------------------
     def _clear_error(self) -> None:
