@@ -180,7 +180,7 @@ def test_the_classic_walk_is_drawn_step_by_step_to_where_it_is_stuck(replaying):
     """With the classic layer shown the replay starts with the classic field's walk: after k
     steps its line is the walk's first k + 1 points on screen (none of the rest), then the
     point where it stopped is marked "stuck: no lower neighbour"."""
-    from dapf.screenshot import project_to_pixels
+    from .pixels import project_to_pixels
 
     page, session, view = replaying
     session_of[id(view)] = session
