@@ -109,7 +109,8 @@ def print_table(path: str, name: str, plans) -> None:
     for key, r in plans.results.items():
         length = f"{r.length:10.2f}" if r.found else f"{'-':>10}"
         ratio = f"{r.length / vg:7.4f}" if r.found and vg else f"{'-':>7}"
-        clear = f"{r.stats['clearance']:9.3f}" if r.stats.get("clearance") is not None else f"{'-':>9}"
+        least = plans.clearance(key)
+        clear = f"{least:9.3f}" if least is not None else f"{'-':>9}"
         notes = r.reason if not r.found else ""
         if r.found and r.stats.get("clearance") is not None:
             simplified = r.stats.get("simplified_length")

@@ -67,7 +67,7 @@ def run_scene(task: SceneTask, field: FieldPreset = "short", planners: tuple[str
             "length": f"{r.length:.6f}" if r.found else "", "seconds": f"{r.seconds:.6f}",
             "local_minima": r.stats.get("local_minima", 0) if planner == "dapf" else "",
             "grid": f"{grid[0]}x{grid[1]}" if grid and planner == "dapf" else "", "field": field,
-            "clearance": f"{r.stats['clearance']:.6f}" if r.found and r.stats.get("clearance") is not None else "",
+            "clearance": f"{plans.clearance(planner):.6f}" if r.found and plans.clearance(planner) is not None else "",
         })
     return rows
 

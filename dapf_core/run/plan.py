@@ -45,8 +45,21 @@ class Plans:
         raise AttributeError(name)
 
     def to_json(self) -> dict[str, Any]:
-        """The `dapf plan --json` form: one object per planner, in the registry's order."""
-        return {name: result.to_json() for name, result in self.results.items()}
+        """The `dapf plan --json` form: one object per planner, in the registry's order, each with
+        its path's clearance (computed here for a point robot's plan, which does not keep it)."""
+        out = {}
+        for name, result in self.results.items():
+            if "clearance" not in result.stats:
+                result = replace(result, stats={**result.stats, "clearance": self.clearance(name)})
+            out[name] = result.to_json()
+        return out
+
+    def clearance(self, name: str) -> float | None:
+        """Planner `name`'s path's least distance to the obstacles and bounds (None: not found)."""
+        result = self.results[name]
+        if "clearance" in result.stats or not result.found or self.space is None:
+            return result.stats.get("clearance")
+        return path_clearance(self.space.bounds, self.space.obstacles, result.path)
 
 
 class PlanCache:
@@ -139,7 +152,9 @@ def plan(
         out = done[run_name] = RUNS[run_name](ctx)
         results.update(out.results)
         extras.update(out.extras)
-    ordered = {p.name: _with_clearance(results[p.name], original) for p in selected}
+    ordered = {p.name: results[p.name] for p in selected}
+    if radius > 0:  # the margin a disc robot keeps (for a point robot `to_json` works it out when asked)
+        ordered = {name: _with_clearance(r, original) for name, r in ordered.items()}
     if "dapf" in ordered:
         dapf = ordered["dapf"]
         ordered["dapf"] = replace(dapf, stats={**dapf.stats, "params": {**dapf.stats.get("params", {}), "robot_radius": radius}})
