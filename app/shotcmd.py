@@ -32,7 +32,7 @@ def shot(args: argparse.Namespace) -> int:
         os.environ["DAPF_CHROMIUM"] = args.browser
     from dapf_core import ScenarioError, load_scenario, with_robot_radius
 
-    from .browser import BrowserMissing, browser_problem
+    from .browser import browser_problem
     from .layers import check as check_layers
     from .screenshot import Replay, plan_shots, render
 
@@ -55,23 +55,13 @@ def shot(args: argparse.Namespace) -> int:
     problem = browser_problem()
     if problem:
         return error(f"cannot take screenshots: {problem}")
-    try:
-        with contextlib.redirect_stdout(sys.stderr):  # viser's own messages are not machine output
-            written = render(shots, args.width, args.height, layers=layers, panel=args.panel,
-                             progress=lambda line: print(line, file=sys.stderr, flush=True))
-    except BrowserMissing as exc:
-        return error(f"cannot take screenshots: {exc}")
-    except (TimeoutError, ValueError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
-    for path in written:
-        print(path, flush=True)
-    return 0
+    return _written(lambda progress: render(shots, args.width, args.height, layers=layers, panel=args.panel,
+                                            progress=progress))
 
 
 def shot_lesson(args: argparse.Namespace) -> int:
     """`dapf shot --lesson`: the lesson's steps (or --step K) as PNGs; its steps set camera and layers."""
-    from .browser import BrowserMissing, browser_problem
+    from .browser import browser_problem
     from .lesson import LessonError, load_lesson
     from .slides import render_lesson, slide_paths
 
@@ -93,10 +83,17 @@ def shot_lesson(args: argparse.Namespace) -> int:
     problem = browser_problem()
     if problem:
         return error(f"cannot take screenshots: {problem}")
+    return _written(lambda progress: render_lesson(lesson, slide_paths(lesson, args.output, steps), steps, args.width,
+                                                   args.height, panel=args.panel, progress=progress))
+
+
+def _written(run) -> int:
+    """Run a render (`run(progress)` -> the files written), print each file on stdout; one line on error."""
+    from .browser import BrowserMissing
+
     try:
         with contextlib.redirect_stdout(sys.stderr):  # viser's own messages are not machine output
-            written = render_lesson(lesson, slide_paths(lesson, args.output, steps), steps, args.width, args.height,
-                                    panel=args.panel, progress=lambda line: print(line, file=sys.stderr, flush=True))
+            written = run(lambda line: print(line, file=sys.stderr, flush=True))
     except BrowserMissing as exc:
         return error(f"cannot take screenshots: {exc}")
     except (TimeoutError, ValueError) as exc:

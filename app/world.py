@@ -105,15 +105,21 @@ def ray_heightfield(origin, direction, xs: np.ndarray, ys: np.ndarray, z: np.nda
     return origin + hi_t * direction
 
 
-def project(points, position, look_at, up, fov: float, width: int, height: int) -> np.ndarray:
-    """Pixel coordinates of scene points seen by a perspective camera (vertical field of view
-    `fov` in radians, the canvas `width` x `height`); points behind the camera are NaN."""
+def camera_basis(position, look_at, up) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(position, forward, right, up) unit axes of a camera at `position` looking at `look_at`."""
     pos = np.asarray(position, dtype=float)
     forward = np.asarray(look_at, dtype=float) - pos
     forward /= np.linalg.norm(forward)
     right = np.cross(forward, np.asarray(up, dtype=float))
     right /= np.linalg.norm(right)
     true_up = np.cross(right, forward)
+    return pos, forward, right, true_up
+
+
+def project(points, position, look_at, up, fov: float, width: int, height: int) -> np.ndarray:
+    """Pixel coordinates of scene points seen by a perspective camera (vertical field of view
+    `fov` in radians, the canvas `width` x `height`); points behind the camera are NaN."""
+    pos, forward, right, true_up = camera_basis(position, look_at, up)
     d = np.asarray(points, dtype=float).reshape(-1, 3) - pos
     depth = d @ forward
     t = np.tan(fov / 2)
@@ -169,11 +175,6 @@ def fit_camera(corners, view_from, fov: float, width: int, height: int, covered_
 def screen_ray(position, look_at, up, fov: float, aspect: float, u: float, v: float) -> np.ndarray:
     """The direction of the ray through the canvas point (u, v) (0 to 1, from the top left), the
     inverse of `project` for a camera at `position` (vertical field of view `fov`, width / height `aspect`)."""
-    pos = np.asarray(position, dtype=float)
-    forward = np.asarray(look_at, dtype=float) - pos
-    forward /= np.linalg.norm(forward)
-    right = np.cross(forward, np.asarray(up, dtype=float))
-    right /= np.linalg.norm(right)
-    true_up = np.cross(right, forward)
+    pos, forward, right, true_up = camera_basis(position, look_at, up)
     t = np.tan(fov / 2)
     return forward + (2 * u - 1) * t * aspect * right + (1 - 2 * v) * t * true_up
