@@ -2,7 +2,8 @@
 
 The presenter is an ordinary tab (its Session and VisualTab). A follower has a VisualTab but no
 session of its own: a mirror thread reads the presenter's public state ten times a second
-(scenario, plans, parameters, layers, camera preset, presentation mode, replay and its position)
+(scenario, plans, parameters, layers, camera preset, presentation mode, lesson step, replay and its
+position)
 and draws what changed in each follower, so nothing is planned twice. A follower's edits reach
 `ReadOnly`, which refuses them with a notice and puts its screen back; *Make my own copy* forks
 the state into a private session of that tab. When the presenter's tab closes the followers
@@ -17,6 +18,7 @@ import threading
 import time
 from collections.abc import Callable
 from typing import Any
+from urllib.parse import urlsplit
 
 from dapf_core import Scenario
 
@@ -125,12 +127,17 @@ class Classroom:
         """This tab is the presenter from now on; it shows the follow link and its QR code."""
         with self._lock:
             self.presenter = (client_id, session, tab)
+            if client_id in self.follow_html:
+                return  # already shows the link
         link = html.escape(self.follow_url)
+        local = urlsplit(self.follow_url).hostname in ("127.0.0.1", "localhost", "::1")
+        where = ("<div style='font-size:0.8em'>served to this machine only: start <code>dapf serve --host 0.0.0.0"
+                 "</code> for the room's laptops</div>") if local else ""
         panel = client.gui.add_panel()
         with panel.add_tab("Follow"):
             self.follow_html[client_id] = client.gui.add_html(f"<div style='text-align:center'>{qr_svg(self.follow_url)}"
                                 f"<div style='font-size:0.8em;word-break:break-all'>follow: <a href='{link}'>{link}</a>"
-                                f"</div></div>")
+                                f"</div>{where}</div>")
         panel.float(x=12, y=-12, width=240)  # the canvas's bottom-left corner, clear of the overview
 
     def follow(self, client_id: int, client: Any, make_tab: Callable[[Any], Any]) -> Follower:
@@ -173,7 +180,7 @@ class Classroom:
             "plans": session.last_plans, "values": dict(session.values), "pruning": session.pruning,
             "origin": session.origin, "original": session.original, "edited": session.edited,
             "origin_label": session.origin_label, "layers": sorted(tab.scene.layers),
-            "preset": tab.scene.camera.preset, "presenting": tab.panel.scale > 1.0,
+            "preset": tab.scene.camera.preset, "presenting": tab.panel.scale > 1.0, "lesson": tab.lesson_shown,
             "timeline": timeline, "done": frame.done if frame is not None and timeline is not None else None,
         }
         with self._lock:
@@ -234,6 +241,9 @@ class Classroom:
                 tab.present(state["presenting"])
                 done["presenting"] = state["presenting"]
                 done.pop("preset", None)
+            if done.get("lesson") is not state["lesson"]:
+                tab.show_lesson(*state["lesson"])  # the step's caption and number (its scene comes as any scene)
+                done["lesson"] = state["lesson"]
             if done.get("preset") != state["preset"]:
                 tab.frame(state["preset"])
                 done["preset"] = state["preset"]

@@ -10,6 +10,7 @@ from __future__ import annotations
 import html
 import logging
 import threading
+from dataclasses import replace
 from collections.abc import Callable
 from typing import Any
 
@@ -51,6 +52,12 @@ class Guard:
     def stop(self) -> None:
         self._stopped.set()
         self.ready.set()  # nothing waits for a warm-up of a stopped server
+
+    def allow_followers(self, follow_key: str) -> None:
+        """From now on `follow_key` admits followers (the panel's *Present to the class* on a server
+        started without `--present`)."""
+        self.access = replace(self.access, follow_key=follow_key)
+        self.gate.access = self.access
 
     # ---- readiness -------------------------------------------------------------------------
     def _warm_up(self) -> None:

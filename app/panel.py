@@ -115,7 +115,8 @@ class Panel:
     def __init__(self, gui: viser.GuiApi, events: PanelEvents, scenario_names: Sequence[str],
                  on_layers: Callable[[list[str]], None], on_camera: Callable[[str], None],
                  on_presentation: Callable[[bool], None], replay: ReplayControls,
-                 lesson: LessonControls | None = None, lesson_names: Sequence[str] = ()):
+                 lesson: LessonControls | None = None, lesson_names: Sequence[str] = (),
+                 on_present_class: Callable[[], None] | None = None):
         self._events = events
         self._on_layers = on_layers
         self.names = list(scenario_names) or ["(none)"]
@@ -132,6 +133,12 @@ class Panel:
         self.camera.on_click(lambda event: on_camera(str(event.target.value).lower()))
         self.presentation = gui.add_checkbox("Presentation (large text)", False)
         self.presentation.on_update(_click(lambda: on_presentation(bool(self.presentation.value))))
+        self.present_class = None  # the button that makes this tab the class's presenter (None: not offered)
+        if on_present_class is not None:
+            self.present_class = gui.add_button(
+                "Present to the class", hint="this tab drives: every laptop that opens the follow link (shown with a "
+                "QR code) sees this scene, read-only, as it changes")
+            self.present_class.on_click(_click(on_present_class))
         with gui.add_folder("Watch the method"):  # before the stats: in reach at any text size
             gui.add_button("Replay the method", hint="replay step by step: the classic field's walk (with its layer), "
                            "then DAPF's descent, the minima it escapes, the pruning and the tightening"

@@ -19,7 +19,7 @@ from dapf_core import (
     with_robot_radius,
 )
 
-from .access import FOLLOW, Access, Limits, new_key
+from .access import FOLLOW, FULL, Access, Limits, new_key
 from .classroom import Classroom, Follower, restore
 from .guard import Guard
 from .guide import LessonGuide
@@ -37,7 +37,7 @@ class App:
     def __init__(self, scenario: Scenario, host: str = "127.0.0.1", port: int = 8080,
                  time_limit: float | None = DEFAULT_TIME_LIMIT, access: Access | None = None,
                  limits: Limits | None = None, prepare: Callable[[], None] | None = None,
-                 follow_url: str | None = None, lesson: Lesson | None = None):
+                 lesson: Lesson | None = None):
         self.scenario = scenario
         self.time_limit = time_limit
         self.lesson = lesson  # every new tab opens on its first step
@@ -53,10 +53,10 @@ class App:
         self.sessions: dict[int, Session] = {}
         self.tabs: dict[int, VisualTab] = {}
         # With a follow key (`dapf serve --present`): the full-key tab presents, follow-key tabs follow.
+        self.shown_host = reachable_host(host)  # the address links are printed and shown with
         self.classroom: Classroom | None = None
         if self.guard.access.follow_key is not None:
-            url = follow_url or f"http://{host}:{self.server.get_port()}/?follow={self.guard.access.follow_key}"
-            self.classroom = Classroom(url, self._fork)
+            self.classroom = Classroom(self._follow_url(self.guard.access.follow_key), self._fork)
         self.guides: dict[int, LessonGuide] = {}
         self.server.on_client_connect(self._connect)
         self.server.on_client_disconnect(self._disconnect)
@@ -72,7 +72,8 @@ class App:
             if self.classroom is not None:
                 restore(session, self.classroom.start_state())  # a new presenter takes over where the last one was
             guide = LessonGuide(session, self.lesson)
-            tab = VisualTab(client, session, self.scenario_names, lesson=guide, lesson_names=guide.names())
+            tab = VisualTab(client, session, self.scenario_names, lesson=guide, lesson_names=guide.names(),
+                            on_present_class=lambda: self.present_class(client.client_id))
             self.sessions[client.client_id], self.tabs[client.client_id] = session, tab
             self.guides[client.client_id] = guide
             session.attach(tab)
@@ -87,6 +88,22 @@ class App:
             self.guides.pop(client.client_id, None)
             if session is not None:
                 session.close()  # its worker thread ends too
+
+    def _follow_url(self, follow_key: str) -> str:
+        return f"http://{self.shown_host}:{self.server.get_port()}/?follow={follow_key}"
+
+    def present_class(self, client_id: int) -> None:
+        """The panel's *Present to the class*: this tab presents from now on (a follow key is made on
+        a server started without `--present`); it shows the follow link and its QR code."""
+        session, tab = self.sessions.get(client_id), self.tabs.get(client_id)
+        if session is None or tab is None or self.guard.role(client_id) != FULL:
+            return
+        if self.classroom is None:
+            follow_key = new_key()
+            self.guard.allow_followers(follow_key)
+            self.classroom = Classroom(self._follow_url(follow_key), self._fork)
+        self.classroom.present(client_id, session, tab, tab.client)
+        tab.panel.show_status(f"**presenting**: followers open {self.classroom.follow_url}")
 
     def _fork(self, client_id: int, follower: Follower, state: dict | None) -> None:
         """*Make my own copy*: a private session of the presenter's state for a follower's tab."""
@@ -166,15 +183,12 @@ def serve(path: str | None, host: str = "127.0.0.1", port: int = 8080,
               file=sys.stderr, flush=True)
     limits = Limits(max_sessions=max_sessions, idle_seconds=idle_minutes * 60.0)
     follow_key = new_key() if present else None
-    shown_host = reachable_host(host)
     app = App(scenario, host=host, port=port, time_limit=time_limit, access=Access(token=token, follow_key=follow_key),
               limits=limits, prepare=lambda: prepare(lambda text: print(text, file=sys.stderr, flush=True)),
-              follow_url=None, lesson=lesson)
+              lesson=lesson)
     where = "this machine only" if host in LOOPBACK else f"every client that can reach {host}"
     port = app.server.get_port()  # viser moves to the next free port when the one asked for is taken
-    if app.classroom is not None:
-        app.classroom.follow_url = f"http://{shown_host}:{port}/?follow={follow_key}"
-    address = f"http://{shown_host}:{port}/" + (f"?token={token}" if token else "")
+    address = f"http://{app.shown_host}:{port}/" + (f"?token={token}" if token else "")
     what = f"the lesson {lesson.name}" if lesson is not None else scenario.name
     print(f"dapf: serving {what} at {address} (reachable from {where}"
           f"{', with its token' if token else ''}); Ctrl-C stops", flush=True)

@@ -246,6 +246,11 @@ class Session(Undo, Edits, Tools, Reshape, OnRequest):
             self.view.show_planning()
         self.replanner.poke()
 
+    def replan(self) -> None:
+        """Plan the current state again (benchmarks keep a tab busy with it)."""
+        with self._lock:
+            self._changed()
+
     def _snapshot(self) -> PlanRequest | None:
         with self._lock:
             if self.closed or self.serial == self.shown_serial:

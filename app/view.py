@@ -5,7 +5,7 @@ from __future__ import annotations
 import functools
 import html
 import threading
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, Protocol
 
 import numpy as np
@@ -67,14 +67,15 @@ class VisualTab:
     """The panel, the scene and the overlay of one client; `events` (the session) hears them."""
 
     def __init__(self, client: viser.ClientHandle, events: TabEvents, scenario_names: Sequence[str],
-                 lesson: LessonControls | None = None, lesson_names: Sequence[str] = ()):
+                 lesson: LessonControls | None = None, lesson_names: Sequence[str] = (),
+                 on_present_class: Callable[[], None] | None = None):
         self.client = client
         self._lock = threading.RLock()
         self.scene = Scene(client, events)
         self._events = events
         self.panel = Panel(client.gui, events, scenario_names, on_layers=self.choose_layers,
                            on_camera=self.frame, on_presentation=self.present, replay=self,
-                           lesson=lesson, lesson_names=lesson_names)
+                           lesson=lesson, lesson_names=lesson_names, on_present_class=on_present_class)
         self.sampling = SamplingControls(client.gui, events, self.panel.layers, layer_kinds.unavailable())
         self.caption = Caption(client.gui)
         self.overlay = client.gui.add_panel()
@@ -91,6 +92,7 @@ class VisualTab:
         self.frame_shown: Frame | None = None  # the replay's state on screen (tests and shots wait for it)
         self.narration: str | None = None
         self.origin: str | None = None  # the scenario choice's entry for the scene on screen
+        self.lesson_shown: tuple[Lesson | None, int] = (None, -1)  # the lesson and step on screen (followers mirror it)
         self._replay_flat = False  # the heights the replay's drawing was made at
         self._frame_when_planned = False  # a new tab's canvas size arrives late: frame again once planned
 
@@ -153,6 +155,7 @@ class VisualTab:
     @_locked
     def show_lesson(self, lesson: Lesson | None, index: int) -> None:
         """A lesson's step: its number in the panel and its caption large on the canvas (None: no lesson)."""
+        self.lesson_shown = (lesson, index if lesson is not None else -1)
         if lesson is None:
             self.panel.show_lesson(None, -1, 0)
             self.caption.show(None)

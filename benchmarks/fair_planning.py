@@ -91,7 +91,9 @@ def main() -> None:
         worker.start()
         second = threading.Thread(target=replaying, daemon=True)
         second.start()
-        time.sleep(1.0)  # the heavy plan is under way
+        deadline = time.monotonic() + 300
+        while heavy.replans < 1 and time.monotonic() < deadline:
+            time.sleep(0.05)  # the heavy tab's first plan (its caches built): from now on it re-plans back to back
         loaded = light_latency(light, args.moves)
         busy.clear()
         heavy.close()

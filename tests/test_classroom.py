@@ -200,3 +200,54 @@ def test_the_presenter_tab_shows_the_follow_link_as_a_qr_code(room):
     shown = app.classroom.follow_html[presenter_id].content
     assert qr_svg(url) in shown and url in shown and TOKEN not in shown
     assert qr_svg(url) != qr_svg(url.replace(FOLLOW, "other-key"))  # the code depends on the link
+
+
+def test_the_follower_mirrors_the_lesson_step(room):
+    app, open_tab, _ = room
+    presenter_id = open_tab(f"token={TOKEN}")
+    presenter = app.sessions[presenter_id]
+    assert _wait(lambda: presenter.last_plans is not None)
+    follower = app.classroom.followers[open_tab(f"follow={FOLLOW}")]
+    guide = app.guide_of(presenter)
+    assert guide.choose("potential-fields")
+    guide.step(+1)
+    step = guide.lesson.steps[1]
+    assert _wait(lambda: follower.tab.lesson_shown[1] == 1)
+    assert follower.tab.lesson_shown[0] is guide.lesson
+    assert follower.tab.caption.shown == step.caption
+    assert f"step 2 of {len(guide.lesson.steps)}" in follower.tab.panel.lesson_step.content
+    assert guide.wait(120) and _wait(lambda: follower.tab.scenario.obstacles == step.scenario.obstacles)
+    guide.leave()  # out of the lesson: the follower's caption goes too
+    assert _wait(lambda: follower.tab.lesson_shown == (None, -1) and follower.tab.caption.shown is None)
+
+
+@pytest.mark.parametrize("token", [TOKEN, None])
+def test_the_panel_button_makes_a_plain_server_a_classroom(token):
+    app = App(bundled_scenario("u_trap"), port=free_port(), access=Access(token=token))
+    tabs: list[Tab] = []
+    try:
+        assert app.classroom is None
+        tabs.append(Tab(app.server.get_port(), f"token={token}" if token else ""))
+        assert _wait(lambda: len(app.sessions) == 1)
+        presenter_id = next(iter(app.sessions))
+        presenter, tab = app.sessions[presenter_id], app.tabs[presenter_id]
+        assert tab.panel.present_class is not None  # the button is offered to a full tab
+        app.present_class(presenter_id)
+        url = app.classroom.follow_url
+        follow_key = url.split("follow=")[1]
+        assert url.startswith(f"http://127.0.0.1:{app.server.get_port()}/?follow=") and follow_key != token
+        assert presenter_id in app.classroom.follow_html and "this machine only" in app.classroom.follow_html[presenter_id].content
+        app.present_class(presenter_id)  # pressed again: still one link panel, the same key
+        assert app.classroom.follow_url == url
+        assert _wait(lambda: presenter.last_plans is not None)
+        tabs.append(Tab(app.server.get_port(), f"follow={follow_key}"))
+        assert _wait(lambda: len(app.classroom.followers) == 1)
+        follower = next(iter(app.classroom.followers.values()))
+        assert follower.tab.panel.present_class is None  # a follower cannot take the room over
+        assert _wait(lambda: follower.tab.plans is presenter.last_plans)
+        assert not follower.events.add_obstacle((10.0, 80.0))  # read-only
+        assert len(presenter.scenario.obstacles) == len(bundled_scenario("u_trap").obstacles)
+    finally:
+        for t in tabs:
+            t.close()
+        app.stop()
