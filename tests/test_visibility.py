@@ -79,20 +79,32 @@ def test_unreachable():
     assert not r.found and r.length is None and "reachable" in r.reason
 
 
-def test_reused_graph_gives_the_same_answers_as_fresh_ones():
+@pytest.mark.parametrize("radius", [0.0, 4.0])
+def test_reused_graph_gives_the_same_answers_as_fresh_ones(radius):
+    """A reused graph expands the nodes it has listed (by `warm` or by an earlier query) over
+    their candidate lists, a fresh one scans: both find the same optimum, near and far queries."""
+    from dapf_core.geometry.configuration import configuration_space
+
     s = random_scenario(60, 3)
-    fs = build_free_space(s)
+    fs = build_free_space(configuration_space(s, radius))
     graph = VisibilityGraph(fs)
     rng = np.random.default_rng(1)
-    for _ in range(15):
-        start = rng.uniform(0, 750, 2)
-        goal = rng.uniform(0, 750, 2)
+    start, goal, asked = rng.uniform(0, 750, 2), rng.uniform(0, 750, 2), 0
+    for k in range(24):
+        if k % 3:  # a small move of the last query (as a drag), else a new one
+            start = start + rng.uniform(-4, 4, 2)
+        else:
+            start, goal = rng.uniform(0, 750, 2), rng.uniform(0, 750, 2)
         if not (fs.point_is_free(start) and fs.point_is_free(goal)):
             continue
+        asked += 1
         reused = graph.shortest_path(start, goal)
         fresh = VisibilityGraph(fs).shortest_path(start, goal)
         assert reused.found == fresh.found
         assert reused.length == pytest.approx(fresh.length, rel=1e-12)
+        if k % 2:
+            graph.warm()
+    assert asked >= 10 and graph._listed.max() >= 0  # the lists were used
 
 
 def r4(lo, hi):

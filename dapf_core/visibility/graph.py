@@ -48,13 +48,27 @@ class VisibilityGraph:
         self.node_ring[node_of] = ring
         self.node_pinch = np.zeros(n, dtype=np.bool_)
         self.node_pinch[node_of[pinch[ring]]] = True
-        self._cache = np.zeros((n, n), dtype=np.uint8) if n <= _DENSE_CACHE_LIMIT else np.zeros((0, 0), np.uint8)
+        dense = n <= _DENSE_CACHE_LIMIT
+        self._cache = np.zeros((n, n), dtype=np.uint8) if dense else np.zeros((0, 0), np.uint8)
+        # Each node's bitangent candidates (the nodes w with v -> w tangent at both ends): a node
+        # listed is expanded over its list instead of every node in the ellipse. Listing scans
+        # every node, so a first query does not list (its scans stay within the ellipse); the
+        # nodes it expanded are listed by `warm` (idle time) or when a later query expands them.
+        # Kept like the pair cache, up to its node count.
+        self._listed_from = np.zeros(n if dense else 0, dtype=np.int64)
+        self._listed = np.full(n if dense else 0, -1, dtype=np.int64)  # list length, -1: not listed yet
+        self._pool = (np.empty(1024 if dense else 0, dtype=np.int32), np.zeros(1, dtype=np.int64))
+        self._expanded = np.zeros(0, dtype=np.int64)  # the nodes the last query expanded
         self.queries = 0
         self.segment_tests = 0  # visibility tests run (for benchmarks)
 
     def warm(self) -> None:
-        """Build what every query needs (the free space's edge grid), e.g. while the app is idle."""
+        """Build what every query needs (the free space's edge grid) and list the candidates of the
+        nodes the last query expanded (a query near it expands them again), e.g. while the app is idle."""
         _ = self.free_space.edge_grid
+        if len(self._listed) and len(self._expanded):
+            self._pool = (_list_all(*self.free_space.edge_grid.arrays()[:3], self.node_ring, self.node_pinch, self.nodes,
+                                    self._expanded, self._listed_from, self._listed, *self._pool), self._pool[1])
 
     def shortest_path(self, start, goal, budget: Budget = UNLIMITED) -> PlanResult:
         """Exact shortest free path from start to goal (a PlanResult timed by itself)."""
@@ -146,11 +160,14 @@ class VisibilityGraph:
             state = 0
             while state == 0:
                 budget.check()
-                state, heap, entries = _astar(
+                state, heap, entries, pool = _astar(
                     *grid.arrays(), *scratch, self.nodes, self.node_ring, self.node_pinch,
                     np.ascontiguousarray(inside, dtype=np.int64), float(s[0]), float(s[1]), float(g[0]), float(g[1]),
                     float(bound), self._cache, keys[:, 0].copy(), keys[:, 1].copy(), values, score, parent, closed,
-                    heap, entries, count, counts, _ROUND_POPS)
+                    heap, entries, count, counts, _ROUND_POPS, self._listed_from, self._listed, self._pool[0],
+                    self._pool[1], self.queries > 1)
+                self._pool = (pool, self._pool[1])
+            self._expanded = np.flatnonzero(closed[:n])
             self.segment_tests += int(counts[1])
             if state == _NO_PATH:
                 return None, counts
@@ -237,14 +254,18 @@ def _tangent(verts, nxt, prv, node_ring, node_pinch, k, nodes, wx, wy):
 @njit(cache=True, nogil=True)
 def _astar(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, cell_edges, stamp, mark, cells,
            nodes, node_ring, node_pinch, inside, sx, sy, gx, gy, bound, cache, doubt_u, doubt_v, doubt_free,
-           score, parent, closed, heap, entries, count, counts, pops):
+           score, parent, closed, heap, entries, count, counts, pops, listed_from, listed, pool, pool_used,
+           make_lists):
     """Up to `pops` pops of lazy A* (heuristic: the straight distance to g); state in the arrays.
 
     Node ids: 0 .. N-1 the graph's nodes, N the start, N + 1 the goal. An entry (node, from,
     cost) is pushed for every bitangent candidate edge among the nodes in `inside` whose
     f = cost + distance to g stays within `bound`, untested; a popped entry whose node is still
     open has its edge tested then (cache first), and closes the node if it is visible.
-    Returns (state, heap, entries): they may have been grown. counts: expansions, tests, edges.
+    A node with a list of its bitangent candidates in `pool` (`listed[v]` >= 0) is expanded over
+    it instead of over `inside` (the bound on f keeps every pushed node inside the ellipse all the
+    same); with `make_lists`, a node not listed yet is listed at its expansion (`_list_candidates`).
+    Returns (state, heap, entries, pool): they may have been grown. counts: expansions, tests, edges.
     """
     heap_keys, heap_ids = heap
     ent_node, ent_from, ent_cost = entries
@@ -257,7 +278,7 @@ def _astar(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, c
         count[0], count[1] = 1, 1
     for _ in range(pops):
         if count[0] == 0:
-            return _NO_PATH, (heap_keys, heap_ids), (ent_node, ent_from, ent_cost)
+            return _NO_PATH, (heap_keys, heap_ids), (ent_node, ent_from, ent_cost), pool
         f, e = heap_pop(heap_keys, heap_ids, count)
         v = ent_node[e]
         if closed[v]:
@@ -288,11 +309,16 @@ def _astar(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, c
         score[v] = ent_cost[e]
         parent[v] = u
         if v == goal:
-            return _FOUND, (heap_keys, heap_ids), (ent_node, ent_from, ent_cost)
+            return _FOUND, (heap_keys, heap_ids), (ent_node, ent_from, ent_cost), pool
         counts[0] += 1
         base = score[v]
-        for m in range(len(inside) + 1):
-            w = inside[m] if m < len(inside) else goal
+        by_list = v < n and len(listed) > 0 and (make_lists or listed[v] >= 0)
+        if by_list and listed[v] < 0:
+            pool = _list_candidates(verts, nxt, prv, node_ring, node_pinch, nodes, v, listed_from, listed, pool,
+                                    pool_used)
+        first, many = (listed_from[v], listed[v]) if by_list else (0, len(inside))
+        for m in range(many + 1):
+            w = goal if m == many else pool[first + m] if by_list else inside[m]
             if closed[w] or w == v:
                 continue
             wx, wy = (gx, gy) if w == goal else (nodes[w, 0], nodes[w, 1])
@@ -300,10 +326,11 @@ def _astar(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, c
             f_w = cand + np.hypot(gx - wx, gy - wy)
             if f_w > bound:
                 continue
-            if v != start and not _tangent(verts, nxt, prv, node_ring, node_pinch, v, nodes, wx, wy):
-                continue
-            if w != goal and not _tangent(verts, nxt, prv, node_ring, node_pinch, w, nodes, vx, vy):
-                continue
+            if not (by_list and w != goal):  # a listed candidate is tangent at both ends already
+                if v != start and not _tangent(verts, nxt, prv, node_ring, node_pinch, v, nodes, wx, wy):
+                    continue
+                if w != goal and not _tangent(verts, nxt, prv, node_ring, node_pinch, w, nodes, vx, vy):
+                    continue
             if count[1] == len(ent_node):
                 ent_node, ent_from, ent_cost = _grown(ent_node), _grown(ent_from), _grown(ent_cost)
             if count[0] == len(heap_keys):
@@ -312,7 +339,40 @@ def _astar(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, c
             ent_node[k], ent_from[k], ent_cost[k] = w, v, cand
             count[1] = k + 1
             heap_push(heap_keys, heap_ids, count, f_w, k)
-    return _SEARCHING, (heap_keys, heap_ids), (ent_node, ent_from, ent_cost)
+    return _SEARCHING, (heap_keys, heap_ids), (ent_node, ent_from, ent_cost), pool
+
+
+@njit(cache=True, nogil=True)
+def _list_candidates(verts, nxt, prv, node_ring, node_pinch, nodes, v, listed_from, listed, pool, pool_used):
+    """Append to `pool` the nodes w (in index order) with v -> w tangent at both ends, as the
+    search's own test decides it; record where they start and how many. Returns the pool (grown)."""
+    vx, vy = nodes[v, 0], nodes[v, 1]
+    used = pool_used[0]
+    for w in range(len(nodes)):
+        if w == v:
+            continue
+        wx, wy = nodes[w, 0], nodes[w, 1]
+        if not _tangent(verts, nxt, prv, node_ring, node_pinch, v, nodes, wx, wy):
+            continue
+        if not _tangent(verts, nxt, prv, node_ring, node_pinch, w, nodes, vx, vy):
+            continue
+        if used == len(pool):
+            pool = _grown(pool)
+        pool[used] = w
+        used += 1
+    listed_from[v], listed[v] = pool_used[0], used - pool_used[0]
+    pool_used[0] = used
+    return pool
+
+
+@njit(cache=True, nogil=True)
+def _list_all(verts, nxt, prv, node_ring, node_pinch, nodes, which, listed_from, listed, pool, pool_used):
+    """`_list_candidates` for each node of `which` not listed yet. Returns the pool (grown)."""
+    for v in which:
+        if listed[v] < 0:
+            pool = _list_candidates(verts, nxt, prv, node_ring, node_pinch, nodes, v, listed_from, listed, pool,
+                                    pool_used)
+    return pool
 
 
 @njit(cache=True, nogil=True)
