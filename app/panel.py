@@ -19,7 +19,7 @@ from dapf_core import FIELD_PRESETS, FieldParams, Pruning
 
 from . import layers as layer_kinds
 from .editpanel import EditControls, EditEvents
-from .style import COLORS, LABELS, PRUNING_LABELS, legend_html, stats_html
+from .style import COLORS, LABELS, PRUNING_LABELS, controls_css, legend_html, stats_html
 
 _DEFAULTS = FieldParams()
 #: Number widgets of planner parameters: key -> (label, step, hint). 0 in a widget means "by the rule".
@@ -153,6 +153,8 @@ class Panel:
             self.replay_rate.on_update(_by_user(lambda: replay.replay_speed(float(self.replay_rate.value))))
             self.narration = gui.add_html("")
         self.stats = gui.add_html("")
+        # A style sheet for the page's own controls (empty: viser's sizes); presentation mode fills it.
+        self.controls_style = gui.add_html("")
         self.legend = gui.add_html(legend_html())
         with gui.add_folder("Scenario"):
             self.scenario_choice = gui.add_dropdown("Scenario", self.names, initial_value=self.names[0])
@@ -336,6 +338,12 @@ class Panel:
 
     def show_error(self, text: str) -> None:
         self.status.content = f"**error:** {html.escape(text)}"
+
+    def present(self, scale: float) -> None:
+        """Text at `scale` (1: normal): this panel's own text, and the labels of every button,
+        box and field of the page (a style sheet: viser gives its controls one small size)."""
+        self.scale = scale
+        self.controls_style.content = "" if scale == 1.0 else controls_css(scale)
 
     def show_stats(self, plans: Any, potential_range: tuple[float, float] | None) -> None:
         self.stats.content = stats_html(plans, self.scale)

@@ -54,6 +54,7 @@ class Scene(Pointer):
         self.layers: set[str] = set(layer_kinds.default_toggles())  # the names of the layers shown
         self.camera = Camera(client)
         self.handles_visible = True
+        self.label_scale = 1.0  # the labels' size: the presentation scale in presentation mode
         self.replaying = False  # a replay of the method is on screen: the layers that step aside are hidden
         self._drag_grab: tuple[int, np.ndarray] | None = None  # obstacle and the scene point grabbed
         self._vertex_grab: tuple[int, int, np.ndarray, np.ndarray] | None = None  # obstacle, vertex, its place, grab point
@@ -200,6 +201,15 @@ class Scene(Pointer):
             self.obstacles.offset(index, float(dx * s), float(dy * s))
 
     # ---- results ---------------------------------------------------------------------------
+    def rescale_labels(self, scale: float) -> None:
+        """The scene's labels (start, goal, a stalled walk's "stuck") at `scale` times their size."""
+        if scale == self.label_scale:
+            return
+        self.label_scale = scale
+        if self.scenario is not None:
+            self._redraw_scenario()
+        self._redraw()
+
     def show_plans(self, scenario: Scenario, plans: Plans) -> None:
         """Every plan layer (the potential surface, each path, the escaped minima, ...) of one plan."""
         first = self.drawn is None  # the first plan of this scenario: its handles go up to the sheet's height

@@ -128,6 +128,19 @@ def replay_legend_html(sources, scale: float = 1.0) -> str:
     return f"<div style='font-size:{0.85 * scale:.2f}em;line-height:1.5'>" + " &middot; ".join(items) + "</div>"
 
 
+def controls_css(scale: float) -> str:
+    """A style sheet that sets the labels of viser's controls (buttons, button groups, boxes,
+    fields, dropdowns and their row labels) at `scale` times their size (Mantine's class names)."""
+    s = f"{scale:.2f}"
+    return ("<style>"
+            f".mantine-Button-root{{font-size:calc(0.8rem * {s}) !important;height:auto !important;"
+            "min-height:2em;padding-top:0.2em;padding-bottom:0.2em}"
+            f".mantine-Checkbox-label,.mantine-Input-input,.mantine-Select-option{{font-size:calc(0.75rem * {s}) !important}}"
+            f".mantine-Input-input{{height:auto !important;min-height:calc(1.6rem * {s})}}"
+            f"label[for]{{font-size:{min(scale, 1.3):.2f}em}}"
+            "</style>")
+
+
 def stats_html(plans, scale: float = 1.0) -> str:
     """The stats box: per planner found, length, ratio to VG and time; the local minima escaped,
     which descent supplied pruned and tight, the parameter values used, and why a planner found nothing."""

@@ -107,12 +107,13 @@ class VisualTab:
     def present(self, on: bool) -> None:
         """Presentation mode: large text in the panel and the overlay."""
         scale = PRESENTATION_SCALE if on else 1.0
-        self.panel.scale = scale
+        self.panel.present(scale)
         self.client.gui.configure_theme(control_width="large" if on else "medium")
         self.scene.camera.panel_pixels = int(PANEL_PIXELS * (1.35 if on else 1.0))
         self.overlay.float(x=12, y=12, width=int(OVERVIEW_WIDTH * scale))
         self.scene.camera.overview_pixels = int(OVERVIEW_WIDTH * scale) + 24
         self.replay_layer.label_scale = 1.2 * scale
+        self.scene.rescale_labels(scale)
         self.caption.rescale(scale)
         self._refresh_text()
         if self.frame_shown is not None:  # the narration and the markers' labels at the new size

@@ -32,6 +32,7 @@ class Canvas(Protocol):
     drawing: tuple[tuple[float, float], ...]  # the points of the shape being drawn (scenario units)
     vertex: int | None  # the selected obstacle's chosen vertex
     handles_visible: bool  # drag handles shown (figures hide them)
+    label_scale: float  # the scene's labels' size (larger in presentation mode)
 
     @property
     def flat(self) -> bool: ...

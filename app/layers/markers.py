@@ -41,7 +41,7 @@ class MarkersLayer(Nodes):
                                            position=tuple(base))
             label = scene.add_label(canvas.unique(f"/markers/{which}-label"), which,
                                     position=tuple(base + [0.0, 0.0, LABEL_HEIGHT + LABEL_LIFT]), anchor="bottom-center",
-                                    font_screen_scale=1.3)
+                                    font_screen_scale=1.3 * canvas.label_scale)
             self.parts[which] = (stem, label)
             self.nodes += [self.spheres[which], stem, label]
 

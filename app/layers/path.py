@@ -40,7 +40,8 @@ class PathLayer(Nodes):
             self.nodes.append(scene.add_icosphere(canvas.unique(f"/paths/{self.key}-stuck"), radius=0.11, color=color,
                                                   position=tuple(p)))
             self.nodes.append(scene.add_label(canvas.unique(f"/paths/{self.key}-stuck-label"), "stuck",
-                                              position=tuple(p + [0.0, 0.0, 0.25]), anchor="bottom-center"))
+                                              position=tuple(p + [0.0, 0.0, 0.25]), anchor="bottom-center",
+                                              font_screen_scale=canvas.label_scale))
 
     def grey(self) -> None:
         lines = [h for h in self.nodes if isinstance(h, viser.LineSegmentsHandle)]
