@@ -57,11 +57,21 @@ class FreeSpace:
 
     def neck_points(self, width: float) -> np.ndarray:
         """(K, 2) free points in every gap narrower than `width` (see `necks.necks`)."""
-        return necks.necks(self, width)[0]
+        return self.necks(width)[0]
 
     def necks(self, width: float) -> tuple[np.ndarray, np.ndarray]:
-        """((K, 2) points, (K, 2) directions across) of every gap narrower than `width` (necks.py)."""
-        return necks.necks(self, width)
+        """((K, 2) points, (K, 2) directions across) of every gap narrower than `width` (necks.py),
+        worked out once per width (the grid's portals and the pull-through ask for the same);
+        read-only arrays."""
+        if width not in self._necks:
+            points, across = necks.necks(self, width)
+            points.flags.writeable = across.flags.writeable = False
+            self._necks[width] = (points, across)
+        return self._necks[width]
+
+    @cached_property
+    def _necks(self) -> dict[float, tuple[np.ndarray, np.ndarray]]:
+        return {}
 
     @cached_property
     def edge_tree(self) -> shapely.STRtree:
