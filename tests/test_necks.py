@@ -132,3 +132,22 @@ def test_certified_tight_paths_skip_the_grid(seed):
     assert tight.length <= CERTIFIED * float(np.hypot(*np.subtract(s.goal, s.start)))
     assert tight.stats["descent_from"] != "grid" and "grid_length" not in tight.stats
     assert tight.stats["descent_length"] == tight.length
+
+
+def test_necks_in_batches_are_the_necks_at_once_and_a_budget_can_stop_them(monkeypatch):
+    """Necks are looked for a batch of vertices at a time with `check` between batches (a time
+    limit stops a map's thousands of corridors there); batches change nothing found."""
+    from dapf_core.budget import Budget, TimeLimitReached
+    from dapf_core.geometry import necks as neck_module
+    from dapf_core.scenarios.random import random_scenario as scene
+
+    fs = build_free_space(scene(120, 4))
+    whole = neck_module.necks(fs, 6.0)
+    calls = []
+    monkeypatch.setattr(neck_module, "_BATCH_VERTICES", 7)
+    batched = neck_module.necks(fs, 6.0, check=lambda: calls.append(1))
+    assert len(calls) == -(-len(fs.vertices) // 7) and len(whole[0]) > 10
+    assert np.array_equal(whole[0], batched[0]) and np.array_equal(whole[1], batched[1])
+    spent = Budget(1.0, deadline=0.0)  # already spent
+    with pytest.raises(TimeLimitReached):
+        build_free_space(scene(120, 4)).necks(6.0, spent.check)

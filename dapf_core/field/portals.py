@@ -53,7 +53,7 @@ def grid_portals(
     portals: list[Passage] = []
     if len(xs) < 2 or len(ys) < 2:
         return portals, labels
-    points, line = free_space.necks(NECK_CELLS * max(grid_spacing(xs, ys)))
+    points, line = free_space.necks(NECK_CELLS * max(grid_spacing(xs, ys)), check)
 
     def side(k: np.ndarray, ni: np.ndarray, nj: np.ndarray) -> np.ndarray:
         rx, ry = xs[nj] - points[k, 0], ys[ni] - points[k, 1]

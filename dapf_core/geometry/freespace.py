@@ -10,6 +10,7 @@ necks.py, its rings rings.py.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -55,16 +56,16 @@ class FreeSpace:
             return np.zeros((0, 2))
         return np.unique(self.vertices[pinch], axis=0)
 
-    def neck_points(self, width: float) -> np.ndarray:
+    def neck_points(self, width: float, check: Callable[[], None] = lambda: None) -> np.ndarray:
         """(K, 2) free points in every gap narrower than `width` (see `necks.necks`)."""
-        return self.necks(width)[0]
+        return self.necks(width, check)[0]
 
-    def necks(self, width: float) -> tuple[np.ndarray, np.ndarray]:
+    def necks(self, width: float, check: Callable[[], None] = lambda: None) -> tuple[np.ndarray, np.ndarray]:
         """((K, 2) points, (K, 2) directions across) of every gap narrower than `width` (necks.py),
         worked out once per width (the grid's portals and the pull-through ask for the same);
-        read-only arrays."""
+        read-only arrays. `check` is called between batches (a time budget may stop the work)."""
         if width not in self._necks:
-            points, across = necks.necks(self, width)
+            points, across = necks.necks(self, width, check)
             points.flags.writeable = across.flags.writeable = False
             self._necks[width] = (points, across)
         return self._necks[width]
@@ -209,6 +210,7 @@ def build_free_space(scenario: Scenario) -> FreeSpace:
     else:
         union, region = union_and_region(box(*bounds), polygons)
     region = shapely.orient_polygons(region, exterior_cw=False)  # free space left of every ring
+    shapely.prepare(region)  # point-in-region tests (necks' midpoints) in log time, not a pass over every ring
     vertices, next_index, prev_index, polygon_index = ring_arrays(region)
     free = FreeSpace(bounds, region, union, vertices, next_index, prev_index, polygon_index, polygons)  # type: ignore[arg-type]
     if hint is not None:

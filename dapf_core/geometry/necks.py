@@ -7,6 +7,7 @@ spacing (`narrowest_gap`), the grid's portals and pull-through all start from he
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -17,18 +18,41 @@ if TYPE_CHECKING:
     from .freespace import FreeSpace
 
 NOTCH_RATIO = 2.5  # a gap whose two sides are closer than this many widths apart along their ring is a notch
+_BATCH_VERTICES = 20_000  # ring vertices looked at between two calls of `check`
 
 
-def necks(fs: FreeSpace, width: float) -> tuple[np.ndarray, np.ndarray]:
+def necks(fs: FreeSpace, width: float, check: Callable[[], None] = lambda: None) -> tuple[np.ndarray, np.ndarray]:
     """((K, 2) points, (K, 2) directions across) of every gap narrower than `width`: the
     pinch points, and the midpoint between a ring vertex and the nearest point of a ring
     edge near it (the narrowest place of a gap between polygons is always at a vertex of
     one of them). The direction is the neck's crossing line (from one obstacle to the other;
-    at a pinch, a line between its free sectors): the two mouths lie on either side of it."""
-    verts, nxt = fs.vertices, fs.next_index
+    at a pinch, a line between its free sectors): the two mouths lie on either side of it.
+    `check` is called between batches of vertices (a time budget may stop the work there)."""
+    verts = fs.vertices
     if len(verts) == 0:
         return np.zeros((0, 2)), np.zeros((0, 2))
-    vi, ei = fs.edge_tree.query(shapely.points(verts), predicate="dwithin", distance=width)
+    ring_positions = _ring_positions(fs)
+    found = []
+    for first in range(0, len(verts), _BATCH_VERTICES):
+        check()
+        found.append(_gap_necks(fs, np.arange(first, min(first + _BATCH_VERTICES, len(verts))), width, ring_positions))
+    points = np.concatenate([fs.pinch_points, *(f[0] for f in found)])
+    across = np.concatenate([pinch_across(fs), *(f[1] for f in found)])
+    if not len(points):
+        return points, across
+    # Near-duplicates (the same gap seen from both sides) are one neck.
+    _, first_seen = np.unique(np.round(points / max(width / 4, 1e-12)), axis=0, return_index=True)
+    first_seen = np.sort(first_seen)
+    return points[first_seen], across[first_seen]
+
+
+def _gap_necks(fs: FreeSpace, which: np.ndarray, width: float,
+               ring_positions: tuple[np.ndarray, np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """The necks narrower than `width` at the ring vertices `which` (`necks` without the pinch
+    points and the duplicates): (points, directions across)."""
+    verts, nxt = fs.vertices, fs.next_index
+    vi, ei = fs.edge_tree.query(shapely.points(verts[which]), predicate="dwithin", distance=width)
+    vi = which[vi]
     keep = (ei != vi) & (nxt[ei] != vi)  # not the vertex's own edges
     vi, ei = vi[keep], ei[keep]
     v, a, b = verts[vi], verts[ei], verts[nxt[ei]]
@@ -37,7 +61,7 @@ def necks(fs: FreeSpace, width: float) -> tuple[np.ndarray, np.ndarray]:
     q = a + t[:, None] * d
     # A vertex close to its own ring only a little way along it is a notch or a bend (grown
     # obstacles meeting, a shallow dent), not a way between two parts of the free space.
-    ring, along, perimeter = _ring_positions(fs)
+    ring, along, perimeter = ring_positions
     same = ring[vi] == ring[ei]
     apart = np.abs(along[ei] + t * np.hypot(*d.T) - along[vi])
     apart = np.minimum(apart, perimeter[ring[vi]] - apart)
@@ -51,14 +75,7 @@ def necks(fs: FreeSpace, width: float) -> tuple[np.ndarray, np.ndarray]:
     keep = shapely.contains_xy(fs.region, mid[:, 0], mid[:, 1]) | rounded
     mid, v, q = mid[keep], v[keep], q[keep]
     keep = fs.segments_free(v, np.where(rounded[keep][:, None], q, mid))
-    points = np.concatenate([fs.pinch_points, mid[keep]])
-    across = np.concatenate([pinch_across(fs), (q - v)[keep]])
-    if not len(points):
-        return points, across
-    # Near-duplicates (the same gap seen from both sides) are one neck.
-    _, first = np.unique(np.round(points / max(width / 4, 1e-12)), axis=0, return_index=True)
-    first = np.sort(first)
-    return points[first], across[first]
+    return mid[keep], (q - v)[keep]
 
 
 def _ring_positions(fs: FreeSpace) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -106,10 +123,11 @@ def bisector(fs: FreeSpace, vi: np.ndarray) -> np.ndarray:
     return b
 
 
-def neck_waypoints(free_space: FreeSpace, width: float, near: float) -> np.ndarray:
+def neck_waypoints(free_space: FreeSpace, width: float, near: float,
+                   check: Callable[[], None] = lambda: None) -> np.ndarray:
     """(K, 2) candidate waypoints for `pull_through`: the neck points of gaps narrower than
     `width` and the obstacle corners within `near` of one (the way into a neck and out)."""
-    necks = free_space.neck_points(width)
+    necks = free_space.neck_points(width, check)
     corners = free_space.vertices[free_space.reflex]
     if not len(necks) or not len(corners):
         return necks

@@ -97,7 +97,7 @@ def dapf_pipeline(
 
     def neck_points(width: float):
         if width not in memo.necks:
-            memo.necks[width] = neck_waypoints(free_space, width, _LINK_NECKS * width)
+            memo.necks[width] = neck_waypoints(free_space, width, _LINK_NECKS * width, budget.check)
         return memo.necks[width]
 
     def through_necks(path):  # change sides at a neck the path goes around, when shorter
