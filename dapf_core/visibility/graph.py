@@ -95,7 +95,7 @@ class VisibilityGraph:
             last = bound >= longest
             slack = np.inf if last else bound * (1 + 1e-9)
             inside = np.flatnonzero(to_s + to_g <= slack)
-            chain, counts = self._search(s, g, inside, slack, budget)
+            chain, counts = self._search(s, g, inside, slack, budget, to_g)
             if chain is not None:
                 path = np.vstack([s, self.nodes[chain], g]) if len(chain) else np.array([s, g])
                 return found_path(path, time.perf_counter() - t0, nodes=int(len(inside)), edges=int(counts[2]),
@@ -134,8 +134,9 @@ class VisibilityGraph:
         return GraphLayer((tuple(s), tuple(g)), float(bound), self.nodes[inside],
                           np.stack([points[kept_i], points[kept_j]], axis=1).reshape(-1, 2, 2), bool(truncated))
 
-    def _search(self, s, g, inside, bound, budget: Budget):
+    def _search(self, s, g, inside, bound, budget: Budget, to_g: np.ndarray):
         """A* from s to g over the bitangent edges among `inside`, within `bound`; (chain, counts).
+        `to_g`: each node's distance to g.
 
         Lazy: an edge's visibility is tested only when the search pops it (it would close its
         end node), so edges that never come up cost nothing. An edge the float filter
@@ -163,7 +164,7 @@ class VisibilityGraph:
                 state, heap, entries, pool = _astar(
                     *grid.arrays(), *scratch, self.nodes, self.node_ring, self.node_pinch,
                     np.ascontiguousarray(inside, dtype=np.int64), float(s[0]), float(s[1]), float(g[0]), float(g[1]),
-                    float(bound), self._cache, keys[:, 0].copy(), keys[:, 1].copy(), values, score, parent, closed,
+                    np.ascontiguousarray(to_g, dtype=np.float64), float(bound), self._cache, keys[:, 0].copy(), keys[:, 1].copy(), values, score, parent, closed,
                     heap, entries, count, counts, _ROUND_POPS, self._listed_from, self._listed, self._pool[0],
                     self._pool[1], self.queries > 1)
                 self._pool = (pool, self._pool[1])
@@ -253,7 +254,7 @@ def _tangent(verts, nxt, prv, node_ring, node_pinch, k, nodes, wx, wy):
 
 @njit(cache=True, nogil=True)
 def _astar(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, cell_edges, stamp, mark, cells,
-           nodes, node_ring, node_pinch, inside, sx, sy, gx, gy, bound, cache, doubt_u, doubt_v, doubt_free,
+           nodes, node_ring, node_pinch, inside, sx, sy, gx, gy, to_g, bound, cache, doubt_u, doubt_v, doubt_free,
            score, parent, closed, heap, entries, count, counts, pops, listed_from, listed, pool, pool_used,
            make_lists):
     """Up to `pops` pops of lazy A* (heuristic: the straight distance to g); state in the arrays.
@@ -322,15 +323,21 @@ def _astar(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, c
             if closed[w] or w == v:
                 continue
             wx, wy = (gx, gy) if w == goal else (nodes[w, 0], nodes[w, 1])
-            cand = base + np.hypot(wx - vx, wy - vy)
-            f_w = cand + np.hypot(gx - wx, gy - wy)
-            if f_w > bound:
+            h_w = 0.0 if w == goal else to_g[w]
+            # Most nodes are turned away by the bound on f: found so from squares first (with a
+            # margin far above rounding), the exact f (hypot) only for those that may pass.
+            dx, dy, room = wx - vx, wy - vy, bound - base - h_w + 1e-9 * bound
+            if room < 0.0 or dx * dx + dy * dy > room * room:
                 continue
             if not (by_list and w != goal):  # a listed candidate is tangent at both ends already
                 if v != start and not _tangent(verts, nxt, prv, node_ring, node_pinch, v, nodes, wx, wy):
                     continue
                 if w != goal and not _tangent(verts, nxt, prv, node_ring, node_pinch, w, nodes, vx, vy):
                     continue
+            cand = base + np.hypot(dx, dy)
+            f_w = cand + h_w
+            if f_w > bound:
+                continue
             if count[1] == len(ent_node):
                 ent_node, ent_from, ent_cost = _grown(ent_node), _grown(ent_from), _grown(ent_cost)
             if count[0] == len(heap_keys):
