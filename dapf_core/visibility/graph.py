@@ -164,7 +164,8 @@ class VisibilityGraph:
                 state, heap, entries, pool = _astar(
                     *grid.arrays(), *scratch, self.nodes, self.node_ring, self.node_pinch,
                     np.ascontiguousarray(inside, dtype=np.int64), float(s[0]), float(s[1]), float(g[0]), float(g[1]),
-                    np.ascontiguousarray(to_g, dtype=np.float64), float(bound), self._cache, keys[:, 0].copy(), keys[:, 1].copy(), values, score, parent, closed,
+                    np.ascontiguousarray(to_g, dtype=np.float64), float(bound), self._cache, keys[:, 0].copy(),
+                    keys[:, 1].copy(), values, score, parent, closed,
                     heap, entries, count, counts, _ROUND_POPS, self._listed_from, self._listed, self._pool[0],
                     self._pool[1], self.queries > 1)
                 self._pool = (pool, self._pool[1])
