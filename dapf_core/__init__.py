@@ -57,6 +57,7 @@ _MODULES = {
     "experiment.scenbench": ("run_scen_bench", "SCEN_CSV_NAME", "SCEN_REPORT_NAME"),
     "maps.load": ("MapOptions", "SCEN_SUFFIX", "is_map_file", "load_map", "map_scenario", "scen_scenarios"),
     "maps.grid": ("MapError", "OccupancyGrid", "grid_scenario"),
+    "maps.upload": ("UPLOAD_SUFFIXES", "default_endpoints", "is_map_upload", "upload_grid", "upload_scenario"),
 }
 _EXPORTS = {name: module for module, names in _MODULES.items() for name in names}
 _RENAMED = {"prepare_compiled": "prepare", "available_planners": "available", "SCEN_CSV_NAME": "CSV_NAME",
@@ -67,16 +68,16 @@ __all__ = [  # the public names: every key of _EXPORTS and the version (tests/te
     "ON_REQUEST", "OccupancyGrid", "PLANNERS", "PLANNER_NAMES", "PRUNING_OPTIONS", "ParameterError", "PlanCache",
     "PlanContext", "PlanResult", "Planner", "Plans", "Pruning", "REPORT_NAME", "RunOutput", "SCEN_CSV_NAME",
     "SCEN_REPORT_NAME", "SCEN_SUFFIX", "SamplingOptions", "Scenario", "ScenarioError", "TimeLimitReached",
-    "VisibilityGraph", "__version__", "add_ring", "add_square", "all_names", "available_planners",
+    "UPLOAD_SUFFIXES", "VisibilityGraph", "__version__", "add_ring", "add_square", "all_names", "available_planners",
     "build_free_space", "bundled_scenario", "bundled_scenarios", "check_parameter", "check_pruning",
-    "clear_obstacles", "compute_field", "default_square_side", "default_wall_thickness", "delete_vertex",
+    "clear_obstacles", "compute_field", "default_endpoints", "default_square_side", "default_wall_thickness", "delete_vertex",
     "dump_scenario", "duplicate_obstacle", "family_scene", "found_path", "free_spot", "grid_scenario",
-    "insert_vertex", "is_map_file", "load_map", "load_scenario", "map_scenario", "move_vertex", "not_found",
+    "insert_vertex", "is_map_file", "is_map_upload", "load_map", "load_scenario", "map_scenario", "move_vertex", "not_found",
     "parse_scenario", "placement_problem", "plan", "planners_problem", "polygon_ring", "prepare_compiled",
     "random_scenario", "rectangle_ring", "register", "remove_obstacle", "replace_ring", "ring_centroid",
     "rotated_ring", "run_bench", "run_scen_bench", "save_scenario", "scaled_ring", "scen_scenarios",
     "scenario_from_dict", "scenario_to_dict", "snap_point", "strict_json", "transform_obstacle",
-    "translate_obstacle", "wall_ring", "with_robot_radius",
+    "translate_obstacle", "upload_grid", "upload_scenario", "wall_ring", "with_robot_radius",
 ]
 
 if TYPE_CHECKING:
@@ -89,6 +90,7 @@ if TYPE_CHECKING:
     from .geometry.freespace import FreeSpace, build_free_space
     from .maps.grid import MapError, OccupancyGrid, grid_scenario
     from .maps.load import SCEN_SUFFIX, MapOptions, is_map_file, load_map, map_scenario, scen_scenarios
+    from .maps.upload import UPLOAD_SUFFIXES, default_endpoints, is_map_upload, upload_grid, upload_scenario
     from .result import PlanResult, found_path, not_found
     from .run.compiled import prepare as prepare_compiled
     from .run.plan import PlanCache, Plans, plan

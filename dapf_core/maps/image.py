@@ -185,7 +185,11 @@ def write_png(path, pixels: np.ndarray) -> None:
 def read_levels(path, source: str | None = None) -> tuple[np.ndarray, np.ndarray | None, int]:
     """(grey levels (H, W), alpha or None, maxval) of a PGM or PNG file, by its content."""
     source = source or str(path)
-    data = read_bytes(source, path)
+    return levels_of(read_bytes(source, path), source)
+
+
+def levels_of(data: bytes, source: str) -> tuple[np.ndarray, np.ndarray | None, int]:
+    """(grey levels (H, W), alpha or None, maxval) of a PGM's or PNG's bytes, by their magic."""
     if data[:8] == PNG_SIGNATURE:
         return read_png_bytes(data, source)
     if data[:1] == b"P":
@@ -198,13 +202,25 @@ def read_image(path, threshold: float = 0.5, resolution: float = 1.0, source: st
     """A plain image as a grid: a pixel darker than `threshold` (0..1 of white) is occupied;
     cells of side `resolution`, the image's bottom-left corner at (0, 0), y up."""
     source = source or str(path)
+    check_image_options(source, threshold, resolution)
+    return image_grid(read_bytes(source, path), source, threshold, resolution, Path(path).stem)
+
+
+def check_image_options(source: str, threshold: float, resolution: float) -> None:
+    """Refuse a threshold outside (0, 1] or a resolution that is not a positive number."""
     if not 0.0 < threshold <= 1.0:
         raise MapError(source, f"must be in (0, 1], got {threshold:g}", "threshold")
     if not (resolution > 0 and np.isfinite(resolution)):
         raise MapError(source, f"must be a positive number, got {resolution:g}", "resolution")
-    levels, _, maxval = read_levels(path, source)
+
+
+def image_grid(data: bytes, source: str, threshold: float = 0.5, resolution: float = 1.0,
+               name: str = "map") -> OccupancyGrid:
+    """An image's bytes (PGM or PNG) as a grid, as `read_image` reads a file."""
+    check_image_options(source, threshold, resolution)
+    levels, _, maxval = levels_of(data, source)
     occupied = levels / maxval < threshold
-    return OccupancyGrid(np.flipud(occupied).copy(), float(resolution), (0.0, 0.0), 0.0, Path(path).stem)
+    return OccupancyGrid(np.flipud(occupied).copy(), float(resolution), (0.0, 0.0), 0.0, name)
 
 
 def write_image(path, grid: OccupancyGrid) -> None:

@@ -14,12 +14,13 @@ corner sits at `origin` (x, y), the map turned by its yaw about it.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
-from .grid import MapError, OccupancyGrid
-from .image import read_levels, write_pgm, write_png
+from .grid import MapError, OccupancyGrid, read_bytes
+from .image import levels_of, write_pgm, write_png
 
 _KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode")
 _MODES = ("trinary", "scale", "raw")
@@ -78,6 +79,23 @@ def read_ros_map(path, unknown: str = "occupied", source: str | None = None) -> 
         raw = Path(path).read_bytes()
     except OSError as exc:
         raise MapError(source, exc.strerror or str(exc)) from None
+
+    def image_file(image: str) -> tuple[bytes, str]:
+        image_path = Path(path).parent / image
+        if not image_path.is_file():
+            raise MapError(source, f"the image {image!r} does not exist (looked for {image_path})", "image")
+        return read_bytes(str(image_path), image_path), str(image_path)
+
+    return ros_grid(raw, source, Path(path).stem, image_file, unknown)
+
+
+def ros_grid(raw: bytes, source: str, name: str, image_bytes: Callable[[str], tuple[bytes, str]],
+             unknown: str = "occupied") -> OccupancyGrid:
+    """The map of a map_server YAML's bytes; `image_bytes(image field)` gives the image's bytes
+    and the name to report its problems under (a file beside the YAML, a member of a zip), or
+    raises MapError."""
+    if unknown not in UNKNOWN_OPTIONS:
+        raise MapError(source, f"must be one of {', '.join(UNKNOWN_OPTIONS)}, got {unknown!r}", "unknown")
     if len(raw) > MAX_YAML_BYTES:
         raise MapError(source, f"{len(raw)} bytes exceed the limit {MAX_YAML_BYTES} for a map YAML")
     try:
@@ -107,10 +125,8 @@ def read_ros_map(path, unknown: str = "occupied", source: str | None = None) -> 
     mode = doc.get("mode", "trinary")
     if mode not in _MODES:
         raise MapError(source, f"expected one of {', '.join(_MODES)}, got {mode!r}", "mode")
-    image_path = Path(path).parent / image
-    if not image_path.is_file():
-        raise MapError(source, f"the image {image!r} does not exist (looked for {image_path})", "image")
-    levels, _, maxval = read_levels(image_path, str(image_path))
+    data, image_source = image_bytes(image)
+    levels, _, maxval = levels_of(data, image_source)
     if mode == "raw":
         value = levels * (255.0 / maxval)
         occupied, free = value > occ_t * 100.0, value < free_t * 100.0
@@ -123,7 +139,7 @@ def read_ros_map(path, unknown: str = "occupied", source: str | None = None) -> 
     unknown_cells |= ~(occupied | free)
     blocked = occupied | (unknown_cells if unknown == "occupied" else False)
     return OccupancyGrid(np.flipud(blocked).copy(), resolution, (float(origin[0]), float(origin[1])),
-                         float(origin[2]), Path(path).stem)
+                         float(origin[2]), name)
 
 
 def write_ros_map(path, grid: OccupancyGrid, image_suffix: str = ".pgm") -> Path:
