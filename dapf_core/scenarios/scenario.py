@@ -10,15 +10,17 @@ from __future__ import annotations
 import json
 import math
 import os
+import threading
+from collections import OrderedDict
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
 import shapely
 from shapely.geometry import Point, Polygon, box
 
+from ..geometry import hints
 from ..geometry.configuration import radius_problem
 from .errors import ScenarioError, fail
 from .jsonfile import MAX_FILE_BYTES, strict_json
@@ -220,13 +222,58 @@ def _check_radius(params: Mapping[str, Any], bounds, obstacles, endpoints: dict[
         raise fail(source, "params.robot_radius" if problem[0] == "robot_radius" else problem[0], problem[1])
 
 
-@lru_cache(maxsize=16)
-def _obstacle_geometry(obstacles: tuple[Ring, ...]):
-    """Polygons and their prepared union, kept for the last few obstacle sets (drags reuse them)."""
-    polygons = [Polygon(o) for o in obstacles]
-    union = shapely.unary_union(polygons)
-    shapely.prepare(union)
-    return polygons, union
+class _Obstacles:
+    """An obstacle set's prepared union and free region (for the endpoint checks), and on demand
+    its polygons in an STR tree (to name the obstacle a refused point lies in)."""
+
+    def __init__(self, obstacles: tuple[Ring, ...], bounds: tuple[float, ...] | None):
+        self.obstacles = obstacles
+        self.bounds = bounds
+        # A grid map brings its exact union and region, built from its cells (geometry/hints.py):
+        # GEOS merging its thousands of cell polygons would take seconds to minutes.
+        hinted = hints.lookup(obstacles, bounds) if bounds is not None else None
+        self.union = hinted[0] if hinted is not None else shapely.unary_union([Polygon(o) for o in obstacles])
+        shapely.prepare(self.union)
+        self._region = hinted[1] if hinted is not None else None
+        self._tree: shapely.STRtree | None = None
+
+    def inside(self, point: Point) -> list[int]:
+        """The obstacles whose interior holds `point`."""
+        if self._tree is None:
+            self._tree = shapely.STRtree([Polygon(o) for o in self.obstacles])
+        return sorted(int(k) for k in self._tree.query(point, predicate="within"))
+
+    def region(self, bounds: tuple[float, ...]):
+        """The bounds minus the obstacles (what the planners call free), prepared."""
+        if self._region is None or tuple(bounds) != self.bounds:
+            self._region, self.bounds = box(*bounds).difference(self.union), tuple(bounds)
+        shapely.prepare(self._region)
+        return self._region
+
+
+_GEOMETRY_LIMIT = 16
+_geometry: OrderedDict[int, _Obstacles] = OrderedDict()
+_geometry_lock = threading.Lock()
+
+
+def _obstacle_geometry(obstacles: tuple[Ring, ...], bounds: tuple[float, ...] | None = None) -> _Obstacles:
+    """The geometry of the last few obstacle sets, found by the tuple's identity (a drag keeps the
+    tuple; a map's tens of thousands of vertices are never hashed), else by equality."""
+    with _geometry_lock:
+        entry = _geometry.get(id(obstacles))
+        if entry is not None and entry.obstacles is obstacles:
+            _geometry.move_to_end(id(obstacles))
+            return entry
+        entry = next((e for e in _geometry.values() if len(e.obstacles) == len(obstacles) and e.obstacles == obstacles),
+                     None)
+    if entry is None:
+        entry = _Obstacles(obstacles, tuple(bounds) if bounds is not None else None)
+    with _geometry_lock:
+        _geometry[id(obstacles)] = entry
+        _geometry.move_to_end(id(obstacles))
+        while len(_geometry) > _GEOMETRY_LIMIT:
+            _geometry.popitem(last=False)
+    return entry
 
 
 def _check_endpoints_not_inside(obstacles: tuple[Ring, ...], start: Vec, goal: Vec, source: str,
@@ -235,28 +282,20 @@ def _check_endpoints_not_inside(obstacles: tuple[Ring, ...], start: Vec, goal: V
     nor on the bounds where an obstacle lies flush along them (no free space around the point)."""
     if not obstacles:
         return
-    polygons, union = _obstacle_geometry(obstacles)
+    geometry = _obstacle_geometry(obstacles, bounds)
     for label, pt in (("start", start), ("goal", goal)):
         if label not in labels:
             continue
         point = Point(pt)
-        if union.contains(point):
-            inside = [k for k, poly in enumerate(polygons) if poly.contains(point)]
+        if geometry.union.contains(point):
+            inside = geometry.inside(point)
             which = f"obstacle {inside[0]}" if inside else "the seam between touching obstacles"
             raise fail(source, label, f"({pt[0]:g}, {pt[1]:g}) lies inside {which}")
         if bounds is None or not (pt[0] in (bounds[0], bounds[2]) or pt[1] in (bounds[1], bounds[3])):
             continue
-        if union.intersects(point) and not _free_region(obstacles, tuple(bounds)).covers(point):
+        if geometry.union.intersects(point) and not geometry.region(tuple(bounds)).covers(point):
             raise fail(source, label, f"({pt[0]:g}, {pt[1]:g}) lies on the bounds under an obstacle flush with them"
                                        " (no free space around it)")
-
-
-@lru_cache(maxsize=16)
-def _free_region(obstacles: tuple[Ring, ...], bounds: tuple[float, ...]):
-    """The bounds minus the obstacles (what the planners call free), for the last few scenes."""
-    region = box(*bounds).difference(_obstacle_geometry(obstacles)[1])
-    shapely.prepare(region)
-    return region
 
 
 def scenario_to_dict(scenario: Scenario) -> dict[str, Any]:
