@@ -15,7 +15,7 @@ from typing import Any, Protocol
 
 import viser
 
-from dapf_core import FIELD_PRESETS, FieldParams, Pruning
+from dapf_core import FIELD_PRESETS, UPLOAD_SUFFIXES, FieldParams, Pruning
 
 from . import layers as layer_kinds
 from .editpanel import EditControls, EditEvents
@@ -39,7 +39,7 @@ class PanelEvents(EditEvents, Protocol):
     def choose_scenario(self, name: str) -> bool: ...
     def generate(self, obstacles: int, seed: int) -> bool: ...
     def download(self) -> None: ...
-    def upload(self, name: str, content: bytes) -> bool: ...
+    def upload(self, name: str, content: bytes, resolution: float = 1.0) -> bool: ...
     def move_endpoint(self, which: str, xy: Sequence[float], move_handle: bool = True) -> bool: ...
     def add_obstacle(self, center: Sequence[float] | None = None) -> bool: ...
     def delete_selected(self) -> bool: ...
@@ -163,8 +163,14 @@ class Panel:
             self.seed = gui.add_number("Random: seed", 0, min=0, max=2**31 - 1, step=1)
             gui.add_button("Generate random scene").on_click(_click(self._generate))
             gui.add_button("Download scenario").on_click(_click(events.download))
-            self.upload = gui.add_upload_button("Load scenario", mime_type="application/json")
+            self.upload = gui.add_upload_button(
+                "Load scenario or map", mime_type=",".join(("application/json", ".json", *UPLOAD_SUFFIXES)),
+                hint="a scenario .json, a Moving AI .map, an image (.pgm, .png: dark cells occupied) or a ROS "
+                     "map's YAML and image together in one .zip")
             self.upload.on_upload(_click(self._uploaded))
+            self.map_resolution = gui.add_number("Image map: cell size", 1.0, min=1e-6, step=0.01,
+                                                 hint="the side of an uploaded image's cell in world units "
+                                                      "(a .map's cells are 1, a ROS map's come from its YAML)")
         with gui.add_folder("Edit", expand_by_default=False):
             gui.add_markdown("Drag start, goal or an obstacle. Click an obstacle to select it; "
                              "Shift+click the ground to add a square.")
@@ -260,7 +266,7 @@ class Panel:
 
     def _uploaded(self) -> None:
         upload = self.upload.value
-        self._events.upload(Path(upload.name).name, upload.content)
+        self._events.upload(Path(upload.name).name, upload.content, float(self.map_resolution.value))
 
     # ---- to the widgets --------------------------------------------------------------------
     def show_origin(self, label: str) -> None:

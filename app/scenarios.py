@@ -7,7 +7,17 @@ import os
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from dapf_core import Scenario, ScenarioError, bundled_scenario, dump_scenario, parse_scenario, random_scenario
+from dapf_core import (
+    MapOptions,
+    Scenario,
+    ScenarioError,
+    bundled_scenario,
+    dump_scenario,
+    is_map_upload,
+    parse_scenario,
+    random_scenario,
+    upload_scenario,
+)
 
 Loader = Callable[[], Scenario]
 LOG_LIMIT = 20_000  # characters of a scenario written into a log line
@@ -24,9 +34,14 @@ def generated(obstacles: int, seed: int) -> tuple[Loader, str]:
     return (lambda: random_scenario(n, s)), f"random: {n} obstacles, seed {s}"
 
 
-def uploaded(name: str, content: bytes) -> tuple[Loader, str]:
-    """A scenario file sent by the browser, parsed in memory (only its base name is kept)."""
+def uploaded(name: str, content: bytes, resolution: float = 1.0) -> tuple[Loader, str]:
+    """A file sent by the browser, parsed in memory (only its base name is kept): a scenario
+    JSON, or a map (`.map`, an image of cells of side `resolution`, a `.zip` of a ROS YAML and
+    its image) with a start and goal chosen in its largest free part."""
     source = os.path.basename(name.replace("\\", "/")) or "upload"
+    if is_map_upload(source):
+        options = MapOptions(resolution=float(resolution))
+        return (lambda: upload_scenario(source, content, options)), f"{source} (uploaded)"
     return (lambda: parse_scenario(content, source=source)), f"{source} (uploaded)"
 
 

@@ -175,9 +175,10 @@ class Session(Undo, Edits, Tools, Reshape, OnRequest):
         """A random scene in the paper's setting."""
         return self.load_with(*scenarios.generated(obstacles, seed))
 
-    def upload(self, name: str, content: bytes) -> bool:
-        """A scenario file sent by the browser; a bad one keeps the current one."""
-        return self.load_with(*scenarios.uploaded(name, content))
+    def upload(self, name: str, content: bytes, resolution: float = 1.0) -> bool:
+        """A scenario or map file sent by the browser (`resolution`: a plain image's cell side);
+        a bad one keeps the current one and a notice names the file and the problem."""
+        return self.load_with(*scenarios.uploaded(name, content, resolution))
 
     def download(self) -> None:
         """The scenario on screen as a file; an edited one says so in its name and description."""

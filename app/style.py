@@ -6,6 +6,7 @@ Pure functions of plain data (no viser), so the panel, the scene and `dapf shot`
 from __future__ import annotations
 
 import html
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -128,10 +129,19 @@ def replay_legend_html(sources, scale: float = 1.0) -> str:
     return f"<div style='font-size:{0.85 * scale:.2f}em;line-height:1.5'>" + " &middot; ".join(items) + "</div>"
 
 
+def length_decimals(bounds) -> int:
+    """Decimals that show a length to about a thousandth of the scene's diagonal, at least one (a
+    map in metres keeps its centimetres, a 750-unit scene its tenths)."""
+    diagonal = math.hypot(bounds[2] - bounds[0], bounds[3] - bounds[1])
+    return max(1, min(9, 3 - math.floor(math.log10(diagonal)))) if diagonal > 0 else 1
+
+
 def stats_html(plans, scale: float = 1.0) -> str:
-    """The stats box: per planner found, length, ratio to VG and time; the local minima escaped,
-    which descent supplied pruned and tight, the parameter values used, and why a planner found nothing."""
+    """The stats box: per planner found, length (in the scenario's own units), ratio to VG and time;
+    the local minima escaped, which descent supplied pruned and tight, the parameter values used,
+    and why a planner found nothing."""
     vg = plans.vg.length if plans.vg.found else None
+    places = length_decimals(plans.space.bounds) if plans.space is not None else 1
     cell = "padding:1px 3px;text-align:right;white-space:nowrap"  # numbers never wrap nor run off the panel
     used = plans.dapf.stats.get("params") or (plans.field.used if plans.field is not None else {})
     radius = float(used.get("robot_radius") or 0.0)
@@ -144,7 +154,7 @@ def stats_html(plans, scale: float = 1.0) -> str:
         if r is None:
             continue
         ratio = f"{r.length / vg:.3f}" if r.found and vg else "-"
-        length = f"{r.length:.1f}" if r.found else "-"
+        length = f"{r.length:.{places}f}" if r.found else "-"
         clearance = r.stats.get("clearance") if r.found else None
         more = f"<td style='{cell}'>{'-' if clearance is None else f'{clearance:.2f}'}</td>" if clearances else ""
         rows.append(f"<tr><td style='padding:1px 3px'>{swatch_svg(key, 20, 10)} {html.escape(LABELS[key])}</td>"
@@ -159,7 +169,7 @@ def stats_html(plans, scale: float = 1.0) -> str:
     pruned_from, tight_from = plans.pruned.stats.get("descent_from"), plans.tight.stats.get("descent_from")
     if pruned_from and tight_from and pruned_from != tight_from:  # tight from the grid's shortest path
         notes.append(f"pruned comes from <b>{label(pruned_from)}</b>, tight from <b>{label(tight_from)}</b> "
-                     f"(the descents' tight: {plans.tight.stats.get('descent_length', 0):.1f})")
+                     f"(the descents' tight: {plans.tight.stats.get('descent_length', 0):.{places}f})")
     elif tight_from or pruned_from:
         notes.append(f"pruned and tight come from <b>{label(tight_from or pruned_from)}</b>")
     least = [r.stats["clearance"] for r in plans.results.values() if r.found and r.stats.get("clearance") is not None]

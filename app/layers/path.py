@@ -9,7 +9,7 @@ import viser
 
 from dapf_core import Plans, Scenario
 
-from ..style import COLORS, GREY, LABELS, swatch_svg
+from ..style import COLORS, GREY, LABELS, length_decimals, swatch_svg
 from .base import Canvas, Nodes, draw_line
 
 
@@ -61,5 +61,6 @@ class PathLayer(Nodes):
         if figure and not r.found:
             return None
         vg = plans.vg.length if plans.vg.found else None
-        text = "not found" if r.length is None else f"{r.length:.1f}" + (f" ({r.length / vg:.3f}x)" if vg else "")
+        places = length_decimals(plans.space.bounds) if plans.space is not None else 1
+        text = "not found" if r.length is None else f"{r.length:.{places}f}" + (f" ({r.length / vg:.3f}x)" if vg else "")
         return f"<span style='white-space:nowrap'>{swatch_svg(self.key)} {html.escape(LABELS[self.key])}: {text}</span>"
