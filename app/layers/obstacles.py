@@ -1,4 +1,9 @@
-"""The obstacles layer: each obstacle a prism standing on the ground, which the pointer can click and drag."""
+"""The obstacles layer: each obstacle a prism standing on the ground, which the pointer can click and drag.
+
+A scene of more obstacles than an edited scene holds (a grid map's thousands of polygons) is one
+mesh in one scene node instead (prisms.py): a node per polygon would swamp the client. Its
+obstacles are then not clicked or dragged one by one; start and goal still are.
+"""
 
 from __future__ import annotations
 
@@ -13,11 +18,19 @@ from shapely.geometry import Polygon
 
 from dapf_core import Plans, Scenario
 
+from ..prisms import prism_mesh
 from ..style import FLAT_OBSTACLE_TOP, OBSTACLE_COLOR, OBSTACLE_TOP, SELECTED_COLOR
 from ..world import to_scene
 from .base import Canvas, Nodes, Source
 
 log = logging.getLogger("dapf.app")
+MERGE_OBSTACLES = 400  # more obstacles than this (or MERGE_VERTICES vertices) are drawn as one mesh
+MERGE_VERTICES = 20_000
+
+
+def merged(scenario: Scenario) -> bool:
+    """Whether `scenario`'s obstacles are drawn as one mesh (a grid map's), not one node each."""
+    return len(scenario.obstacles) > MERGE_OBSTACLES or sum(map(len, scenario.obstacles)) > MERGE_VERTICES
 
 
 class ObstaclesLayer(Nodes):
@@ -28,28 +41,63 @@ class ObstaclesLayer(Nodes):
     def __init__(self, canvas: Canvas):
         super().__init__(canvas)
         self.solids: dict[int, viser.MeshHandle] = {}  # obstacle index -> its prism
+        self.mesh: viser.MeshHandle | None = None  # all obstacles as one mesh (a scene of many)
+        self._mesh_of: tuple | None = None  # the obstacles that mesh shows
 
     def draw(self, scenario: Scenario, plans: Plans | None) -> None:
+        if merged(scenario):
+            self._draw_mesh(scenario)
+            return
         for k in range(len(scenario.obstacles)):
             self.draw_one(scenario, k)
 
     def take(self) -> list[Any]:
         solids, self.solids = list(self.solids.values()), {}
+        if self.mesh is not None:
+            solids.append(self.mesh)
+            self.mesh, self._mesh_of = None, None
         return solids
 
     def set_visible(self, visible: bool) -> None:
         for handle in self.solids.values():
             handle.visible = visible
+        if self.mesh is not None:
+            self.mesh.visible = visible
 
     def show(self, scenario: Scenario) -> None:
         """Every obstacle of `scenario` drawn again in place (the old nodes removed one by one)."""
+        if merged(scenario):
+            for k in list(self.solids):
+                self.solids.pop(k).remove()
+            self._draw_mesh(scenario)
+            return
+        if self.mesh is not None:
+            self.mesh.remove()
+            self.mesh, self._mesh_of = None, None
         for k in range(len(scenario.obstacles)):
             self.draw_one(scenario, k)
         for k in [k for k in self.solids if k >= len(scenario.obstacles)]:
             self.solids.pop(k).remove()
 
+    def _draw_mesh(self, scenario: Scenario) -> None:
+        """All of `scenario`'s obstacles as one flat-shaded mesh (drawn once per obstacle set)."""
+        if self.mesh is not None and self._mesh_of is scenario.obstacles:
+            return
+        canvas = self.canvas
+        top = FLAT_OBSTACLE_TOP if canvas.flat else OBSTACLE_TOP
+        vertices, faces = prism_mesh([to_scene(scenario.bounds, ring) for ring in scenario.obstacles], top)
+        handle = canvas.client.scene.add_mesh_simple(canvas.unique("/obstacles/all"), vertices, faces,
+                                                     color=OBSTACLE_COLOR, flat_shading=True, side="double")
+        old, self.mesh, self._mesh_of = self.mesh, handle, scenario.obstacles
+        if old is not None:
+            old.remove()
+
     def draw_one(self, scenario: Scenario, k: int) -> None:
-        """A prism from the ground to OBSTACLE_TOP, flat-shaded so its sides read as sides (replacing obstacle k's)."""
+        """A prism from the ground to OBSTACLE_TOP, flat-shaded so its sides read as sides (replacing obstacle k's).
+        In a scene drawn as one mesh: that mesh, drawn again if the obstacles changed."""
+        if merged(scenario):
+            self._draw_mesh(scenario)
+            return
         canvas = self.canvas
         ring = Polygon(to_scene(scenario.bounds, scenario.obstacles[k]))
         top = FLAT_OBSTACLE_TOP if canvas.flat else OBSTACLE_TOP
