@@ -234,3 +234,27 @@ def test_prism_mesh_top_and_walls_of_a_square_and_an_l():
     # each wall triangle is vertical, and the walls' area is perimeter x height
     cross = np.cross(walls[:, 1] - walls[:, 0], walls[:, 2] - walls[:, 0])
     assert np.allclose(cross[:, 2], 0) and 0.5 * np.linalg.norm(cross, axis=1).sum() == pytest.approx((8 + 12) * 1.5)
+
+
+def test_moving_an_endpoint_on_a_map_merges_no_obstacles(monkeypatch, tmp_path):
+    """The endpoint check takes a map's union from its cells (its hint), never GEOS's merge of
+    its polygons; a point in an occupied cell is still refused, naming the polygon it is in."""
+    import dapf_core.scenarios.scenario as scenario_module
+
+    grid = family_grid("room-16", 128, 0)
+    write_map(tmp_path / "rooms.map", grid)
+    scenario = upload_scenario("rooms.map", (tmp_path / "rooms.map").read_bytes())
+
+    def no_merge(*args, **kwargs):
+        raise AssertionError("the obstacles were merged through GEOS")
+    monkeypatch.setattr(scenario_module.shapely, "unary_union", no_merge)
+    free = np.argwhere(~grid.occupied)
+    for j, i in free[:: len(free) // 20]:
+        moved = scenario.with_endpoint("start", (i + 0.5, j + 0.5))
+        assert moved.start == (i + 0.5, j + 0.5) and moved.obstacles is scenario.obstacles
+    blocked = np.argwhere(grid.occupied)
+    j, i = blocked[len(blocked) // 3]
+    with pytest.raises(scenario_module.ScenarioError) as info:
+        scenario.with_endpoint("goal", (i + 0.5, j + 0.5))
+    k = int(str(info.value).split("inside obstacle ")[1])
+    assert shapely.Polygon(scenario.obstacles[k]).contains(shapely.Point(i + 0.5, j + 0.5))
