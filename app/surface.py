@@ -113,9 +113,10 @@ def drape(path, grid: SurfaceGrid | None, lift: float, spacing: float | None = N
         heights = np.full(len(path), lift) if grid is None else grid.height_at(path) + lift
         return np.column_stack([path, heights])
     step = (spacing or grid.spacing) / 2
-    pieces = []
-    for p, q in zip(path[:-1], path[1:]):
-        n = max(1, int(np.ceil(np.hypot(*(q - p)) / step)))
-        pieces.append(p + np.linspace(0.0, 1.0, n, endpoint=False)[:, None] * (q - p))
-    dense = np.vstack([*pieces, path[-1:]])
+    delta = path[1:] - path[:-1]
+    counts = np.maximum(1, np.ceil(np.hypot(delta[:, 0], delta[:, 1]) / step).astype(np.int64))
+    segment = np.repeat(np.arange(len(delta)), counts)  # all segments at once (a map's raw path has thousands)
+    within = np.arange(len(segment)) - np.repeat(np.cumsum(counts) - counts, counts)
+    t = within * (1.0 / counts[segment])  # as np.linspace(0, 1, n, endpoint=False) spaces them
+    dense = np.vstack([path[:-1][segment] + t[:, None] * delta[segment], path[-1:]])
     return np.column_stack([dense, grid.height_at(dense) + lift])
