@@ -2,6 +2,8 @@
 
     python benchmarks/live_latency.py [--scenario static_scenarios/paper_n50.json] [--moves 60]
                                       [--on-request voronoi,rrt_star] [--sampling-time 0.5]
+    python benchmarks/live_latency.py --family room-32 [--size 512] [--moves 30]    # a generated map
+    python benchmarks/live_latency.py --scenario MAP.map|MAP.pgm|ROS.zip              # a map file
 
 Serves the app on a free loopback port, connects a real headless Chromium tab, then calls the
 session's move handlers (what a drag event runs on arrival) for start, obstacle and vertex
@@ -9,6 +11,10 @@ moves (a vertex handle's drag: start, one update, end), one at a time, and times
 the session has sent that state's paths and surface.
 Then sends a burst of 100 start moves in one second and counts the re-plans it caused.
 `--on-request` runs those planners too, as ticking their layers does (default: none, as the app starts).
+A map (a file the upload button takes, or `--family` drawn by dapf_core/maps/generate.py and
+written as a `.map`) is read as an upload is, start and goal as the app chooses them; only
+start moves are timed there (a map's cells are not dragged one by one), within 2% of its
+diagonal.
 """
 
 from __future__ import annotations
@@ -25,7 +31,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from dapf.browser import Browser, free_port  # noqa: E402
 from dapf.server import App  # noqa: E402
+from dapf_core import is_map_upload, upload_scenario  # noqa: E402
 from dapf_core.geometry.freespace import build_free_space  # noqa: E402
+from dapf_core.maps.generate import family_grid  # noqa: E402
+from dapf_core.maps.movingai import write_map  # noqa: E402
 from dapf_core.scenarios.scenario import load_scenario  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -36,11 +45,13 @@ def instrument(session):
     shown: dict[int, float] = {}
     done = threading.Condition()
     real = session.replanner._done
+    session.planner_ms = {}  # serial -> each planner's own milliseconds in that re-plan
 
     def show(request, plans):
         real(request, plans)
         with done:
             shown[request.serial] = time.perf_counter()
+            session.planner_ms[request.serial] = {k: r.seconds * 1000 for k, r in plans.results.items()}
             done.notify_all()
 
     session.replanner._done = show
@@ -53,13 +64,27 @@ def main() -> None:
     ap.add_argument("--moves", type=int, default=60, help="timed moves (a third each: start, obstacle, vertex)")
     ap.add_argument("--on-request", default="", help="on-request planners to run too (comma-separated)")
     ap.add_argument("--sampling-time", type=float, default=0.5, help="their budget, seconds per planner")
+    ap.add_argument("--family", default=None, help="plan a generated map of this family (maze-8, room-32, street, ...)")
+    ap.add_argument("--size", type=int, default=512, help="with --family: cells a side")
     args = ap.parse_args()
-    scenario = load_scenario(args.scenario)
+    if args.family:
+        import tempfile
+
+        path = Path(tempfile.mkdtemp()) / f"{args.family}-{args.size}.map"
+        write_map(path, family_grid(args.family, args.size, 0))
+        args.scenario = str(path)
+    is_map = is_map_upload(args.scenario)
+    scenario = upload_scenario(Path(args.scenario).name, Path(args.scenario).read_bytes()) if is_map \
+        else load_scenario(args.scenario)
+    kinds = ("start",) if is_map else ("start", "obstacle", "vertex")
+    jitter = 0.02 * float(np.hypot(scenario.width, scenario.height)) if is_map else 15.0
+    print(f"{scenario.name}: {len(scenario.obstacles)} obstacles, {sum(map(len, scenario.obstacles))} vertices, "
+          f"start {scenario.start}, goal {scenario.goal}", flush=True)
     app = App(scenario, port=free_port())
     rng = np.random.default_rng(0)
     try:
         with Browser() as browser:
-            page, session = browser.open(app)
+            page, session = browser.open(app, timeout=600)
             shown, done = instrument(session)
             if args.on_request:
                 assert session.change_sampling(args.sampling_time, 0)
@@ -67,8 +92,10 @@ def main() -> None:
                 session.replanner.idle(60)
             free = build_free_space(scenario)
             latencies: dict[str, list[float]] = {"start": [], "obstacle": [], "vertex": []}
+            timed: list[int] = []  # the serials timed
+            session.replanner.idle(600)  # the first (cold) plan
             for k in range(args.moves):
-                kind = ("start", "obstacle", "vertex")[k % 3]
+                kind = kinds[k % len(kinds)]
                 if kind == "vertex":  # grabbed first (as a drag's start event); the update is timed
                     index = int(rng.integers(len(session.scenario.obstacles)))
                     vertex = int(rng.integers(len(session.scenario.obstacles[index])))
@@ -76,8 +103,9 @@ def main() -> None:
                 t0 = time.perf_counter()
                 if kind == "start":
                     while True:
-                        xy = np.asarray(scenario.start) + rng.uniform(-15, 15, 2)
-                        if free.point_is_free(xy):
+                        xy = np.asarray(scenario.start) + rng.uniform(-jitter, jitter, 2)
+                        if free.point_is_free(xy) and scenario.bounds[0] <= xy[0] <= scenario.bounds[2] \
+                                and scenario.bounds[1] <= xy[1] <= scenario.bounds[3]:
                             break
                     ok = session.move_endpoint("start", xy)
                 elif kind == "obstacle":
@@ -90,8 +118,9 @@ def main() -> None:
                     continue
                 serial = session.serial
                 with done:
-                    done.wait_for(lambda serial=serial: serial in shown, timeout=30)
+                    done.wait_for(lambda serial=serial: serial in shown, timeout=120)
                 latencies[kind].append(shown[serial] - t0)
+                timed.append(serial)
                 time.sleep(0.05)
             session.replanner.idle(30)
             runs_before = session.replanner.runs
@@ -115,7 +144,11 @@ def main() -> None:
     every = np.array(latencies["start"] + latencies["obstacle"] + latencies["vertex"]) * 1000
     for kind, values in latencies.items():
         v = np.array(values) * 1000
+        if not len(v):
+            continue
         print(f"{kind:>8} moves: n={len(v)} median {np.median(v):.1f} ms  p95 {np.percentile(v, 95):.1f} ms  max {v.max():.1f} ms")
+    split = {k: np.median([session.planner_ms[t][k] for t in timed]) for k in session.planner_ms[timed[0]]}
+    print("of which each planner's own median:", ", ".join(f"{k} {v:.1f} ms" for k, v in split.items()))
     print(f"burst: 100 moves in {1.0:.1f} s -> {burst} re-plans")
     print(f"median_ms={np.median(every):.1f} p95_ms={np.percentile(every, 95):.1f} burst_replans={burst} "
           f"last_state_shown={'true' if last_ok else 'false'}")
