@@ -205,11 +205,14 @@ def test_a_big_map_is_one_mesh_node_covering_exactly_its_occupied_cells(tmp_path
         near = np.flatnonzero(np.all((lo <= p) & (p <= hi), axis=1))
         a, b, c = top[near, 0], top[near, 1], top[near, 2]
 
-        def side(u, v):
-            return (v[:, 0] - u[:, 0]) * (p[1] - u[:, 1]) - (v[:, 1] - u[:, 1]) * (p[0] - u[:, 0])
-        s1, s2, s3 = side(a, b), side(b, c), side(c, a)
+        s1, s2, s3 = side(a, b, p), side(b, c, p), side(c, a, p)
         inside = ((s1 > 0) & (s2 > 0) & (s3 > 0)) | ((s1 < 0) & (s2 < 0) & (s3 < 0))
         assert inside.sum() == int(occ[int(p[1]), int(p[0])]), p
+
+
+def side(u, v, p):
+    """> 0 where point p lies left of each segment u -> v (rows of u and v)."""
+    return (v[:, 0] - u[:, 0]) * (p[1] - u[:, 1]) - (v[:, 1] - u[:, 1]) * (p[0] - u[:, 0])
 
 
 def test_an_ordinary_scene_keeps_one_draggable_prism_per_obstacle():
