@@ -172,3 +172,30 @@ def test_the_graph_layer_holds_the_optimal_path_and_only_free_bitangent_edges(na
     assert np.allclose(np.hypot(*(outline - s).T) + np.hypot(*(outline - g).T), layer.bound, rtol=1e-9)
     few = graph.layer(scenario.start, scenario.goal, layer.bound, max_edges=3)
     assert len(few.edges) == min(3, len(layer.edges)) and few.truncated == (len(layer.edges) > 3)
+
+
+def test_a_dragged_endpoint_gets_the_same_optimum_as_a_fresh_graph():
+    """A graph that answered the last query starts its ellipse near that answer: the lengths stay
+    those of a graph that never answered anything, also when the endpoint jumps across a wall
+    (the last answer plus the move then bounds nothing and the ellipse has to grow)."""
+    from dapf_core.maps.generate import family_grid
+    from dapf_core.maps.grid import grid_scenario, map_geometry
+
+    grid = family_grid("room-16", 96, 2)
+    scenario = grid_scenario(map_geometry(grid, "rooms"), (1.5, 1.5), (94.5, 94.5), "rooms")
+    free_space = build_free_space(scenario)
+    warm = VisibilityGraph(free_space)
+    assert warm.shortest_path(scenario.start, scenario.goal).found
+    rng = np.random.default_rng(3)
+    free = np.argwhere(~grid.occupied)
+    near = free[np.hypot(free[:, 1] - 1.5, free[:, 0] - 1.5) < 20]
+    jumps = 0
+    for j, i in near[rng.permutation(len(near))[:25]]:
+        start = (i + 0.5, j + 0.5)
+        before = warm._last[0]
+        jumps += not free_space.segment_is_free(before, np.asarray(start))
+        got = warm.shortest_path(start, scenario.goal)
+        fresh = VisibilityGraph(free_space).shortest_path(start, scenario.goal)
+        assert got.found and fresh.found and got.length == pytest.approx(fresh.length, rel=1e-12)
+        assert_path_valid(scenario.with_endpoint("start", start), got.path)
+    assert jumps >= 3  # some moves crossed a wall

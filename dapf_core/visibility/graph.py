@@ -51,6 +51,7 @@ class VisibilityGraph:
         self._cache = np.zeros((n, n), dtype=np.uint8) if n <= _DENSE_CACHE_LIMIT else np.zeros((0, 0), np.uint8)
         self.queries = 0
         self.segment_tests = 0  # visibility tests run (for benchmarks)
+        self._last: tuple[np.ndarray, np.ndarray, float] | None = None  # the last answer's start, goal and length
 
     def warm(self) -> None:
         """Build what every query needs (the free space's edge grid), e.g. while the app is idle."""
@@ -76,6 +77,9 @@ class VisibilityGraph:
         direct = float(np.hypot(*(g - s)))
         longest = float(np.max(to_s + to_g)) if len(self.nodes) else 0.0
         bound = direct * (1 + _FIRST_SLACK)
+        hint = self._near_last(s, g)
+        if hint is not None and hint > bound:  # start or goal dragged a little: begin near the answer
+            bound = min(hint, longest * (1 + 1e-9))
         while True:
             budget.check()
             last = bound >= longest
@@ -84,11 +88,22 @@ class VisibilityGraph:
             chain, counts = self._search(s, g, inside, slack, budget)
             if chain is not None:
                 path = np.vstack([s, self.nodes[chain], g]) if len(chain) else np.array([s, g])
+                self._last = (s.copy(), g.copy(), float(np.hypot(*np.diff(path, axis=0).T).sum()))
                 return found_path(path, time.perf_counter() - t0, nodes=int(len(inside)), edges=int(counts[2]),
                                   tests=int(counts[1]), bound=float(min(slack, longest * (1 + 1e-9))))
             if last:
                 return not_found("no path in the visibility graph", time.perf_counter() - t0)
             bound = min(direct + 2.0 * (bound - direct), longest * (1 + 1e-9))
+
+    def _near_last(self, s: np.ndarray, g: np.ndarray) -> float | None:
+        """The last answer's length plus how far start and goal moved since, when they moved less
+        than a tenth of it (a drag): usually at least the new optimum, so the first ellipse holds
+        the answer instead of the ninth. Not a proof: a smaller ellipse that holds no path grows on."""
+        if self._last is None:
+            return None
+        last_s, last_g, length = self._last
+        moved = float(np.hypot(*(s - last_s)) + np.hypot(*(g - last_g)))
+        return length + moved if moved <= 0.1 * length else None
 
     def layer(self, start, goal, bound: float, max_edges: int = 4000) -> GraphLayer:
         """What a search within `bound` works on, for drawing: the nodes inside the ellipse
