@@ -93,12 +93,16 @@ class Browser:
             self._pw.stop()
             raise BrowserMissing(f"{chromium_path() or 'Chromium'} did not start: {str(exc).splitlines()[0]}") from None
 
-    def open(self, app, width: int = 1000, height: int = 700, timeout: float = 60.0):
-        """A new page (own context) on `app`; returns (page, session) once the tab has planned."""
-        context = self.browser.new_context(viewport={"width": width, "height": height})
+    def open(self, app, width: int = 1000, height: int = 700, timeout: float = 60.0, device_scale_factor: float = 1.0,
+             dpr: float = 1.0):
+        """A new page (own context) on `app`; returns (page, session) once the tab has planned.
+        `width` x `height` are CSS pixels; `device_scale_factor` is the screen's (2: a Retina laptop) and
+        `dpr` the canvas's rendering ratio viser is held at (its fixedDpr; viser lowers it on slow frames)."""
+        context = self.browser.new_context(viewport={"width": width, "height": height},
+                                           device_scale_factor=device_scale_factor)
         page = context.new_page()
         known = set(app.sessions)
-        page.goto(f"http://127.0.0.1:{app.server.get_port()}/?fixedDpr=1")
+        page.goto(f"http://127.0.0.1:{app.server.get_port()}/?fixedDpr={dpr:g}")
         page.add_style_tag(content=HIDE_TOASTS)
         deadline = time.time() + timeout
         while time.time() < deadline:
