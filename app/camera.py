@@ -1,5 +1,6 @@
 """A tab's camera: a preset (style.CAMERA_PRESETS) framing the whole scene in the part of the
-canvas the panel (right) and the floating overview (left) leave free."""
+canvas that the page's floating windows (the panel, the overview, the caption) leave free,
+measured by the page in CSS pixels (viewport.py); estimated when the page does not answer."""
 
 from __future__ import annotations
 
@@ -9,10 +10,13 @@ import numpy as np
 import viser
 
 from .style import CAMERA_PRESETS, FLAT_OBSTACLE_TOP, OBSTACLE_TOP, check_camera
-from .world import fit_camera, scene_size
+from .viewport import Layout, free_area, measure
+from .world import fit_camera, project, scene_size
 
 PANEL_PIXELS = 340  # the control panel's width on the right of the canvas, with its margin
-BESIDE_OVERVIEW = 860  # canvas pixels the scene keeps when framed beside the overview
+BESIDE_OVERVIEW = 860  # canvas pixels the scene keeps when framed beside the estimated overview
+ANSWER_SECONDS = 10.0  # how long the page may take to measure its layout (two frames; software WebGL is slow) ...
+RETRY_SECONDS = 1.0  # ... and, after it did not answer once, until it answers again
 
 
 class Camera:
@@ -21,8 +25,13 @@ class Camera:
     def __init__(self, client: viser.ClientHandle):
         self.client = client
         self.preset = "oblique"
-        self.panel_pixels = PANEL_PIXELS  # how much of the canvas the panel covers (0: hidden)
-        self.overview_pixels = 0  # how much the floating overview covers on the left (0: none)
+        # The estimate when the page does not measure: canvas pixels covered by the panel on the right
+        # and the overview on the left (0: none).
+        self.panel_pixels = PANEL_PIXELS
+        self.overview_pixels = 0
+        self.measured = True  # ask the page where its windows lie (False: a figure, which lays out its own page)
+        self.layout: Layout | None = None  # the layout the camera was last framed in (None: not yet)
+        self._answering = True  # the page answered the last measurement
         self._sent: np.ndarray | None = None  # the camera position last sent
 
     @property
@@ -34,26 +43,47 @@ class Camera:
         """Take preset `preset` (None: keep the current one); ValueError naming the known ones."""
         self.preset = check_camera(preset or self.preset)
 
+    def keep_clear(self, right: int, left: int = 0) -> None:
+        """A figure's own page: frame beside `right` canvas pixels on the right and `left` on the left,
+        without asking the page (it hides the panel and the overview, and draws its legend)."""
+        self.panel_pixels, self.overview_pixels, self.measured = right, left, False
+
     def frame(self, bounds, flat: bool) -> None:
         """Frame a scene of scenario `bounds` (obstacles low slabs when `flat`) from the current preset."""
         spec = CAMERA_PRESETS[self.preset]
         w, h = scene_size(bounds)
         top = FLAT_OBSTACLE_TOP if flat else OBSTACLE_TOP
         corners = np.array([[x, y, z] for x in (0.0, w) for y in (0.0, h) for z in (0.0, top)])
-        cam = self.client.camera
-        width, height = int(cam.image_width or 1280), int(cam.image_height or 800)
-        # The overview floats over the top left: keep the scene beside it too where the canvas is
-        # wide enough to leave the scene BESIDE_OVERVIEW pixels (a projector); on a smaller one it overlaps.
-        left = self.overview_pixels if width - self.panel_pixels - self.overview_pixels >= BESIDE_OVERVIEW else 0
-        look, eye = fit_camera(corners, spec.view_from, spec.fov, width, height, covered_right=self.panel_pixels,
-                               covered_left=left)
+        layout = self.layout = self._layout()
+        # The scene's picture drawn as large as it can be in the part of the canvas the windows leave free.
+        look, eye = fit_camera(corners, spec.view_from, spec.fov, layout.width, layout.height)
+        span = np.ptp(project(corners, eye, look, (0.0, 0.0, 1.0), spec.fov, layout.width, layout.height), axis=0)
+        area = free_area(layout.width, layout.height, layout.covers, float(span[0] / max(span[1], 1e-9)))
+        look, eye = fit_camera(corners, spec.view_from, spec.fov, layout.width, layout.height, area=area)
         self._await()
         self._sent = np.asarray(eye, dtype=float)
+        cam = self.client.camera
         with self.client.atomic():
             cam.fov = spec.fov
             cam.up_direction = (0.0, 0.0, 1.0)
             cam.position = tuple(eye)  # moves look_at along with it ...
             cam.look_at = tuple(look)  # ... so the target is set after (viser's documented order)
+
+    def _layout(self) -> Layout:
+        """The page's layout in CSS pixels as it measures it; else an estimate in the canvas pixels viser
+        reports (the panel on the right; the overview on the left where the canvas is wide enough to
+        leave the scene BESIDE_OVERVIEW pixels beside it, a projector; on a smaller one it overlaps)."""
+        if self.measured:
+            found = measure(self.client, ANSWER_SECONDS if self._answering else RETRY_SECONDS)
+            self._answering = found is not None
+            if found is not None:
+                return found
+        cam = self.client.camera
+        width, height = float(cam.image_width or 1280), float(cam.image_height or 800)
+        covers = [(width - self.panel_pixels, 0.0, width, height)] if self.panel_pixels else []
+        if self.overview_pixels and width - self.panel_pixels - self.overview_pixels >= BESIDE_OVERVIEW:
+            covers.append((0.0, 0.0, float(self.overview_pixels), height))
+        return Layout(width, height, tuple(covers))
 
     def _await(self, timeout: float = 1.0) -> None:
         """Wait (a little) until the client reports the camera last sent: a new camera sent while the

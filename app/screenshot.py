@@ -119,8 +119,8 @@ def render(
                 # Frame the scene beside what covers the canvas on the right: the panel if shown, else the
                 # legend (on a page wide enough for both; on a narrow one the legend lies over its top left).
                 beside = not panel and width >= LEGEND_BESIDE_FROM
-                tab.scene.camera.panel_pixels = PANEL_PIXELS if panel else LEGEND_PIXELS if beside else 0
-                tab.scene.camera.overview_pixels = 0  # the live overview is hidden in shots (the legend replaces it)
+                # (The live overview is hidden in shots: the legend replaces it.)
+                tab.scene.camera.keep_clear(PANEL_PIXELS if panel else LEGEND_PIXELS if beside else 0)
                 tab.scene.frame_camera(shot.camera)
                 wait_planned(session)
                 shot.output.parent.mkdir(parents=True, exist_ok=True)

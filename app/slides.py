@@ -40,8 +40,8 @@ def render_lesson(lesson: Lesson, paths: Sequence[Path], steps: Sequence[int], w
             tab, guide = app.tab_of(session), app.guide_of(session)
             tab.scene.show_handles(panel)
             beside = not panel and width >= LEGEND_BESIDE_FROM
-            tab.scene.camera.panel_pixels = PANEL_PIXELS if panel else LEGEND_PIXELS if beside else 0
-            tab.scene.camera.overview_pixels = 0  # the overview is hidden in shots (the legend replaces it)
+            # (The overview is hidden in shots: the legend replaces it.)
+            tab.scene.camera.keep_clear(PANEL_PIXELS if panel else LEGEND_PIXELS if beside else 0)
             guide.lesson = lesson
             for k, path in zip(steps, paths):
                 progress(f"[{k + 1}/{len(lesson.steps)}] {lesson.steps[k].scenario.name} ({lesson.steps[k].view}) -> {path}")

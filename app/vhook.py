@@ -100,3 +100,11 @@ def client_ids(server: viser.ViserServer) -> dict[Any, int]:
     """Each live websocket connection's client id."""
     live = dict(server._websock_server._live_connections)  # type: ignore[attr-defined]
     return {connection: client_id for client_id, connection in live.items()}
+
+
+def run_javascript(client: viser.ClientHandle, source: str) -> None:
+    """Run `source` (a function body) once on one client's page, in order with the messages sent
+    before it (viser's RunJavascriptMessage, which it uses itself to load plotly.js)."""
+    from viser import _messages
+
+    client._websock_connection.queue_message(_messages.RunJavascriptMessage(source=source))  # type: ignore[attr-defined]

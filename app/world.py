@@ -131,16 +131,17 @@ def project(points, position, look_at, up, fov: float, width: int, height: int) 
     return px
 
 
-def fit_camera(corners, view_from, fov: float, width: int, height: int, covered_right: float = 0.0,
-               margin: float = 0.06, up=(0.0, 0.0, 1.0), covered_left: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+def fit_camera(corners, view_from, fov: float, width: float, height: float, area=None, margin: float = 0.06,
+               up=(0.0, 0.0, 1.0)) -> tuple[np.ndarray, np.ndarray]:
     """(look_at, position) of a camera looking from direction `view_from` (towards the camera) that
-    shows every corner inside the canvas part not covered by the panel (`covered_right` pixels on
-    the right) or the overview (`covered_left` on the left), with `margin` (a fraction of the
-    visible size) around it."""
+    shows every corner, centred, inside `area` (left, top, right, bottom) of the `width` x `height`
+    canvas (default: all of it; the part no window covers), with `margin` (a fraction of the area's
+    size) around it. Any pixel unit will do, as long as the canvas and the area share it."""
     corners = np.asarray(corners, dtype=float).reshape(-1, 3)
+    x0, y0, x1, y1 = area if area is not None else (0.0, 0.0, width, height)
+    visible_w, visible_h = max(16.0, x1 - x0), max(16.0, y1 - y0)
     back = np.asarray(view_from, dtype=float)
     back /= np.linalg.norm(back)
-    visible_w = max(64.0, width - covered_right - covered_left)
     target = corners.mean(axis=0)
     size = float(np.linalg.norm(corners.max(axis=0) - corners.min(axis=0))) or 1.0
 
@@ -160,15 +161,14 @@ def fit_camera(corners, view_from, fov: float, width: int, height: int, covered_
         for _ in range(50):  # the nearest distance whose view of the corners fits the visible area
             d = (lo_d * hi_d) ** 0.5
             low, high = bbox(look, d)
-            fits = high[0] - low[0] <= visible_w * (1 - 2 * margin) and high[1] - low[1] <= height * (1 - 2 * margin)
+            fits = high[0] - low[0] <= visible_w * (1 - 2 * margin) and high[1] - low[1] <= visible_h * (1 - 2 * margin)
             lo_d, hi_d = (lo_d, d) if fits else (d, hi_d)
         distance = hi_d
         for _ in range(3):  # shift sideways and up or down so the corners are centred in the visible area
             low, high = bbox(look, distance)
             centre = (low + high) / 2
             per_pixel = 2 * np.tan(fov / 2) * distance / height  # scene units per pixel at the target's depth
-            look = look + right * (centre[0] - covered_left - visible_w / 2) * per_pixel \
-                - true_up * (centre[1] - height / 2) * per_pixel
+            look = look + right * (centre[0] - (x0 + x1) / 2) * per_pixel - true_up * (centre[1] - (y0 + y1) / 2) * per_pixel
     return look, look + back * distance
 
 

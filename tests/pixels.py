@@ -19,8 +19,7 @@ def shot(page, session, view, layers, camera="top"):
 
     view.show_layers(layers)
     view.scene.show_handles(False)
-    view.scene.camera.panel_pixels = 0  # the figure hides the panel: the scene may use the whole canvas
-    view.scene.camera.overview_pixels = 0  # and the live overview
+    view.scene.camera.keep_clear(0)  # the figure hides the panel and the overview: the scene may use the whole canvas
     view.scene.frame_camera(camera)
     wait_planned(session)
     decorate(page, session, view, panel=False, right=False)  # the scene uses the whole canvas: legend top left

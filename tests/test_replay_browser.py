@@ -24,7 +24,7 @@ def replaying():
     with served_in_browser("u_trap", W, H) as (app, page, session):
         view = app.tab_of(session)
         view.scene.show_handles(False)
-        view.scene.camera.panel_pixels = view.scene.camera.overview_pixels = 0
+        view.scene.camera.keep_clear(0)
         view.show_layers(["surface"])
         view.frame("plan")
         from dapf.screenshot import wait_planned

@@ -56,7 +56,7 @@ def test_a_ray_that_misses_the_surface_says_so():
 def test_the_framed_scene_fills_the_canvas_beside_the_panel(preset, covered):
     corners = np.array([[x, y, z] for x in (0, 10) for y in (0, 7) for z in (0, 2.45)])
     spec = CAMERA_PRESETS[preset]
-    look, eye = fit_camera(corners, spec.view_from, spec.fov, 1280, 720, covered_right=covered)
+    look, eye = fit_camera(corners, spec.view_from, spec.fov, 1280, 720, area=(0, 0, 1280 - covered, 720))
     px = project(corners, eye, look, (0, 0, 1), spec.fov, 1280, 720)
     visible = 1280 - covered
     assert px[:, 0].min() >= 0 and px[:, 0].max() <= visible  # nothing under the panel
