@@ -110,6 +110,9 @@ class Browser:
             if new:
                 session = new[0]
                 if session.replanner.idle(max(0.1, deadline - time.time())) and session.last_plans is not None:
+                    camera = app.tab_of(session).scene.camera
+                    while not camera.page_measures and time.time() < deadline:  # framed in the page's layout
+                        time.sleep(0.05)
                     return page, session
             time.sleep(0.05)
         context.close()

@@ -4,6 +4,7 @@ measured by the page in CSS pixels (viewport.py); estimated when the page does n
 
 from __future__ import annotations
 
+import threading
 import time
 
 import numpy as np
@@ -15,12 +16,16 @@ from .world import fit_camera, project, scene_size
 
 PANEL_PIXELS = 340  # the control panel's width on the right of the canvas, with its margin
 BESIDE_OVERVIEW = 860  # canvas pixels the scene keeps when framed beside the estimated overview
-ANSWER_SECONDS = 10.0  # how long the page may take to measure its layout (two frames; software WebGL is slow) ...
-RETRY_SECONDS = 1.0  # ... and, after it did not answer once, until it answers again
+ANSWER_SECONDS = 10.0  # how long a page that answers may take to measure its layout (two of its frames)
+PROBE_SECONDS = 120.0  # how long a new page may take to answer at all (it loads the scene first)
 
 
 class Camera:
-    """The camera of `client`: its preset and how much of the canvas is covered on each side."""
+    """The camera of `client`: its preset, and where the page's windows lie when it frames the scene.
+
+    A page is asked for its layout only once it has answered a first request, sent in the background:
+    a client that runs no JavaScript (the load test's) never holds up a frame, and a page that
+    answers late has the scene framed again in its layout, unless its camera was moved meanwhile."""
 
     def __init__(self, client: viser.ClientHandle):
         self.client = client
@@ -31,13 +36,21 @@ class Camera:
         self.overview_pixels = 0
         self.measured = True  # ask the page where its windows lie (False: a figure, which lays out its own page)
         self.layout: Layout | None = None  # the layout the camera was last framed in (None: not yet)
-        self._answering = True  # the page answered the last measurement
+        self._answering = False  # the page answered the last measurement
+        self._probing = False  # a background request for the page's first answer is out
+        self._last: tuple | None = None  # (bounds, flat) of the last frame, framed again on the first answer
+        self._lock = threading.Lock()  # one frame at a time (the first answer's comes from its own thread)
         self._sent: np.ndarray | None = None  # the camera position last sent
 
     @property
     def flat(self) -> bool:
         """The preset lays the surface flat (the plan view)."""
         return CAMERA_PRESETS[self.preset].flat
+
+    @property
+    def page_measures(self) -> bool:
+        """The page has answered a request for its layout (and the scene was framed in it since)."""
+        return self._answering and not self._probing
 
     def choose(self, preset: str | None) -> None:
         """Take preset `preset` (None: keep the current one); ValueError naming the known ones."""
@@ -50,6 +63,11 @@ class Camera:
 
     def frame(self, bounds, flat: bool) -> None:
         """Frame a scene of scenario `bounds` (obstacles low slabs when `flat`) from the current preset."""
+        with self._lock:
+            self._last = (bounds, flat)
+            self._frame(bounds, flat)
+
+    def _frame(self, bounds, flat: bool) -> None:
         spec = CAMERA_PRESETS[self.preset]
         w, h = scene_size(bounds)
         top = FLAT_OBSTACLE_TOP if flat else OBSTACLE_TOP
@@ -73,17 +91,44 @@ class Camera:
         """The page's layout in CSS pixels as it measures it; else an estimate in the canvas pixels viser
         reports (the panel on the right; the overview on the left where the canvas is wide enough to
         leave the scene BESIDE_OVERVIEW pixels beside it, a projector; on a smaller one it overlaps)."""
-        if self.measured:
-            found = measure(self.client, ANSWER_SECONDS if self._answering else RETRY_SECONDS)
-            self._answering = found is not None
+        if self.measured and self._answering:
+            found = measure(self.client, ANSWER_SECONDS)
             if found is not None:
                 return found
+            self._answering = False
+        if self.measured and not self._probing:
+            self._probing = True
+            threading.Thread(target=self._probe, name="dapf-layout-probe", daemon=True).start()
         cam = self.client.camera
         width, height = float(cam.image_width or 1280), float(cam.image_height or 800)
         covers = [(width - self.panel_pixels, 0.0, width, height)] if self.panel_pixels else []
         if self.overview_pixels and width - self.panel_pixels - self.overview_pixels >= BESIDE_OVERVIEW:
             covers.append((0.0, 0.0, float(self.overview_pixels), height))
         return Layout(width, height, tuple(covers))
+
+    def _probe(self) -> None:
+        """Wait in the background for the page's first layout; then frame the scene again in it,
+        unless the user has moved the camera since it was last framed."""
+        try:
+            found = measure(self.client, PROBE_SECONDS)
+        except Exception:  # the client is gone
+            found = None
+        with self._lock:
+            self._probing = False
+            if found is None:
+                return
+            self._answering = True
+            if self._last is not None and self.measured and self._unmoved():
+                self._frame(*self._last)
+
+    def _unmoved(self) -> bool:
+        """The client's camera is where it was last sent (or none was sent yet)."""
+        if self._sent is None:
+            return True
+        try:
+            return bool(np.allclose(np.asarray(self.client.camera.position, dtype=float), self._sent, rtol=1e-3, atol=1e-3))
+        except AssertionError:  # no camera reported yet
+            return True
 
     def _await(self, timeout: float = 1.0) -> None:
         """Wait (a little) until the client reports the camera last sent: a new camera sent while the

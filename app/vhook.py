@@ -1,4 +1,5 @@
-"""The one place that reaches into viser's server: a gate in front of its HTTP and websocket handler.
+"""The one place that reaches into viser's internals: a gate in front of its HTTP and websocket
+handler, and a script run on one client's page (`run_javascript`, for viewport.py).
 
 viser 1.1 (viser/infra/_infra.py, `WebsockServer._background_worker`) serves its page and its
 websocket from one `websockets.asyncio.server.serve(ws_handler, ..., process_request=...)` call,

@@ -34,7 +34,13 @@ setTimeout(() => {  // after the messages applied with this one: the windows the
       covers.push([r.left - c.left, r.top - c.top, r.right - c.left, r.bottom - c.top]);
   }
   try {
-    localStorage.setItem(key, JSON.stringify({width: c.width, height: c.height, covers: covers}));
+    for (const old of Object.keys(localStorage)) {  // answers nobody read (their server gave up) go after a minute
+      if (!old.startsWith(%(family)s)) continue;
+      let time = 0;
+      try { time = JSON.parse(localStorage.getItem(old)).time || 0; } catch (e) {}
+      if (Date.now() - time > 60000) localStorage.removeItem(old);
+    }
+    localStorage.setItem(key, JSON.stringify({width: c.width, height: c.height, covers: covers, time: Date.now()}));
   } catch (e) {}
 }, 0);
 """
@@ -54,7 +60,8 @@ def measure(client: viser.ClientHandle, timeout: float = 3.0) -> Layout | None:
     does not answer within `timeout` seconds (a page that is gone or stalled). The page applies
     messages at its next frame: this takes two of its frames (the request; the answer)."""
     key = f"dapf-layout-{uuid.uuid4().hex}"
-    run_javascript(client, MEASURE_JS % {"key": json.dumps(STORAGE_PREFIX + key)})
+    run_javascript(client, MEASURE_JS % {"key": json.dumps(STORAGE_PREFIX + key),
+                                         "family": json.dumps(STORAGE_PREFIX + "dapf-layout-")})
     deadline = time.monotonic() + timeout
     try:
         while True:
@@ -63,11 +70,10 @@ def measure(client: viser.ClientHandle, timeout: float = 3.0) -> Layout | None:
                 return None
             value = client.local_storage.get_item(key, timeout=left)
             if value is not None:
+                client.local_storage.remove_item(key)
                 return parse_layout(value)
     except (RuntimeError, TimeoutError):  # gone, or localStorage refused
         return None
-    finally:
-        client.local_storage.remove_item(key)
 
 
 def parse_layout(text: str) -> Layout | None:

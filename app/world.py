@@ -116,7 +116,7 @@ def camera_basis(position, look_at, up) -> tuple[np.ndarray, np.ndarray, np.ndar
     return pos, forward, right, true_up
 
 
-def project(points, position, look_at, up, fov: float, width: int, height: int) -> np.ndarray:
+def project(points, position, look_at, up, fov: float, width: float, height: float) -> np.ndarray:
     """Pixel coordinates of scene points seen by a perspective camera (vertical field of view
     `fov` in radians, the canvas `width` x `height`); points behind the camera are NaN."""
     pos, forward, right, true_up = camera_basis(position, look_at, up)
