@@ -16,10 +16,12 @@ from scipy import ndimage
 
 from dapf_core import Field
 
+from .contours import CONTOUR_LEVELS, basins, contour_levels, contour_segments, rim_segments
 from .viridis import VIRIDIS
 from .world import bilinear, world_scale
 
 MAX_SIDE = 160  # display nodes per side: smooth to drag, light to send
+BASIN_DEPTH = 0.02  # a trap's rim is drawn when its basin is at least this deep (a share of the colour range)
 
 
 def potential_range(pot: np.ndarray) -> tuple[float, float] | None:
@@ -54,13 +56,15 @@ def legend_stops(count: int = 11) -> np.ndarray:
 class SurfaceGrid:
     """The displayed surface: node (i, j) at scenario (xs[j], ys[i]) with height z[i, j] in scene
     units (0 .. top); `level` in [0, 1] is its potential on the colour ramp; `vrange` the potential
-    range the ramp spans (None when every node is blocked)."""
+    range the ramp spans (None when every node is blocked); `blocked` the nodes under obstacles
+    (their height borrowed from the nearest free node; None: none blocked)."""
 
     xs: np.ndarray
     ys: np.ndarray
     z: np.ndarray
     level: np.ndarray
     vrange: tuple[float, float] | None
+    blocked: np.ndarray | None = None
 
     def height_at(self, points) -> np.ndarray:
         """Bilinear surface height under scenario points (clamped to the grid)."""
@@ -86,7 +90,7 @@ def surface_grid(field: Field, height: float, max_side: int = MAX_SIDE) -> Surfa
     if blocked.any() and not blocked.all():  # under obstacles: the nearest free node's height
         _, (ii, jj) = ndimage.distance_transform_edt(blocked, return_indices=True)
         z = z[ii, jj]
-    return SurfaceGrid(field.xs[cols], field.ys[rows], z, z / height, vrange)
+    return SurfaceGrid(field.xs[cols], field.ys[rows], z, z / height, vrange, blocked if blocked.any() else None)
 
 
 def surface_mesh(grid: SurfaceGrid, bounds, flat: bool = False) -> trimesh.Trimesh:
@@ -102,6 +106,21 @@ def surface_mesh(grid: SurfaceGrid, bounds, flat: bool = False) -> trimesh.Trime
     colors = colormap(grid.level.ravel())
     return trimesh.Trimesh(vertices, faces, vertex_colors=np.column_stack([colors, np.full(len(colors), 255)]),
                            process=False)
+
+
+def contour_lines(grid: SurfaceGrid, count: int = CONTOUR_LEVELS) -> np.ndarray:
+    """(n, 2, 2) scenario segments of the surface's contour lines: `count` evenly spaced potentials
+    of its colour range, none under an obstacle nor in the clipped top (where the sheet is level)."""
+    free = None if grid.blocked is None else ~grid.blocked
+    return contour_segments(grid.xs, grid.ys, grid.level, contour_levels((0.0, 1.0), count), free)
+
+
+def rim_lines(grid: SurfaceGrid) -> np.ndarray:
+    """(n, 2, 2) scenario segments round each trap's basin (a local minimum below its spill level)."""
+    free = None if grid.blocked is None else ~grid.blocked
+    pieces = [rim_segments(grid.xs, grid.ys, grid.level, mask, level, free)
+              for _, _, level, mask in basins(grid.level, free, BASIN_DEPTH)]
+    return np.concatenate(pieces) if pieces else np.empty((0, 2, 2))
 
 
 def drape(path, grid: SurfaceGrid | None, lift: float, spacing: float | None = None) -> np.ndarray:
