@@ -41,7 +41,8 @@ class GuidedSession(Protocol):
     shown_serial: int
     replanner: Any
 
-    def set_scenario(self, scenario: Any, frame_camera: bool = True, origin: str | None = None) -> None: ...
+    def set_scenario(self, scenario: Any, frame_camera: bool = True, origin: str | None = None,
+                     planners: Sequence[str] | None = None) -> None: ...
     def replay(self) -> bool: ...
 
 
@@ -145,8 +146,11 @@ class LessonGuide:
         if view is None:
             return
         view.show_lesson(lesson, index)  # the caption and the step number at once
-        session.set_scenario(step.scenario, frame_camera=False, origin=f"{lesson.name} {index + 1}: {step.scenario.name}")
-        view.show_layers(list(step.layers) if step.layers is not None else list(layer_kinds.default_toggles()))
+        layers = list(step.layers) if step.layers is not None else list(layer_kinds.default_toggles())
+        # The layers' on-request planners run in the step's own plan, as the user's boxes run them.
+        session.set_scenario(step.scenario, frame_camera=False, origin=f"{lesson.name} {index + 1}: {step.scenario.name}",
+                             planners=layer_kinds.planners_of(layers))
+        view.show_layers(layers)
         view.frame(step.view)
         self.sent_seconds = time.perf_counter() - clicked
         if step.replay is not None:

@@ -42,16 +42,23 @@ class OnRequest:
     def choose_planners(self, names: Sequence[str]) -> bool:
         """Run these on-request planners from now on (those of the layers shown; others are ignored).
         One whose extra is missing is refused, saying how to install it; the rest still apply."""
-        wanted = [n for n in ON_REQUEST_NAMES if n in names]
         with self._lock:
-            problems = [p for p in (planners_problem((n,)) for n in wanted) if p]
-            runnable = tuple(n for n in wanted if not planners_problem((n,)))
-            if problems:
-                self._refuse(problems[0])
-            if runnable != self.on_request:
-                self.on_request = runnable
+            changed, ok = self._take_planners(names)
+            if changed:
                 self._replan()
-            return not problems
+            return ok
+
+    def _take_planners(self, names: Sequence[str]) -> tuple[bool, bool]:
+        """Set the on-request planners of `names` without planning: (changed, none refused).
+        A lesson's step sets them with its scenario, so its one plan already runs them."""
+        wanted = [n for n in ON_REQUEST_NAMES if n in names]
+        problems = [p for p in (planners_problem((n,)) for n in wanted) if p]
+        runnable = tuple(n for n in wanted if not planners_problem((n,)))
+        if problems:
+            self._refuse(problems[0])
+        changed = runnable != self.on_request
+        self.on_request = runnable
+        return changed, not problems
 
     def change_sampling(self, seconds: float, seed: int) -> bool:
         """A new budget (seconds per planner) and seed; a refused one keeps the old and is put back."""

@@ -14,7 +14,7 @@ from __future__ import annotations
 import logging
 import os
 import threading
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -112,10 +112,15 @@ class Session(Undo, Edits, Tools, Reshape, OnRequest):
         self.replanner.stop()
 
     # ---- whole scenarios -------------------------------------------------------------------
-    def set_scenario(self, scenario: Scenario, frame_camera: bool = True, origin: str | None = None) -> None:
+    def set_scenario(self, scenario: Scenario, frame_camera: bool = True, origin: str | None = None,
+                     planners: Sequence[str] | None = None) -> None:
         """Show and plan another scenario; its file's parameters apply, the user's preset stays
-        unless the file names one. `origin` names it in the scenario choice (default: its name)."""
+        unless the file names one. `origin` names it in the scenario choice (default: its name);
+        `planners` (a lesson step's layers' on-request planners) run in its plan from now on
+        (None: those running stay)."""
         with self._lock:
+            if planners is not None:
+                self._take_planners(planners)
             self.original, self.origin, self.edited = scenario, origin or scenario.name, False
             self.values = scenarios.settings_for(scenario, self.values)
             self.params = FieldParams.from_values(self.values)

@@ -271,3 +271,47 @@ def test_dapf_shot_refuses_a_sampling_layer_without_the_extra_before_any_work(mo
     code = main(["shot", str(STATIC / "u_trap.json"), "--layers", "surface,rrt_star_graph", "-o", str(tmp_path / "x.png")])
     assert code == 2 and capsys.readouterr().err == f"error: --layers: rrt_star_graph: rrt_star: {INSTALL}\n"
     assert not (tmp_path / "x.png").exists()
+
+
+class GuideView(FakeView):
+    """A FakeView that a lesson guide can drive too (no replay, the camera only recorded)."""
+
+    timeline = None
+
+    def frame(self, preset):
+        self.calls.append(("frame", (preset,)))
+
+    def replay_seek(self, done):
+        self.calls.append(("replay_seek", (done,)))
+
+
+def test_a_lesson_steps_layers_run_their_on_request_planners(tab):
+    """A step showing an on-request layer runs its planner in the step's own plan, as ticking the
+    box does; the next step without it plans without it again."""
+    from dapf.guide import LessonGuide
+    from dapf.lesson import lesson_from_dict
+
+    s, view, planner = tab
+    lesson = lesson_from_dict({"name": "t", "title": "T", "steps": [
+        {"scenario": "u_trap", "view": "plan", "layers": ["surface", "tight", "voronoi"], "caption": "Voronoi."},
+        {"scenario": "l_shape", "view": "plan", "layers": ["surface", "tight"], "caption": "Without."}]})
+    guide_view = GuideView()
+    s.view = guide_view  # the guide and the session speak to the same tab
+    guide = LessonGuide(s, lesson)
+    guide.attach(guide_view)
+    assert guide.wait(120) and guide.applied == 0 and s.replanner.idle(120)
+    assert s.on_request == ("voronoi",)
+    assert ("show_layers", (["surface", "tight", "voronoi"],)) in guide_view.calls
+    scenario, plans, _ = guide_view.plans[-1]
+    assert scenario is lesson.steps[0].scenario
+    assert planner.calls[-1]["planners"] == (*PLANNER_NAMES, "voronoi")
+    assert plans.voronoi.found
+    assert_path_valid(scenario, plans.voronoi.path)
+    # The step's scene was planned once, with the planner already in it (no plan of it without).
+    assert all("voronoi" in p.results for sc, p, _ in guide_view.plans if sc is scenario)
+
+    guide.step(+1)
+    assert guide.wait(120) and guide.applied == 1 and s.replanner.idle(60)
+    assert s.on_request == () and "planners" not in planner.calls[-1]
+    scenario, plans, _ = guide_view.plans[-1]
+    assert scenario is lesson.steps[1].scenario and "voronoi" not in plans.results
