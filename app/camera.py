@@ -9,7 +9,7 @@ import numpy as np
 import viser
 
 from .style import CAMERA_PRESETS, FLAT_OBSTACLE_TOP, OBSTACLE_TOP, check_camera
-from .world import fit_camera, scene_size
+from .world import CameraView, fit_camera, scene_size
 
 PANEL_PIXELS = 340  # the control panel's width on the right of the canvas, with its margin
 BESIDE_OVERVIEW = 860  # canvas pixels the scene keeps when framed beside the overview
@@ -24,6 +24,7 @@ class Camera:
         self.panel_pixels = PANEL_PIXELS  # how much of the canvas the panel covers (0: hidden)
         self.overview_pixels = 0  # how much the floating overview covers on the left (0: none)
         self._sent: np.ndarray | None = None  # the camera position last sent
+        self.view: CameraView | None = None  # the camera last framed (None: none yet); labels are placed in it
 
     @property
     def flat(self) -> bool:
@@ -49,6 +50,8 @@ class Camera:
                                covered_left=left)
         self._await()
         self._sent = np.asarray(eye, dtype=float)
+        self.view = CameraView(tuple(map(float, eye)), tuple(map(float, look)), (0.0, 0.0, 1.0), spec.fov,  # type: ignore[arg-type]
+                               width, height)
         with self.client.atomic():
             cam.fov = spec.fov
             cam.up_direction = (0.0, 0.0, 1.0)

@@ -31,7 +31,7 @@ from .pointer import Pointer, SceneEvents
 from .robot import RobotMarker, robot_radius
 from .style import LABEL_HEIGHT, PATH_LIFT, SURFACE_HEIGHT
 from .surface import SurfaceGrid, drape, surface_grid
-from .world import scene_size, to_scene, world_scale
+from .world import CameraView, scene_size, to_scene, world_scale
 
 
 class Scene(Pointer):
@@ -90,6 +90,11 @@ class Scene(Pointer):
         """Scene points `lift` above the surface (or the ground, when flat) at scenario points."""
         points = np.asarray(points, dtype=float).reshape(-1, 2)
         return self.scene_xyz(np.column_stack([points, self.height_at(points) + lift]))
+
+    @property
+    def camera_view(self) -> CameraView | None:
+        """The camera as last framed (labels are placed on screen in it)."""
+        return self.camera.view
 
     @property
     def scale(self) -> float:

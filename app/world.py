@@ -6,6 +6,8 @@ longer side 10 units long, so every scenario, whatever its units, fills the same
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 Bounds = tuple[float, float, float, float]
@@ -129,6 +131,29 @@ def project(points, position, look_at, up, fov: float, width: int, height: int) 
     px = np.column_stack([(nx + 1) / 2 * width, (1 - ny) / 2 * height])
     px[depth <= 0] = np.nan
     return px
+
+
+@dataclass(frozen=True)
+class CameraView:
+    """A perspective camera as sent to a canvas of `width` x `height` pixels (vertical `fov` in radians)."""
+
+    position: tuple[float, float, float]
+    look_at: tuple[float, float, float]
+    up: tuple[float, float, float]
+    fov: float
+    width: int
+    height: int
+
+    def project(self, points) -> np.ndarray:
+        """(n, 2) pixel coordinates of scene points (NaN behind the camera)."""
+        return project(points, self.position, self.look_at, self.up, self.fov, self.width, self.height)
+
+    def shifted(self, point, pixels) -> np.ndarray:
+        """The scene point seen `pixels` (dx right, dy down) from `point`, at the same depth."""
+        pos, forward, right, true_up = camera_basis(self.position, self.look_at, self.up)
+        point = np.asarray(point, dtype=float)
+        per_pixel = 2 * float((point - pos) @ forward) * np.tan(self.fov / 2) / self.height
+        return point + (right * pixels[0] - true_up * pixels[1]) * per_pixel
 
 
 def fit_camera(corners, view_from, fov: float, width: int, height: int, covered_right: float = 0.0,

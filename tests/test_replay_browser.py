@@ -93,6 +93,52 @@ def test_the_last_frame_shows_the_raw_path(replaying):
     assert near.mean() > 0.85, f"only {near.mean():.0%} of the raw path's colour lies on its projection"
 
 
+def test_the_replays_labels_overlap_neither_each_other_nor_a_marker(replaying):
+    """Both descents done, every minimum and rim is marked (the start's and the goal's spill at
+    or beside one node): in the plan view and the oblique one, the label boxes projected with the
+    camera the client reports overlap no other label (start's and goal's too) nor any marker."""
+    from dapf.labels import box_distance, boxes_overlap, label_size
+    from dapf.layers.replay import ENDPOINT_LABEL_SCALE
+
+    from .pixels import project_to_pixels
+
+    page, session, view = replaying
+    session_of[id(view)] = session
+    view.show_layers(["surface"])
+    layer = view.replay_layer
+    done = sum(trace.steps for trace in view.timeline.traces.values())
+    try:
+        for camera in ("plan", "oblique"):
+            view.frame(camera)
+            shown_at(page, view, done)
+            sent = np.asarray(view.scene.camera.view.position)
+            deadline = time.time() + 60
+            while not np.allclose(view.client.camera.position, sent, atol=1e-3) and time.time() < deadline:
+                time.sleep(0.05)
+            cam = view.client.camera
+            marks = dict(layer.marks)
+            assert len(marks) >= 4, sorted(marks)  # minimum and spill of both descents
+            boxes, markers = [], []
+            for key, (sphere, label) in marks.items():
+                (cx, cy), = project_to_pixels(cam, np.array([label.position]), W, H)
+                w, h = label_size(layer.label_of[key][0], layer.label_scale)
+                boxes.append((cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2))
+                markers.append(sphere.position)
+            for which, sphere in view.scene.markers.spheres.items():
+                markers.append(sphere.position)
+                (tx, ty), = project_to_pixels(cam, np.array([view.scene.markers.parts[which][1].position]), W, H)
+                w, h = label_size(which, ENDPOINT_LABEL_SCALE)
+                boxes.append((tx - w / 2, ty - h, tx + w / 2, ty))
+            for i, a in enumerate(boxes):
+                for b in boxes[i + 1:]:
+                    assert not boxes_overlap(a, b), f"{camera}: labels at {a} and {b} overlap"
+            for (mx, my) in project_to_pixels(cam, np.array(markers), W, H):
+                for box in boxes:
+                    assert box_distance(box, (mx, my)) > 5, f"{camera}: a label {box} covers the marker at {(mx, my)}"
+    finally:
+        view.frame("plan")
+
+
 def test_dapf_shot_replay_writes_the_frames_asked_for(tmp_path):
     from PIL import Image, ImageSequence
 

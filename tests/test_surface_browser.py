@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from shapely.geometry import Point, Polygon
 
-from dapf.style import CONTOUR_LIFT, SPILL_COLOR
+from dapf.style import CONTOUR_LIFT, RIM_COLOR
 from dapf.surface import rim_lines
 
 from .conftest import served_in_browser
@@ -47,11 +47,11 @@ def test_the_u_shows_its_bowl_in_contour_lines_and_its_rim(u_trap, camera):
     # no line: counted from above only.
     if camera == "plan":
         assert lines.sum() > 0.02 * area, f"{camera}: {lines.sum()} contour pixels in the U's {area}"
-    # The rim, in the spill colour, lies where the basin's rim is, across the U's mouth.
+    # The rim, in its crimson, lies where the basin's rim is, across the U's mouth.
     rim = rim_lines(view.scene.grid)
     assert len(rim)
     ends = project_to_pixels(cam, view.scene.surface_xyz(rim.reshape(-1, 2), CONTOUR_LIFT), W, H).reshape(-1, 2, 2)
-    spill = np.argwhere(colour_mask(img, SPILL_COLOR))[:, ::-1].astype(float)  # (x, y)
+    spill = np.argwhere(colour_mask(img, RIM_COLOR))[:, ::-1].astype(float)  # (x, y)
     assert len(spill) > 200, f"{camera}: {len(spill)} rim pixels"
     near = np.zeros(len(spill), bool)
     for a, b in ends:

@@ -15,6 +15,13 @@ MARKER_RADIUS = 0.13
 LABEL_LIFT = 0.12  # the label stands this far above the stem's top
 
 
+def label_point(base: np.ndarray, flat: bool) -> np.ndarray:
+    """Where start's or goal's label stands (its bottom centre) over its marker at `base`: atop the
+    stem; in the plan view, where the stem cannot be seen, also beyond the sphere's top edge (+y
+    is up on screen there) so the label does not cover it."""
+    return base + [0.0, MARKER_RADIUS * 1.5 if flat else 0.0, LABEL_HEIGHT + LABEL_LIFT]
+
+
 class MarkersLayer(Nodes):
     """Start's and goal's markers at the canvas's endpoints; `place` moves them onto the surface under them."""
 
@@ -40,7 +47,7 @@ class MarkersLayer(Nodes):
                                            np.array([[[0.0, 0.0, 0.0], [0.0, 0.0, LABEL_HEIGHT]]]), color, thickness=0.025,
                                            position=tuple(base))
             label = scene.add_label(canvas.unique(f"/markers/{which}-label"), which,
-                                    position=tuple(base + [0.0, 0.0, LABEL_HEIGHT + LABEL_LIFT]), anchor="bottom-center",
+                                    position=tuple(label_point(base, canvas.flat)), anchor="bottom-center",
                                     font_screen_scale=1.3)
             self.parts[which] = (stem, label)
             self.nodes += [self.spheres[which], stem, label]
@@ -58,4 +65,4 @@ class MarkersLayer(Nodes):
             stem, label = self.parts[which]
             self.spheres[which].position = tuple(base)
             stem.position = tuple(base)
-            label.position = tuple(base + [0.0, 0.0, LABEL_HEIGHT + LABEL_LIFT])
+            label.position = tuple(label_point(base, self.canvas.flat))

@@ -11,19 +11,26 @@ from __future__ import annotations
 
 import math
 from collections.abc import Collection
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
 from dapf_core import Plans, Scenario
 
+from ..labels import label_size, place_labels
 from ..style import COLORS, DESCENT_TINTS, FRONTIER_COLOR, GOAL_RAW_COLOR, MINIMUM_COLOR, ROBOT_COLOR, SPILL_COLOR
 from ..timeline import Frame, Timeline
 from .base import Canvas, Source, draw_line
+from .markers import MARKER_RADIUS, label_point
 
-Anchor = Literal["bottom-right", "bottom-left", "top-left", "top-right"]
+#: Where each kind of label is tried first (labels.DIRECTIONS): the start's minimum's up and
+#: left, its rim's down and right, the goal's descent's mirrored, the classic walk's down and left.
+FIRST_DIRECTION = {("start", "at"): 1, ("start", "spill"): 2, ("goal", "at"): 0, ("goal", "spill"): 3,
+                   ("classic", "stuck"): 3}
+ENDPOINT_LABEL_SCALE = 1.3  # the markers layer's start and goal labels (kept clear too)
 CELL_LIFT = 0.008  # scene units above the sheet: the tint lies on it, under every path (PATH_LIFT)
 DIM = 0.6  # once the descents are done their cells fade this far towards white: the paths read on them
+STUCK = ("classic", 0, "stuck")  # the classic walk's end label's key among the marks' labels
 BLOCKS = 48  # a trace's cells go out in about this many point clouds (at least MIN_BLOCK cells each)
 MIN_BLOCK = 64
 
@@ -61,6 +68,10 @@ class ReplayLayer:
         self.stuck: list[Any] = []  # the classic walk's end marker and its label, once it is stuck
         self.marks: dict[tuple[str, int, str], list[Any]] = {}  # (descent, minimum, "at"/"spill") -> nodes
         self.lines: dict[str, tuple[Any, list[Any]]] = {}  # what a line shows -> (its key, its nodes)
+        #: (descent, minimum, kind) -> (label text, its marker's scene point, first direction)
+        self.label_of: dict[tuple[str, int, str], tuple[str, np.ndarray, int]] = {}
+        self.placed: dict[tuple[str, int, str], tuple[float, float, float, float]] = {}  # label boxes (pixels)
+        self._placed_for: Any = None  # (camera view, labels, scale) the labels were last placed for
         self.sent_points = 0  # cell and frontier points sent (the benchmark reads it)
 
     def load(self, scenario: Scenario, timeline: Timeline) -> None:
@@ -87,6 +98,7 @@ class ReplayLayer:
         self.blocks, self.cells, self.block, self.marks, self.lines, self.raw = {}, {}, {}, {}, {}, {}
         self.frontier = self.current = self.anchor = self.walker = None
         self.stuck = []
+        self.label_of, self.placed, self._placed_for = {}, {}, None
         self.timeline = None
 
     # ---- the layer protocol (a replay shows while loaded; `clear` ends it) ---------------------
@@ -111,6 +123,7 @@ class ReplayLayer:
             for handle in nodes:
                 handle.remove()
         self.marks, self.stuck = {}, []
+        self.label_of, self.placed, self._placed_for = {}, {}, None
 
     # ---- one frame ---------------------------------------------------------------------------
     def show(self, frame: Frame, layers: Collection[str] = ("classic", "dapf", "pruned", "tight")) -> None:
@@ -134,6 +147,7 @@ class ReplayLayer:
             self._anchor(pruned[frame.pruned_segments - 1] if shown is not None and frame.phase == "prune" else None)
             taut = timeline.passes[frame.tightened - 1] if frame.tightened and not frame.final else None
             self._line("tight", "tight", taut if "tight" in layers else None)
+            self._place_labels()
 
     def _tint(self, source: str, steps: int, dim: bool) -> None:
         """The first `steps` cells of a descent, in blocks: only the block that changed is sent
@@ -212,16 +226,20 @@ class ReplayLayer:
         if stuck and not self.stuck:
             p = self.geometry.surface_xyz(walk[-1:], 0.06)[0]
             scene = self.client.scene
+            text = "stuck: no lower neighbour"
             self.stuck = [
                 scene.add_icosphere(self.geometry.unique("/replay/classic-stuck"), radius=0.13, color=COLORS["classic"],
                                     position=_xyz(p)),
-                scene.add_label(self.geometry.unique("/replay/classic-stuck-label"), "stuck: no lower neighbour",
-                                position=_xyz(p + [0.0, 0.0, -0.05]), anchor="top-right", font_screen_scale=self.label_scale),
+                scene.add_label(self.geometry.unique("/replay/classic-stuck-label"), text,
+                                position=_xyz(p + [0.0, 0.0, -0.05]), anchor="center-center",
+                                font_screen_scale=self.label_scale),
             ]
+            self.label_of[STUCK] = (text, p, FIRST_DIRECTION[("classic", "stuck")])
         elif not stuck and self.stuck:
             for handle in self.stuck:
                 handle.remove()
             self.stuck = []
+            self.label_of.pop(STUCK, None)
 
     def _anchor(self, point: np.ndarray | None) -> None:
         """The pruning's current waypoint: where the sight line being examined starts."""
@@ -238,22 +256,19 @@ class ReplayLayer:
             self.anchor.position = p
 
     def _escapes(self, source: str, steps: int) -> None:
-        """Each minimum marked once the walk is stuck in it, its rim once it spills over. Their
-        labels stand apart (the start's minimum's to the left and up, its rim's to the right and
-        down, the goal's descent's mirrored and higher), so neighbouring ones stay readable."""
+        """Each minimum marked once the walk is stuck in it, its rim once it spills over; their
+        labels are placed on screen by `_place_labels`."""
         trace = self.timeline.traces[source] if self.timeline else None
         if trace is None:
             return
         scene = self.client.scene
         whose, rise = ("", 0.0) if source == "start" else ("goal's ", 0.35)
-        at_anchor: Anchor = "bottom-right" if source == "start" else "bottom-left"  # the two descents' apart
-        spill_anchor: Anchor = "top-left" if source == "start" else "top-right"
         for m, e in enumerate(trace.escapes, 1):
-            marks: tuple[tuple[str, Any, Any, tuple[int, int, int], str, Anchor, float], ...] = (
-                ("at", e.at, e.step, MINIMUM_COLOR, f"{whose}minimum {m}", at_anchor, 0.35),
-                ("spill", e.spill_at, e.spill_step, SPILL_COLOR, f"{whose}spill {m}", spill_anchor, -0.05),
+            marks: tuple[tuple[str, Any, Any, tuple[int, int, int], str, float], ...] = (
+                ("at", e.at, e.step, MINIMUM_COLOR, f"{whose}minimum {m}", 0.35),
+                ("spill", e.spill_at, e.spill_step, SPILL_COLOR, f"{whose}spill {m}", -0.05),
             )
-            for kind, node, step, color, text, anchor, up in marks:
+            for kind, node, step, color, text, up in marks:
                 key = (source, m, kind)
                 if node is not None and step is not None and step < steps:
                     if key not in self.marks:
@@ -261,13 +276,56 @@ class ReplayLayer:
                         self.marks[key] = [
                             scene.add_icosphere(self.geometry.unique(f"/replay/{kind}"), radius=0.1, color=color,
                                                 position=_xyz(p)),
+                            # Until placed (no camera framed yet): above or below its marker.
                             scene.add_label(self.geometry.unique(f"/replay/{kind}-label"), text,
-                                            position=_xyz(p + [0.0, 0.0, up + rise]), anchor=anchor,
+                                            position=_xyz(p + [0.0, 0.0, up + rise]), anchor="center-center",
                                             font_screen_scale=self.label_scale),
                         ]
+                        self.label_of[key] = (text, p, FIRST_DIRECTION[(source, kind)])
                 elif key in self.marks:
                     for handle in self.marks.pop(key):
                         handle.remove()
+                    self.label_of.pop(key, None)
+
+    def _place_labels(self) -> None:
+        """Place every label of the replay on screen, in the camera last framed: none overlaps
+        another (nor start's and goal's), none covers a marker. Done again when the labels, the
+        camera or the text size change; an unchanged label stays where it is."""
+        view = self.geometry.camera_view
+        state = (view, tuple(self.label_of), self.label_scale)
+        if view is None or state == self._placed_for or not self.label_of:
+            return
+        self._placed_for = state
+        keys = list(self.label_of)
+        anchors = np.array([self.label_of[k][1] for k in keys])
+        points = view.project(anchors)
+        markers = [*(self.label_of[k][1] for k in keys)]
+        fixed = []
+        for which, xy in self.geometry.endpoints.items():  # start's and goal's spheres and labels
+            base = self.geometry.surface_xyz(np.array([xy]), 0.0)[0]
+            markers.append(base)
+            top = view.project(label_point(base, self.geometry.flat))[0]
+            w, h = label_size(which, ENDPOINT_LABEL_SCALE)
+            if np.isfinite(top).all():
+                fixed.append((top[0] - w / 2, top[1] - h, top[0] + w / 2, top[1]))
+        key_px = view.project(np.array(markers))
+        seen = np.isfinite(points).all(axis=1)
+        shown = [k for k, ok in zip(keys, seen) if ok]
+        boxes = place_labels(points[seen], [label_size(self.label_of[k][0], self.label_scale) for k in shown],
+                             key_px[np.isfinite(key_px).all(axis=1)], fixed,
+                             [self.label_of[k][2] for k in shown],
+                             key_radius=max(8.0, self._marker_pixels(view, anchors[seen])))
+        self.placed = dict(zip(shown, boxes))
+        handles = {**{k: nodes[1] for k, nodes in self.marks.items()}, **({STUCK: self.stuck[1]} if self.stuck else {})}
+        for k, box, p, anchor in zip(shown, boxes, points[seen], anchors[seen]):
+            centre = np.array([(box[0] + box[2]) / 2, (box[1] + box[3]) / 2])
+            handles[k].position = _xyz(view.shifted(anchor, centre - p))
+
+    @staticmethod
+    def _marker_pixels(view, anchors: np.ndarray) -> float:
+        """The largest marker's radius on screen (pixels) plus a margin: what a label keeps clear of."""
+        per_pixel = [float(np.linalg.norm(view.shifted(a, (1.0, 0.0)) - a)) for a in anchors]
+        return max(MARKER_RADIUS, 0.13) / max(min(per_pixel, default=1.0), 1e-9) + 2.0
 
     def _raw_path(self, source: str) -> np.ndarray:
         """A descent's raw path from its own end: the start's is DAPF's result; the goal's its
