@@ -24,6 +24,7 @@ class Camera:
         self.panel_pixels = PANEL_PIXELS  # how much of the canvas the panel covers (0: hidden)
         self.overview_pixels = 0  # how much the floating overview covers on the left (0: none)
         self._sent: np.ndarray | None = None  # the camera position last sent
+        self._sent_at = 0.0  # when (time.monotonic)
         self.view: CameraView | None = None  # the camera last framed (None: none yet); labels are placed in it
 
     @property
@@ -48,8 +49,9 @@ class Camera:
         left = self.overview_pixels if width - self.panel_pixels - self.overview_pixels >= BESIDE_OVERVIEW else 0
         look, eye = fit_camera(corners, spec.view_from, spec.fov, width, height, covered_right=self.panel_pixels,
                                covered_left=left)
-        self._await()
-        self._sent = np.asarray(eye, dtype=float)
+        if self._sent is None or not np.allclose(eye, self._sent, rtol=1e-6, atol=1e-6):
+            self._await()  # the same camera again (a lesson's next step, often) cannot leave it between two
+        self._sent, self._sent_at = np.asarray(eye, dtype=float), time.monotonic()
         self.view = CameraView(tuple(map(float, eye)), tuple(map(float, look)), (0.0, 0.0, 1.0), spec.fov,  # type: ignore[arg-type]
                                width, height)
         with self.client.atomic():
@@ -60,8 +62,10 @@ class Camera:
 
     def _await(self, timeout: float = 1.0) -> None:
         """Wait (a little) until the client reports the camera last sent: a new camera sent while the
-        client still moves to the previous one can leave it between the two (Oblique, then Plan)."""
-        sent, deadline = self._sent, time.monotonic() + timeout
+        client still moves to the previous one can leave it between the two (Oblique, then Plan).
+        Only until `timeout` after that camera was sent: a client that has not reported it by then
+        is slow to render, not moving, and a click long after the last one is not kept waiting."""
+        sent, deadline = self._sent, self._sent_at + timeout
         while sent is not None and time.monotonic() < deadline:
             try:
                 here = np.asarray(self.client.camera.position, dtype=float)

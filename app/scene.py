@@ -276,7 +276,9 @@ class Scene(Pointer):
     def _restack(self) -> None:
         """Heights changed (flat or not): the scenario's layers, the drag handles and the plan drawn again."""
         if self.scenario is not None:
-            self._redraw_scenario()
+            with self.client.atomic():
+                for node in self.stack.reheight("scenario", self.scenario, None, self.layers):
+                    node.remove()
             for which, handle in self.handles.items():
                 handle.position = self._handle_position(which)
         self._redraw()

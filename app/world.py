@@ -169,16 +169,21 @@ def fit_camera(corners, view_from, fov: float, width: int, height: int, covered_
     target = corners.mean(axis=0)
     size = float(np.linalg.norm(corners.max(axis=0) - corners.min(axis=0))) or 1.0
 
-    def bbox(look: np.ndarray, distance: float) -> tuple[np.ndarray, np.ndarray]:
-        px = project(corners, look + back * distance, look, up, fov, width, height)
-        if not np.isfinite(px).all():  # a corner behind the camera: nothing fits
-            return np.full(2, -np.inf), np.full(2, np.inf)
-        return px.min(axis=0), px.max(axis=0)
-
     forward = -back
     right = np.cross(forward, np.asarray(up, dtype=float))
     right /= np.linalg.norm(right)
     true_up = np.cross(right, forward)
+    t = np.tan(fov / 2)
+
+    def bbox(look: np.ndarray, distance: float) -> tuple[np.ndarray, np.ndarray]:
+        """`project` of the corners from look + back * distance, with the one basis all these share."""
+        d = corners - (look + back * distance)
+        depth = d @ forward
+        if not (depth > 0).all():  # a corner behind the camera: nothing fits
+            return np.full(2, -np.inf), np.full(2, np.inf)
+        px = np.column_stack([((d @ right) / (depth * t * width / height) + 1) / 2 * width,
+                              (1 - (d @ true_up) / (depth * t)) / 2 * height])
+        return px.min(axis=0), px.max(axis=0)
     look, distance = target.copy(), size
     for _ in range(4):  # fit the distance, then centre; the shift changes the perspective a little: again
         lo_d, hi_d = size * 0.05, size * 200.0

@@ -224,3 +224,30 @@ def test_the_overview_names_an_edited_scene_as_edited(planned):
     assert "<b>u_trap</b>" in overlay_html(scenario, None, 1.0)
     edited = overlay_html(scenario.with_changes(obstacles=()), None, 1.0, origin="u_trap (edited)")
     assert "<b>u_trap (edited)</b> &middot; 0 obstacles" in edited
+
+
+def test_an_obstacle_is_a_closed_prism_and_the_plan_view_lowers_it_in_place(planned):
+    import trimesh
+    from shapely.geometry import Polygon
+
+    from dapf.layers.obstacles import prism
+    from dapf.style import FLAT_OBSTACLE_TOP, OBSTACLE_TOP
+
+    scenario, plans = planned
+    ring = Polygon(to_scene(scenario.bounds, scenario.obstacles[0]))
+    vertices, faces = prism(ring, 2.0)
+    mesh = trimesh.Trimesh(vertices, faces)
+    assert mesh.is_watertight and mesh.is_winding_consistent
+    assert mesh.volume == pytest.approx(ring.area * 2.0, rel=1e-5)  # positive: every face looks outwards
+    holed = Polygon([(0, 0), (4, 0), (4, 4), (0, 4)], [[(1, 1), (1, 3), (3, 3), (3, 1)]])
+    assert trimesh.Trimesh(*prism(holed, 1.0)).volume == pytest.approx(12.0)
+
+    scene = Scene(FakeClient(), Events())
+    scene.show_scenario(scenario, None)
+    (solid,) = live(scene, "obstacles") or list(scene.stack["obstacles"].solids.values())
+    assert not scene.flat
+    scene.show_layers(["dapf"])  # the surface hidden: everything on the ground, the prism a slab
+    assert scene.flat and not solid.removed  # the same node ...
+    assert solid.scale == pytest.approx((1.0, 1.0, FLAT_OBSTACLE_TOP / OBSTACLE_TOP))  # ... lowered
+    scene.show_layers(["surface", "dapf"])
+    assert solid.scale == pytest.approx((1.0, 1.0, 1.0)) and not solid.removed

@@ -78,6 +78,9 @@ class Layer(Protocol):
     def clear(self) -> None:
         """Remove every node drawn."""
 
+    def reheight(self) -> bool:
+        """The heights changed (flat or not): follow in place and say True, or False to be drawn again."""
+
     def legend(self, plans: Plans, figure: bool) -> str | None:
         """One HTML row for the overview (`figure`: for `dapf shot`'s legend), or None."""
 
@@ -110,6 +113,9 @@ class Nodes:
     def clear(self) -> None:
         for node in self.take():
             node.remove()
+
+    def reheight(self) -> bool:
+        return False
 
     def legend(self, plans: Plans, figure: bool) -> str | None:
         return None

@@ -6,10 +6,11 @@ import logging
 from functools import partial
 from typing import Any
 
+import mapbox_earcut
 import numpy as np
-import trimesh
 import viser
 from shapely.geometry import Polygon
+from shapely.geometry.polygon import orient
 
 from dapf_core import Plans, Scenario
 
@@ -18,6 +19,29 @@ from ..world import to_scene
 from .base import Canvas, Nodes, Source
 
 log = logging.getLogger("dapf.app")
+
+
+def prism(ring: Polygon, top: float) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices float32, faces uint32) of `ring` extruded from the ground to `top`: its
+    triangulation (earcut) at both ends and a wall on each edge of its rings, built directly (a
+    trimesh extrusion costs several times as much, which 200 obstacles drawn at once feel)."""
+    ring = orient(ring, 1.0)  # the outside counter-clockwise, holes clockwise: walls face out
+    loops = [np.asarray(r.coords, dtype=float)[:-1] for r in (ring.exterior, *ring.interiors)]
+    flat = np.vstack(loops)
+    ends = np.cumsum([len(loop) for loop in loops]).astype(np.uint32)
+    tris = mapbox_earcut.triangulate_float64(flat, ends).astype(np.int64).reshape(-1, 3)
+    if not len(tris):
+        raise ValueError("no triangles")
+    a, b, c = flat[tris[:, 0]], flat[tris[:, 1]], flat[tris[:, 2]]
+    cw = ((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0]) < 0
+    tris[cw] = tris[cw][:, ::-1]  # every triangle counter-clockwise (its normal up)
+    starts = np.r_[0, ends[:-1]].astype(np.int64)
+    p = np.arange(len(flat))
+    q = np.concatenate([np.r_[np.arange(s + 1, e), s] for s, e in zip(starts, ends.astype(np.int64))])
+    n = len(flat)
+    vertices = np.vstack([np.column_stack([flat, np.zeros(n)]), np.column_stack([flat, np.full(n, top)])])
+    faces = np.vstack([tris[:, ::-1], tris + n, np.column_stack([p, q, q + n]), np.column_stack([p, q + n, p + n])])
+    return vertices.astype(np.float32), faces.astype(np.uint32)
 
 
 class ObstaclesLayer(Nodes):
@@ -48,22 +72,32 @@ class ObstaclesLayer(Nodes):
         for k in [k for k in self.solids if k >= len(scenario.obstacles)]:
             self.solids.pop(k).remove()
 
+    def reheight(self) -> bool:
+        """The plan view's low slabs, or full height again: each prism scaled in height, none redrawn."""
+        scale = self._scale()
+        for handle in self.solids.values():
+            handle.scale = scale
+        return True
+
+    def _scale(self) -> tuple[float, float, float]:
+        return 1.0, 1.0, (FLAT_OBSTACLE_TOP if self.canvas.flat else OBSTACLE_TOP) / OBSTACLE_TOP
+
     def draw_one(self, scenario: Scenario, k: int) -> None:
-        """A prism from the ground to OBSTACLE_TOP, flat-shaded so its sides read as sides (replacing obstacle k's)."""
+        """A prism from the ground to OBSTACLE_TOP (scaled down to a slab when flat), flat-shaded so
+        its sides read as sides (replacing obstacle k's)."""
         canvas = self.canvas
         ring = Polygon(to_scene(scenario.bounds, scenario.obstacles[k]))
-        top = FLAT_OBSTACLE_TOP if canvas.flat else OBSTACLE_TOP
         try:
-            solid = trimesh.creation.extrude_polygon(ring, top)
+            vertices, faces = prism(ring, OBSTACLE_TOP)
         except Exception as exc:  # triangulation can fail on slivers: draw its hull instead, never crash
             log.warning("obstacle %d could not be extruded (%s); drawn as its convex hull", k, exc)
             hull = ring.convex_hull
-            solid = trimesh.creation.extrude_polygon(hull if hull.geom_type == "Polygon" and hull.area > 0
-                                                     else ring.buffer(1e-3), top)
+            vertices, faces = prism(hull if hull.geom_type == "Polygon" and hull.area > 0 else ring.buffer(1e-3),
+                                    OBSTACLE_TOP)
         handle = canvas.client.scene.add_mesh_simple(
-            canvas.unique(f"/obstacles/{k}"), np.asarray(solid.vertices, dtype=np.float32),
-            np.asarray(solid.faces, dtype=np.uint32), color=SELECTED_COLOR if k == canvas.selected else OBSTACLE_COLOR,
-            flat_shading=True, side="double",
+            canvas.unique(f"/obstacles/{k}"), vertices, faces,
+            color=SELECTED_COLOR if k == canvas.selected else OBSTACLE_COLOR, flat_shading=True, side="double",
+            scale=self._scale(),
         )
         handle.on_click(partial(canvas.obstacle_clicked, k))
         handle.on_drag(partial(canvas.obstacle_dragged, k))

@@ -117,6 +117,9 @@ class ReplayLayer:
     def legend(self, plans: Plans, figure: bool) -> str | None:
         return None  # the overview shows the replay's own legend with its narration
 
+    def reheight(self) -> bool:
+        return False
+
     def marks_changed(self) -> None:
         """Drop the minima's markers (the next `show` draws them again, e.g. at a new label size)."""
         for nodes in [*self.marks.values(), self.stuck]:

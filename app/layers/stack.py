@@ -46,6 +46,17 @@ class LayerStack:
                 layer.draw(scenario, plans)
         return old
 
+    def reheight(self, source: Source, scenario: Scenario, plans: Plans | None, shown: Collection[str]) -> list[Any]:
+        """The heights changed: each layer of `source` follows in place or is drawn afresh; the
+        nodes of those drawn afresh, for the caller to remove after."""
+        old: list[Any] = []
+        for kind, layer in self.of(source):
+            if not layer.reheight():
+                old += layer.take()
+                if not layer.only_when_shown or kind.name in shown:
+                    layer.draw(scenario, plans)
+        return old
+
     def apply(self, shown: Collection[str], replaying: bool) -> None:
         for kind in self.kinds:
             self.layers[kind.name].set_visible(self.visible(kind, shown, replaying))
