@@ -115,11 +115,11 @@ class VisualTab:
         self.replay_layer.label_scale = 1.2 * scale
         self.caption.rescale(scale)
         self._refresh_text()
-        if self.frame_shown is not None:  # the narration and the markers' labels at the new size
+        self.scene.frame_camera()
+        if self.frame_shown is not None:  # the narration and the markers' labels at the new size and camera
             self.panel.show_replay_frame(self.frame_shown.done, self.frame_shown.text)
             self.replay_layer.marks_changed()
             self.replay_layer.show(self.frame_shown, self.scene.layers)
-        self.scene.frame_camera()
 
     def choose_layers(self, names: Sequence[str]) -> None:
         """The user's layer boxes: shown at once; the session runs the on-request planners they show
