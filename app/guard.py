@@ -10,8 +10,8 @@ from __future__ import annotations
 import html
 import logging
 import threading
-from collections.abc import Callable
 from dataclasses import replace
+from collections.abc import Callable
 from typing import Any
 
 import viser

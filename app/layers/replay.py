@@ -5,6 +5,8 @@ does), the cells each descent has taken tinted on the surface, the frontier, the
 node, each escaped minimum and the rim it spilled over, then the raw paths, the pruning's sight
 lines and the tight path (each only while its planner's layer is shown). Cells go out in blocks
 of point clouds: a step changes one small block, never one node per cell, and never the whole set.
+The markers' labels are placed on screen (dapf.labels) in the camera last framed, clear of each
+other and of every marker.
 """
 
 from __future__ import annotations
@@ -70,7 +72,6 @@ class ReplayLayer:
         self.lines: dict[str, tuple[Any, list[Any]]] = {}  # what a line shows -> (its key, its nodes)
         #: (descent, minimum, kind) -> (label text, its marker's scene point, first direction)
         self.label_of: dict[tuple[str, int, str], tuple[str, np.ndarray, int]] = {}
-        self.placed: dict[tuple[str, int, str], tuple[float, float, float, float]] = {}  # label boxes (pixels)
         self._placed_for: Any = None  # (camera view, labels, scale) the labels were last placed for
         self.sent_points = 0  # cell and frontier points sent (the benchmark reads it)
 
@@ -98,7 +99,7 @@ class ReplayLayer:
         self.blocks, self.cells, self.block, self.marks, self.lines, self.raw = {}, {}, {}, {}, {}, {}
         self.frontier = self.current = self.anchor = self.walker = None
         self.stuck = []
-        self.label_of, self.placed, self._placed_for = {}, {}, None
+        self.label_of, self._placed_for = {}, None
         self.timeline = None
 
     # ---- the layer protocol (a replay shows while loaded; `clear` ends it) ---------------------
@@ -126,7 +127,7 @@ class ReplayLayer:
             for handle in nodes:
                 handle.remove()
         self.marks, self.stuck = {}, []
-        self.label_of, self.placed, self._placed_for = {}, {}, None
+        self.label_of, self._placed_for = {}, None
 
     # ---- one frame ---------------------------------------------------------------------------
     def show(self, frame: Frame, layers: Collection[str] = ("classic", "dapf", "pruned", "tight")) -> None:
@@ -318,7 +319,6 @@ class ReplayLayer:
                              key_px[np.isfinite(key_px).all(axis=1)], fixed,
                              [self.label_of[k][2] for k in shown],
                              key_radius=max(8.0, self._marker_pixels(view, anchors[seen])))
-        self.placed = dict(zip(shown, boxes))
         handles = {**{k: nodes[1] for k, nodes in self.marks.items()}, **({STUCK: self.stuck[1]} if self.stuck else {})}
         for k, box, p, anchor in zip(shown, boxes, points[seen], anchors[seen]):
             centre = np.array([(box[0] + box[2]) / 2, (box[1] + box[3]) / 2])
