@@ -30,8 +30,9 @@ PATH_LIFT = {"dapf": 0.03, "pruned": 0.07, "tight": 0.12, "vg": 0.16, "classic":
 OUTLINE = (20, 20, 20)
 # The surface's contour lines: dark and thin, so a basin's nested rings read on every viridis colour.
 CONTOUR_COLOR, CONTOUR_THICKNESS, CONTOUR_LIFT = (35, 35, 45), 0.022, 0.018
-# A trap's basin rim (its spill level's contour), thick in crimson: no path's colour nor viridis's.
-RIM_COLOR, RIM_THICKNESS = (220, 20, 60), 0.05
+# A trap's basin rim (its spill level's contour): a contour line three times as thick. Dark like the
+# contours, not a colour: a hue's blend with viridis at its edges would read as a path's colour.
+RIM_COLOR, RIM_THICKNESS = CONTOUR_COLOR, 0.066
 GREY = (120, 120, 120)
 # Okabe-Ito colours that stand out on viridis where each sits: start (blue) on the high, yellow
 # side; goal (green) and escaped minima (white) in the low, purple basins.
@@ -112,7 +113,7 @@ def legend_html(low: float | None = None, high: float | None = None, paths: bool
         f"<div style='height:{10 * scale:.0f}px;border-radius:3px;background:linear-gradient(to right, {stops})'></div>"
         "<div style='display:flex;justify-content:space-between;font-size:0.85em'><span>low</span><span>high</span></div>"
         f"<div><span style='color:rgb{CONTOUR_COLOR}'>&#9472;&#9472;</span> equal potential "
-        f"<span style='color:rgb{RIM_COLOR}'>&#9473;&#9473;</span> a trap's rim (its basin spills over here)</div>"
+        f"<b style='color:rgb{RIM_COLOR}'>&#9473;&#9473;</b> a trap's rim (its basin spills over here)</div>"
         f"<div style='margin-top:4px'>{swatches}</div>"
         f"<div>{dot_html(MINIMUM_COLOR)} local minimum escaped {dot_html(START_COLOR)} start "
         f"{dot_html(GOAL_COLOR)} goal</div></div>"

@@ -1,16 +1,16 @@
 """The trap's bowl reads on the surface itself (headless Chromium at projector size, marked
-browser): contour lines inside the U and its basin's rim across the mouth, found by pixels at the
-projected scene points."""
+browser): contour lines inside the U and its basin's bold rim across the mouth, found by pixels
+at the projected scene points."""
 
 import numpy as np
 import pytest
 from shapely.geometry import Point, Polygon
 
-from dapf.style import CONTOUR_LIFT, RIM_COLOR
-from dapf.surface import rim_lines
+from dapf.style import CONTOUR_LIFT
+from dapf.surface import contour_lines, rim_lines
 
 from .conftest import served_in_browser
-from .pixels import colour_mask, distance_to_polyline, hue_sat_val, project_to_pixels, shot
+from .pixels import hue_sat_val, project_to_pixels, shot
 
 pytestmark = pytest.mark.browser
 W, H = 1920, 1080
@@ -47,13 +47,20 @@ def test_the_u_shows_its_bowl_in_contour_lines_and_its_rim(u_trap, camera):
     # no line: counted from above only.
     if camera == "plan":
         assert lines.sum() > 0.02 * area, f"{camera}: {lines.sum()} contour pixels in the U's {area}"
-    # The rim, in its crimson, lies where the basin's rim is, across the U's mouth.
+    # The rim, three times as thick as a contour, runs across the U's mouth: dark pixels all along
+    # its projection, in a band as wide as it (no ordinary contour runs along it).
     rim = rim_lines(view.scene.grid)
     assert len(rim)
     ends = project_to_pixels(cam, view.scene.surface_xyz(rim.reshape(-1, 2), CONTOUR_LIFT), W, H).reshape(-1, 2, 2)
-    spill = np.argwhere(colour_mask(img, RIM_COLOR))[:, ::-1].astype(float)  # (x, y)
-    assert len(spill) > 200, f"{camera}: {len(spill)} rim pixels"
-    near = np.zeros(len(spill), bool)
-    for a, b in ends:
-        near |= distance_to_polyline(spill, np.array([a, b])) < 8
-    assert near.mean() > 0.95, f"{camera}: {near.mean():.2f} of the rim colour on the rim"
+    dark = dark_lines(img)
+    samples = np.concatenate([np.linspace(a, b, 4, endpoint=False) for a, b in ends])
+    found = [dark[int(y) - 2: int(y) + 3, int(x) - 2: int(x) + 3].mean() for x, y in samples]
+    assert np.mean(np.array(found) > 0.3) > 0.85, f"{camera}: the rim is missing along part of its projection"
+    # Thicker than an ordinary contour: more of a patch centred on it is dark than on the contour
+    # lines inside the U.
+    lines = contour_lines(view.scene.grid)
+    mids = lines.mean(axis=1)
+    inner = lines[[Polygon(INSIDE).contains(Point(*m)) for m in mids]]
+    px = project_to_pixels(cam, view.scene.surface_xyz(inner.mean(axis=1), CONTOUR_LIFT), W, H)
+    thin = [dark[int(y) - 2: int(y) + 3, int(x) - 2: int(x) + 3].mean() for x, y in px]
+    assert np.median(found) > 1.4 * np.median(thin), f"{camera}: rim {np.median(found):.2f}, contour {np.median(thin):.2f}"

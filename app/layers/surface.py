@@ -1,5 +1,5 @@
 """The potential surface layer: the plan's field as a viridis sheet (flat: a heat map on the
-ground) with its contour lines and, thick in crimson, the rim of each trap's basin:
+ground) with its contour lines and, three times as thick, the rim of each trap's basin:
 a local minimum's bowl reads on the sheet itself, not only in the replay's tint."""
 
 from __future__ import annotations
