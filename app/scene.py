@@ -31,7 +31,7 @@ from .pointer import Pointer, SceneEvents
 from .robot import RobotMarker, robot_radius
 from .style import LABEL_HEIGHT, PATH_LIFT, SURFACE_HEIGHT
 from .surface import SurfaceGrid, drape, surface_grid
-from .world import scene_size, to_scene, world_scale
+from .world import CameraView, scene_size, to_scene, world_scale
 
 
 class Scene(Pointer):
@@ -91,6 +91,11 @@ class Scene(Pointer):
         """Scene points `lift` above the surface (or the ground, when flat) at scenario points."""
         points = np.asarray(points, dtype=float).reshape(-1, 2)
         return self.scene_xyz(np.column_stack([points, self.height_at(points) + lift]))
+
+    @property
+    def camera_view(self) -> CameraView | None:
+        """The camera as last framed (labels are placed on screen in it)."""
+        return self.camera.view
 
     @property
     def scale(self) -> float:
@@ -281,7 +286,9 @@ class Scene(Pointer):
     def _restack(self) -> None:
         """Heights changed (flat or not): the scenario's layers, the drag handles and the plan drawn again."""
         if self.scenario is not None:
-            self._redraw_scenario()
+            with self.client.atomic():
+                for node in self.stack.reheight("scenario", self.scenario, None, self.layers):
+                    node.remove()
             for which, handle in self.handles.items():
                 handle.position = self._handle_position(which)
         self._redraw()
