@@ -12,7 +12,7 @@ import viser
 
 from .style import CAMERA_PRESETS, FLAT_OBSTACLE_TOP, OBSTACLE_TOP, check_camera
 from .viewport import Layout, free_area, measure
-from .world import fit_camera, project, scene_size
+from .world import CameraView, fit_camera, project, scene_size
 
 PANEL_PIXELS = 340  # the control panel's width on the right of the canvas, with its margin
 BESIDE_OVERVIEW = 860  # canvas pixels the scene keeps when framed beside the estimated overview
@@ -23,9 +23,11 @@ PROBE_SECONDS = 120.0  # how long a new page may take to answer at all (it loads
 class Camera:
     """The camera of `client`: its preset, and where the page's windows lie when it frames the scene.
 
-    A page is asked for its layout only once it has answered a first request, sent in the background:
-    a client that runs no JavaScript (the load test's) never holds up a frame, and a page that
-    answers late has the scene framed again in its layout, unless its camera was moved meanwhile."""
+    A frame never waits for the page: it uses the layout the page last reported (an estimate until
+    the first answer) and asks for a new measurement in the background (two of the page's frames,
+    seconds in software rendering); when the answer differs from the layout framed in (presentation
+    mode, a caption, a resized window), the scene is framed again in it, unless the camera was moved
+    meanwhile. A client that runs no JavaScript (the load test's) never answers and keeps the estimate."""
 
     def __init__(self, client: viser.ClientHandle):
         self.client = client
@@ -36,11 +38,14 @@ class Camera:
         self.overview_pixels = 0
         self.measured = True  # ask the page where its windows lie (False: a figure, which lays out its own page)
         self.layout: Layout | None = None  # the layout the camera was last framed in (None: not yet)
-        self._answering = False  # the page answered the last measurement
-        self._probing = False  # a background request for the page's first answer is out
-        self._last: tuple | None = None  # (bounds, flat) of the last frame, framed again on the first answer
+        self._known: Layout | None = None  # the page's layout as it last reported it (None: not yet)
+        self._probing = False  # a background measurement is out
+        self._again = False  # a frame came while it was out: measure once more after it
+        self._last: tuple | None = None  # (bounds, flat) of the last frame, framed again when the layout changes
         self._lock = threading.Lock()  # one frame at a time (the first answer's comes from its own thread)
         self._sent: np.ndarray | None = None  # the camera position last sent
+        self._sent_at = 0.0  # when (time.monotonic)
+        self.view: CameraView | None = None  # the camera last framed (None: none yet); labels are placed in it
 
     @property
     def flat(self) -> bool:
@@ -49,8 +54,15 @@ class Camera:
 
     @property
     def page_measures(self) -> bool:
-        """The page has answered a request for its layout (and the scene was framed in it since)."""
-        return self._answering and not self._probing
+        """The page has reported its layout and the scene is framed in it (no measurement is out)."""
+        with self._lock:
+            return self._known is not None and not self._probing
+
+    @property
+    def settled(self) -> bool:
+        """No measurement of the page is out: the camera last sent is the one that stays."""
+        with self._lock:
+            return not self._probing
 
     def choose(self, preset: str | None) -> None:
         """Take preset `preset` (None: keep the current one); ValueError naming the known ones."""
@@ -78,8 +90,12 @@ class Camera:
         span = np.ptp(project(corners, eye, look, (0.0, 0.0, 1.0), spec.fov, layout.width, layout.height), axis=0)
         area = free_area(layout.width, layout.height, layout.covers, float(span[0] / max(span[1], 1e-9)))
         look, eye = fit_camera(corners, spec.view_from, spec.fov, layout.width, layout.height, area=area)
-        self._await()
-        self._sent = np.asarray(eye, dtype=float)
+        if self._sent is None or not np.allclose(eye, self._sent, rtol=1e-6, atol=1e-6):
+            self._await()  # the same camera again (a lesson's next step, often) cannot leave it between two
+        self._sent, self._sent_at = np.asarray(eye, dtype=float), time.monotonic()
+        # The camera as the page draws it, in the page's CSS pixels (the replay's labels are placed in it).
+        self.view = CameraView(tuple(map(float, eye)), tuple(map(float, look)), (0.0, 0.0, 1.0), spec.fov,  # type: ignore[arg-type]
+                               round(layout.width), round(layout.height))
         cam = self.client.camera
         with self.client.atomic():
             cam.fov = spec.fov
@@ -88,17 +104,17 @@ class Camera:
             cam.look_at = tuple(look)  # ... so the target is set after (viser's documented order)
 
     def _layout(self) -> Layout:
-        """The page's layout in CSS pixels as it measures it; else an estimate in the canvas pixels viser
-        reports (the panel on the right; the overview on the left where the canvas is wide enough to
-        leave the scene BESIDE_OVERVIEW pixels beside it, a projector; on a smaller one it overlaps)."""
-        if self.measured and self._answering:
-            found = measure(self.client, ANSWER_SECONDS)
-            if found is not None:
-                return found
-            self._answering = False
-        if self.measured and not self._probing:
+        """The page's layout in CSS pixels as it last reported it, a new measurement asked for in the
+        background; before its first answer an estimate in the canvas pixels viser reports (the panel
+        on the right; the overview on the left where the canvas is wide enough to leave the scene
+        BESIDE_OVERVIEW pixels beside it, a projector; on a smaller one it overlaps)."""
+        if self.measured and self._probing:
+            self._again = True  # the one out may have measured the page before this frame's changes
+        elif self.measured:
             self._probing = True
             threading.Thread(target=self._probe, name="dapf-layout-probe", daemon=True).start()
+        if self.measured and self._known is not None:
+            return self._known
         cam = self.client.camera
         width, height = float(cam.image_width or 1280), float(cam.image_height or 800)
         covers = [(width - self.panel_pixels, 0.0, width, height)] if self.panel_pixels else []
@@ -107,19 +123,25 @@ class Camera:
         return Layout(width, height, tuple(covers))
 
     def _probe(self) -> None:
-        """Wait in the background for the page's first layout; then frame the scene again in it,
-        unless the user has moved the camera since it was last framed."""
-        try:
-            found = measure(self.client, PROBE_SECONDS)
-        except Exception:  # the client is gone
-            found = None
-        with self._lock:
-            self._probing = False
-            if found is None:
-                return
-            self._answering = True
-            if self._last is not None and self.measured and self._unmoved():
-                self._frame(*self._last)
+        """Measure the page's layout (a new page may take long: it loads the scene first), again while
+        frames come meanwhile; when it differs from the layout last framed in, frame the scene again
+        in it, unless the user moved the camera. A page that does not answer ends it."""
+        while True:
+            try:
+                found = measure(self.client, ANSWER_SECONDS if self._known is not None else PROBE_SECONDS)
+            except Exception:  # the client is gone
+                found = None
+            with self._lock:
+                if found is None:
+                    self._probing = self._again = False
+                    return
+                self._known = found
+                if found != self.layout and self._last is not None and self.measured and self._unmoved():
+                    self._frame(*self._last)  # asks once more: the same layout then, and it rests
+                if not self._again:
+                    self._probing = False
+                    return
+                self._again = False
 
     def _unmoved(self) -> bool:
         """The client's camera is where it was last sent (or none was sent yet)."""
@@ -132,8 +154,10 @@ class Camera:
 
     def _await(self, timeout: float = 1.0) -> None:
         """Wait (a little) until the client reports the camera last sent: a new camera sent while the
-        client still moves to the previous one can leave it between the two (Oblique, then Plan)."""
-        sent, deadline = self._sent, time.monotonic() + timeout
+        client still moves to the previous one can leave it between the two (Oblique, then Plan).
+        Only until `timeout` after that camera was sent: a client that has not reported it by then
+        is slow to render, not moving, and a click long after the last one is not kept waiting."""
+        sent, deadline = self._sent, self._sent_at + timeout
         while sent is not None and time.monotonic() < deadline:
             try:
                 here = np.asarray(self.client.camera.position, dtype=float)

@@ -6,6 +6,8 @@ longer side 10 units long, so every scenario, whatever its units, fills the same
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 Bounds = tuple[float, float, float, float]
@@ -131,6 +133,29 @@ def project(points, position, look_at, up, fov: float, width: float, height: flo
     return px
 
 
+@dataclass(frozen=True)
+class CameraView:
+    """A perspective camera as sent to a canvas of `width` x `height` pixels (vertical `fov` in radians)."""
+
+    position: tuple[float, float, float]
+    look_at: tuple[float, float, float]
+    up: tuple[float, float, float]
+    fov: float
+    width: int
+    height: int
+
+    def project(self, points) -> np.ndarray:
+        """(n, 2) pixel coordinates of scene points (NaN behind the camera)."""
+        return project(points, self.position, self.look_at, self.up, self.fov, self.width, self.height)
+
+    def shifted(self, point, pixels) -> np.ndarray:
+        """The scene point seen `pixels` (dx right, dy down) from `point`, at the same depth."""
+        pos, forward, right, true_up = camera_basis(self.position, self.look_at, self.up)
+        point = np.asarray(point, dtype=float)
+        per_pixel = 2 * float((point - pos) @ forward) * np.tan(self.fov / 2) / self.height
+        return point + (right * pixels[0] - true_up * pixels[1]) * per_pixel
+
+
 def fit_camera(corners, view_from, fov: float, width: float, height: float, area=None, margin: float = 0.06,
                up=(0.0, 0.0, 1.0)) -> tuple[np.ndarray, np.ndarray]:
     """(look_at, position) of a camera looking from direction `view_from` (towards the camera) that
@@ -145,16 +170,21 @@ def fit_camera(corners, view_from, fov: float, width: float, height: float, area
     target = corners.mean(axis=0)
     size = float(np.linalg.norm(corners.max(axis=0) - corners.min(axis=0))) or 1.0
 
-    def bbox(look: np.ndarray, distance: float) -> tuple[np.ndarray, np.ndarray]:
-        px = project(corners, look + back * distance, look, up, fov, width, height)
-        if not np.isfinite(px).all():  # a corner behind the camera: nothing fits
-            return np.full(2, -np.inf), np.full(2, np.inf)
-        return px.min(axis=0), px.max(axis=0)
-
     forward = -back
     right = np.cross(forward, np.asarray(up, dtype=float))
     right /= np.linalg.norm(right)
     true_up = np.cross(right, forward)
+    t = np.tan(fov / 2)
+
+    def bbox(look: np.ndarray, distance: float) -> tuple[np.ndarray, np.ndarray]:
+        """`project` of the corners from look + back * distance, with the one basis all these share."""
+        d = corners - (look + back * distance)
+        depth = d @ forward
+        if not (depth > 0).all():  # a corner behind the camera: nothing fits
+            return np.full(2, -np.inf), np.full(2, np.inf)
+        px = np.column_stack([((d @ right) / (depth * t * width / height) + 1) / 2 * width,
+                              (1 - (d @ true_up) / (depth * t)) / 2 * height])
+        return px.min(axis=0), px.max(axis=0)
     look, distance = target.copy(), size
     for _ in range(4):  # fit the distance, then centre; the shift changes the perspective a little: again
         lo_d, hi_d = size * 0.05, size * 200.0

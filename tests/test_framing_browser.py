@@ -116,7 +116,8 @@ def test_the_scene_is_framed_in_the_free_part_of_the_canvas(browser_and_lesson, 
                                    ".some(e => Math.abs(e.getBoundingClientRect().width - w) < 2)",
                                    arg=int(330 * 1.6), timeout=120_000)
         for preset in ("oblique", "plan", "fit"):
-            tab.frame(preset)
+            tab.frame(preset)  # at once, in the layout last measured; framed again if the page's differs
+            until(lambda: tab.scene.camera.settled, what="the page's layout measured")
             sent = tab.scene.camera._sent
             until(lambda sent=sent: np.allclose(tab.client.camera.position, sent, atol=1e-3), what=f"the {preset} camera")
             png = settled(page)

@@ -16,6 +16,7 @@ from dapf_core import Plans, Scenario
 
 from ..style import LINES, OUTLINE, PATH_THICKNESS
 from ..surface import SurfaceGrid
+from ..world import CameraView
 
 DASH = {"dashed": (0.22, 0.13), "dotted": (0.05, 0.09)}  # scene units on, off
 Source = Literal["plan", "scenario", "replay"]
@@ -38,6 +39,8 @@ class Canvas(Protocol):
     def flat(self) -> bool: ...
     @property
     def scale(self) -> float: ...
+    @property
+    def camera_view(self) -> CameraView | None: ...
     def unique(self, name: str) -> str: ...
     def height_at(self, points: Any) -> np.ndarray: ...
     def surface_xyz(self, points: Any, lift: float) -> np.ndarray: ...
@@ -76,6 +79,9 @@ class Layer(Protocol):
     def clear(self) -> None:
         """Remove every node drawn."""
 
+    def reheight(self) -> bool:
+        """The heights changed (flat or not): follow in place and say True, or False to be drawn again."""
+
     def legend(self, plans: Plans, figure: bool) -> str | None:
         """One HTML row for the overview (`figure`: for `dapf shot`'s legend), or None."""
 
@@ -108,6 +114,9 @@ class Nodes:
     def clear(self) -> None:
         for node in self.take():
             node.remove()
+
+    def reheight(self) -> bool:
+        return False
 
     def legend(self, plans: Plans, figure: bool) -> str | None:
         return None
