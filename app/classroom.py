@@ -108,6 +108,7 @@ class Classroom:
         self.followers: dict[int, Follower] = {}
         self.mirrored = 0  # follower updates drawn (benchmarks read it)
         self.follow_html: dict[int, Any] = {}  # presenter client id -> the HTML with the link and QR code
+        self.follow_panels: dict[int, Any] = {}  # ... and the floating panel holding it
         self._lock = threading.RLock()
         self._stopped = threading.Event()
         self._rounds = 0
@@ -126,7 +127,14 @@ class Classroom:
     def present(self, client_id: int, session: Any, tab: Any, client: Any) -> None:
         """This tab is the presenter from now on; it shows the follow link and its QR code."""
         with self._lock:
+            previous = self.presenter
             self.presenter = (client_id, session, tab)
+            if previous is not None and previous[0] != client_id:  # taken over: the link leaves the old tab
+                self.follow_html.pop(previous[0], None)
+                old_panel = self.follow_panels.pop(previous[0], None)
+                if old_panel is not None:
+                    old_panel.remove()
+                    previous[2].panel.show_status("another tab presents now")
             if client_id in self.follow_html:
                 return  # already shows the link
         link = html.escape(self.follow_url)
@@ -139,6 +147,8 @@ class Classroom:
                                 f"<div style='font-size:0.8em;word-break:break-all'>follow: <a href='{link}'>{link}</a>"
                                 f"</div>{where}</div>")
         panel.float(x=12, y=-12, width=240)  # the canvas's bottom-left corner, clear of the overview
+        with self._lock:
+            self.follow_panels[client_id] = panel
 
     def follow(self, client_id: int, client: Any, make_tab: Callable[[Any], Any]) -> Follower:
         follower = Follower(client_id, client, make_tab, self.fork)
@@ -150,6 +160,7 @@ class Classroom:
         with self._lock:
             self.followers.pop(client_id, None)
             self.follow_html.pop(client_id, None)
+            self.follow_panels.pop(client_id, None)
             if self.presenter is not None and self.presenter[0] == client_id:
                 self.presenter = None  # the followers keep the last state
 

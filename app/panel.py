@@ -132,7 +132,7 @@ class Panel:
         self.camera = gui.add_button_group("View", ["Oblique", "Plan", "Fit"])
         self.camera.on_click(lambda event: on_camera(str(event.target.value).lower()))
         self.presentation = gui.add_checkbox("Presentation (large text)", False)
-        self.presentation.on_update(_click(lambda: on_presentation(bool(self.presentation.value))))
+        self.presentation.on_update(_by_user(lambda: on_presentation(bool(self.presentation.value))))
         self.present_class = None  # the button that makes this tab the class's presenter (None: not offered)
         if on_present_class is not None:
             self.present_class = gui.add_button(
@@ -350,6 +350,8 @@ class Panel:
         box and field of the page (a style sheet: viser gives its controls one small size)."""
         self.scale = scale
         self.controls_style.content = "" if scale == 1.0 else controls_css(scale)
+        if bool(self.presentation.value) != (scale > 1.0):  # set by the program (a follower, a lesson): the box says so
+            _set(self.presentation, scale > 1.0)
 
     def show_stats(self, plans: Any, potential_range: tuple[float, float] | None) -> None:
         self.stats.content = stats_html(plans, self.scale)

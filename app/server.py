@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 import sys
+import threading
 import time
 from collections.abc import Callable
 
@@ -21,6 +22,7 @@ from dapf_core import (
 
 from .access import FOLLOW, FULL, Access, Limits, new_key
 from .classroom import Classroom, Follower, restore
+from .cli import missing_extra
 from .guard import Guard
 from .guide import LessonGuide
 from .lesson import Lesson, LessonError, load_lesson
@@ -55,6 +57,10 @@ class App:
         # With a follow key (`dapf serve --present`): the full-key tab presents, follow-key tabs follow.
         self.shown_host = reachable_host(host)  # the address links are printed and shown with
         self.classroom: Classroom | None = None
+        # `--present`: every tab with the full key presents as it opens (the lecturer's, taking over);
+        # a classroom started from the panel's button is presented only by tabs that press it.
+        self.present_on_connect = self.guard.access.follow_key is not None
+        self._present_lock = threading.Lock()
         if self.guard.access.follow_key is not None:
             self.classroom = Classroom(self._follow_url(self.guard.access.follow_key), self._fork)
         self.guides: dict[int, LessonGuide] = {}
@@ -78,7 +84,7 @@ class App:
             self.guides[client.client_id] = guide
             session.attach(tab)
             self.guard.joined(client.client_id, session, tab)
-            if self.classroom is not None:
+            if self.classroom is not None and self.present_on_connect:
                 self.classroom.present(client.client_id, session, tab, client)
             guide.attach(tab)
         except Exception:  # one tab's failure must not take the server down
@@ -98,12 +104,18 @@ class App:
         session, tab = self.sessions.get(client_id), self.tabs.get(client_id)
         if session is None or tab is None or self.guard.role(client_id) != FULL:
             return
-        if self.classroom is None:
-            follow_key = new_key()
-            self.guard.allow_followers(follow_key)
-            self.classroom = Classroom(self._follow_url(follow_key), self._fork)
-        self.classroom.present(client_id, session, tab, tab.client)
-        tab.panel.show_status(f"**presenting**: followers open {self.classroom.follow_url}")
+        problem = missing_extra("classroom")  # the QR code: checked before anything changes
+        if problem is not None:
+            tab.show_notice(f"Present to the class: {problem}")
+            return
+        with self._present_lock:  # two tabs pressing at once make one classroom
+            if self.classroom is None:
+                follow_key = new_key()
+                self.guard.allow_followers(follow_key)
+                self.classroom = Classroom(self._follow_url(follow_key), self._fork)
+            classroom = self.classroom
+        classroom.present(client_id, session, tab, tab.client)
+        tab.panel.show_status(f"**presenting**: followers open {classroom.follow_url}")
 
     def _fork(self, client_id: int, follower: Follower, state: dict | None) -> None:
         """*Make my own copy*: a private session of the presenter's state for a follower's tab."""

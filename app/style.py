@@ -138,7 +138,8 @@ def replay_legend_html(sources, scale: float = 1.0) -> str:
 
 def controls_css(scale: float) -> str:
     """A style sheet that sets the labels of viser's controls (buttons, button groups, boxes,
-    fields, dropdowns and their row labels) at `scale` times their size (Mantine's class names)."""
+    fields, dropdowns) at `scale` times their size, their row labels at up to 1.3 times (wider
+    would wrap them in the panel's label column); Mantine's class names."""
     s = f"{scale:.2f}"
     return ("<style>"
             f".mantine-Button-root{{font-size:calc(0.8rem * {s}) !important;height:auto !important;"

@@ -251,3 +251,39 @@ def test_the_panel_button_makes_a_plain_server_a_classroom(token):
         for t in tabs:
             t.close()
         app.stop()
+
+
+def test_after_the_button_only_a_tab_that_presses_it_presents(monkeypatch):
+    app = App(bundled_scenario("u_trap"), port=free_port(), access=Access(token=None))
+    tabs: list[Tab] = []
+    try:
+        def open_full() -> int:
+            known = set(app.sessions)
+            tabs.append(Tab(app.server.get_port(), ""))
+            assert _wait(lambda: set(app.sessions) != known)
+            return next(iter(set(app.sessions) - known))
+
+        first = open_full()
+        # Without the classroom extra (the QR code) the press changes nothing and says why.
+        monkeypatch.setattr("dapf.server.missing_extra", lambda extra: f"this needs the {extra} extra")
+        app.present_class(first)
+        assert app.classroom is None and app.guard.access.follow_key is None
+        monkeypatch.undo()
+        app.present_class(first)
+        assert app.classroom.presenter[0] == first
+        second = open_full()  # a student opening the plain address does not take the room over
+        assert app.classroom.presenter[0] == first and second not in app.classroom.follow_html
+        app.tabs[second].present(True)  # ... nor does anything its own tab does reach the followers
+        app.present_class(second)  # pressing it does: the link moves to that tab
+        assert app.classroom.presenter[0] == second
+        assert set(app.classroom.follow_html) == {second} and set(app.classroom.follow_panels) == {second}
+        follow_key = app.classroom.follow_url.split("follow=")[1]
+        tabs.append(Tab(app.server.get_port(), f"follow={follow_key}"))
+        assert _wait(lambda: len(app.classroom.followers) == 1)
+        follower = next(iter(app.classroom.followers.values()))
+        # The presenter's presentation mode reaches the follower, its box ticked to match.
+        assert _wait(lambda: follower.tab.panel.scale > 1.0 and follower.tab.panel.presentation.value is True)
+    finally:
+        for t in tabs:
+            t.close()
+        app.stop()

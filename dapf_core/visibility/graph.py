@@ -25,12 +25,16 @@ from ..result import PlanResult, found_path, not_found
 
 _UNKNOWN, _VISIBLE, _BLOCKED, _DOUBT = 0, 1, 2, 3  # cached pair states (_DOUBT: float filter unsure)
 _DENSE_CACHE_LIMIT = 6000  # nodes; beyond it pairs are recomputed per query (memory bound)
+_LIST_LIMIT = 4_000_000  # candidates listed per graph at most (int32: 16 MB); nodes past it are scanned
 _FIRST_SLACK = 1e-3  # the first bound is the direct distance times (1 + this); the excess doubles per round
 _ROUND_POPS = 1 << 16  # node expansions between budget checks
 
 
 class VisibilityGraph:
-    """Reduced visibility graph of one free space, searched lazily and reused across queries."""
+    """Reduced visibility graph of one free space, searched lazily and reused across queries.
+
+    Its caches are updated by every query and by `warm`: one caller at a time (a session's
+    re-plan thread; `plan` makes a graph of its own unless given a cache)."""
 
     def __init__(self, free_space: FreeSpace):
         self.free_space = free_space
@@ -54,7 +58,7 @@ class VisibilityGraph:
         # listed is expanded over its list instead of every node in the ellipse. Listing scans
         # every node, so a first query does not list (its scans stay within the ellipse); the
         # nodes it expanded are listed by `warm` (idle time) or when a later query expands them.
-        # Kept like the pair cache, up to its node count.
+        # Kept like the pair cache, up to its node count and _LIST_LIMIT candidates in all.
         self._listed_from = np.zeros(n if dense else 0, dtype=np.int64)
         self._listed = np.full(n if dense else 0, -1, dtype=np.int64)  # list length, -1: not listed yet
         self._pool = (np.empty(1024 if dense else 0, dtype=np.int32), np.zeros(1, dtype=np.int64))
@@ -329,7 +333,7 @@ def _astar(verts, nxt, prv, turn, pinch, x0, y0, cell, rows, cols, cell_start, c
             return _FOUND, (heap_keys, heap_ids), (ent_node, ent_from, ent_cost), pool
         counts[0] += 1
         base = score[v]
-        by_list = v < n and len(listed) > 0 and (make_lists or listed[v] >= 0)
+        by_list = v < n and len(listed) > 0 and (listed[v] >= 0 or (make_lists and pool_used[0] < _LIST_LIMIT))
         if by_list and listed[v] < 0:
             pool = _list_candidates(verts, nxt, prv, node_ring, node_pinch, nodes, v, listed_from, listed, pool,
                                     pool_used)
@@ -392,7 +396,7 @@ def _list_candidates(verts, nxt, prv, node_ring, node_pinch, nodes, v, listed_fr
 def _list_all(verts, nxt, prv, node_ring, node_pinch, nodes, which, listed_from, listed, pool, pool_used):
     """`_list_candidates` for each node of `which` not listed yet. Returns the pool (grown)."""
     for v in which:
-        if listed[v] < 0:
+        if listed[v] < 0 and pool_used[0] < _LIST_LIMIT:
             pool = _list_candidates(verts, nxt, prv, node_ring, node_pinch, nodes, v, listed_from, listed, pool,
                                     pool_used)
     return pool
