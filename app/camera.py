@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Callable
 
 import numpy as np
 import viser
@@ -41,6 +42,8 @@ class Camera:
         self._known: Layout | None = None  # the page's layout as it last reported it (None: not yet)
         self._probing = False  # a background measurement is out
         self._again = False  # a frame came while it was out: measure once more after it
+        # Told when the page reports a new layout; True when it moved a window (the owner's: the caption).
+        self.on_layout: Callable[[], bool] = lambda: False
         self._last: tuple | None = None  # (bounds, flat) of the last frame, framed again when the layout changes
         self._lock = threading.Lock()  # one frame at a time (the first answer's comes from its own thread)
         self._sent: np.ndarray | None = None  # the camera position last sent
@@ -63,6 +66,15 @@ class Camera:
         """No measurement of the page is out: the camera last sent is the one that stays."""
         with self._lock:
             return not self._probing
+
+    def room_left_of_panel(self) -> float | None:
+        """CSS pixels from the canvas's left edge to the control panel's (the window along its right
+        edge), as the page last measured them; None before it has."""
+        layout = self._known
+        if layout is None:
+            return None
+        panel = [c[0] for c in layout.covers if c[2] >= layout.width - 40 and c[0] > layout.width / 2]  # it floats inset
+        return min(panel) if panel else layout.width
 
     def choose(self, preset: str | None) -> None:
         """Take preset `preset` (None: keep the current one); ValueError naming the known ones."""
@@ -135,7 +147,9 @@ class Camera:
                 if found is None:
                     self._probing = self._again = False
                     return
-                self._known = found
+                changed, self._known = found != self._known, found
+                if changed and self.on_layout():
+                    self._again = True  # the windows it moved are measured once more
                 if found != self.layout and self._last is not None and self.measured and self._unmoved():
                     self._frame(*self._last)  # asks once more: the same layout then, and it rests
                 if not self._again:

@@ -20,7 +20,8 @@ class Caption:
         self.scale = 1.0  # presentation mode's text scale
         self.shown: str | None = None  # the caption on screen (None: hidden)
         self._counter = ""
-        self._placed_at: float | None = None  # the text scale the panel was last placed for
+        self.max_width: int | None = None  # CSS pixels it may take (clear of the control panel; None: any)
+        self._placed_at: tuple[float, int] | None = None  # the text scale and width it was last placed at
 
     def show(self, caption: str | None, counter: str = "") -> None:
         """Show `caption` with its step counter ("3 / 8"); None hides the panel."""
@@ -33,9 +34,12 @@ class Caption:
             f"<div data-dapf-caption='{html.escape(counter)}' style='font-size:{CAPTION_EM * self.scale:.2f}em;"
             f"line-height:1.35'>{html.escape(caption)}"
             f"<span style='float:right;opacity:0.6;font-size:0.75em'>{html.escape(counter)}</span></div>")
-        if self._placed_at != self.scale:  # placed once per size: placing it again re-measures it
-            self._placed_at = self.scale   # mid-update (a collapsed strip)
-            self.panel.float(x=12, y=-12, width=int(CAPTION_WIDTH * min(self.scale, 1.5)))
+        width = int(CAPTION_WIDTH * min(self.scale, 1.5))
+        if self.max_width is not None:
+            width = min(width, self.max_width)
+        if self._placed_at != (self.scale, width):  # placed once per size: placing it again re-measures it
+            self._placed_at = (self.scale, width)   # mid-update (a collapsed strip)
+            self.panel.float(x=12, y=-12, width=width)
         self.panel.visible = True
 
     def rescale(self, scale: float) -> None:

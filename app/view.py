@@ -78,6 +78,7 @@ class VisualTab:
                            lesson=lesson, lesson_names=lesson_names, on_present_class=on_present_class)
         self.sampling = SamplingControls(client.gui, events, self.panel.layers, layer_kinds.unavailable())
         self.caption = Caption(client.gui)
+        self.scene.camera.on_layout = self._fit_caption  # the page measured: the caption clear of the panel
         self.overlay = client.gui.add_panel()
         with self.overlay.add_tab("Overview"):
             self.overlay_text = client.gui.add_html("")
@@ -114,6 +115,7 @@ class VisualTab:
         self.scene.camera.overview_pixels = int(OVERVIEW_WIDTH * scale) + 24
         self.replay_layer.label_scale = 1.2 * scale
         self.scene.rescale_labels(scale)
+        self._fit_caption()
         self.caption.rescale(scale)
         self._refresh_text()
         self.scene.frame_camera()
@@ -162,7 +164,21 @@ class VisualTab:
             self.caption.show(None)
             return
         self.panel.show_lesson(lesson.name, index, len(lesson.steps), lesson.title)
+        self._fit_caption()
         self.caption.show(lesson.steps[index].caption, f"{index + 1} / {len(lesson.steps)}")
+
+    def _fit_caption(self) -> bool:
+        """The caption no wider than the canvas left of the control panel (a 1280-pixel page in
+        presentation mode has room for less than its presentation width); True if that moved it."""
+        room = self.scene.camera.room_left_of_panel()
+        limit = None if room is None else max(240, int(room) - 36)
+        if limit == self.caption.max_width:
+            return False
+        self.caption.max_width = limit
+        if self.caption.shown is None:
+            return False
+        self.caption.rescale(self.caption.scale)  # placed again at the new width
+        return True
 
     # ---- the replay (its clock calls back from its own thread: no view lock held around it) --
     def show_replay(self, scenario: Scenario, plans: Plans, play: bool = True) -> None:

@@ -128,6 +128,7 @@ def test_the_scene_is_framed_in_the_free_part_of_the_canvas(browser_and_lesson, 
             x0, y0, x1, y1 = layout["canvas"]
             covers = layout["covers"]
             assert {"panel", "overview", "caption"} <= set(covers), covers
+            assert covers["caption"][2] <= covers["panel"][0] + 1, f"{case}: the caption runs under the panel"
             cam = tab.client.camera
             img = pixels(png)
             for name, pts in scene_points(tab, session).items():
