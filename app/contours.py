@@ -11,6 +11,7 @@ import numpy as np
 from scipy import ndimage
 
 CONTOUR_LEVELS = 16  # lines over the surface's colour range: about one per sixteenth of it
+BISECTIONS = 16  # steps finding a spill level: to 2^-16 of the field's range, far below a pixel
 
 
 def contour_levels(vrange: tuple[float, float] | None, count: int = CONTOUR_LEVELS) -> np.ndarray:
@@ -35,46 +36,60 @@ def contour_segments(xs, ys, values, levels, valid=None, cells=None) -> np.ndarr
         cell_ok &= np.asarray(cells, bool)
     v = np.where(ok, v, 0.0)
     a, b, c, d = v[:-1, :-1], v[:-1, 1:], v[1:, 1:], v[1:, :-1]  # corners (i,j) (i,j+1) (i+1,j+1) (i+1,j)
+    low = np.minimum(np.minimum(a, b), np.minimum(c, d))
+    high = np.maximum(np.maximum(a, b), np.maximum(c, d))
     x0, y0 = np.meshgrid(xs[:-1], ys[:-1])  # each cell's lower-left corner ...
     x1, y1 = np.meshgrid(xs[1:], ys[1:])  # ... and its upper-right one
+    levels = np.sort(np.asarray(levels, float).reshape(-1))
+    # Every (cell, level) the level crosses (a corner below it, one at or above), all at once: most
+    # cells see one level or none.
+    ok_cells = np.flatnonzero(cell_ok.ravel())
+    lo_k = np.searchsorted(levels, low.ravel()[ok_cells], side="right")  # first level above the low corner
+    hi_k = np.searchsorted(levels, high.ravel()[ok_cells], side="right")  # first level above the high one
+    per = hi_k - lo_k
+    if not per.sum():
+        return np.empty((0, 2, 2))
+    at = np.repeat(ok_cells, per)
+    level = levels[np.repeat(lo_k, per) + (np.arange(per.sum()) - np.repeat(np.cumsum(per) - per, per))]
+    ca, cb, cc, cd = (q.ravel()[at] for q in (a, b, c, d))
+    cx0, cy0, cx1, cy1 = (q.ravel()[at] for q in (x0, y0, x1, y1))
+    above = [q >= level for q in (ca, cb, cc, cd)]
+    # Each edge's crossing: bottom a-b, right b-c, top d-c, left a-d.
+    edges = ((ca, cb, above[0], above[1]), (cb, cc, above[1], above[2]), (cd, cc, above[3], above[2]),
+             (ca, cd, above[0], above[3]))
+    cross, pts = [], []
+    for k, (p, q, ap, aq) in enumerate(edges):
+        cross.append(ap != aq)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.clip((level - p) / (q - p), 0.0, 1.0)
+        if k == 0:
+            pts.append((cx0 + t * (cx1 - cx0), cy0))
+        elif k == 1:
+            pts.append((cx1, cy0 + t * (cy1 - cy0)))
+        elif k == 2:
+            pts.append((cx0 + t * (cx1 - cx0), cy1))
+        else:
+            pts.append((cx0, cy0 + t * (cy1 - cy0)))
+    count = sum(c_.astype(int) for c_ in cross)
+    case = above[0] * 1 + above[1] * 2 + above[2] * 4 + above[3] * 8
+    centre_above = (ca + cb + cc + cd) / 4 >= level
+    pairs = []
+    # Two crossings: the one segment joining them (every pair of edges, each cell has one).
+    for e1 in range(4):
+        for e2 in range(e1 + 1, 4):
+            pairs.append(((count == 2) & cross[e1] & cross[e2], e1, e2))
+    # Saddles (four crossings): two segments, each cutting off one corner. Corners a, b, c, d
+    # sit between edges (left, bottom), (bottom, right), (right, top), (top, left).
+    saddle = count == 4
+    cut_ac = saddle & (((case == 5) & ~centre_above) | ((case == 10) & centre_above))
+    cut_bd = saddle & ~cut_ac
+    pairs += [(cut_ac, 3, 0), (cut_ac, 1, 2), (cut_bd, 0, 1), (cut_bd, 2, 3)]
     out = []
-    for level in np.asarray(levels, float).reshape(-1):
-        above = [q >= level for q in (a, b, c, d)]
-        # Each edge's crossing: bottom a-b, right b-c, top d-c, left a-d.
-        edges = ((a, b, above[0], above[1]), (b, c, above[1], above[2]), (d, c, above[3], above[2]),
-                 (a, d, above[0], above[3]))
-        cross, pts = [], []
-        for k, (p, q, ap, aq) in enumerate(edges):
-            cross.append((ap != aq) & cell_ok)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                t = np.clip((level - p) / (q - p), 0.0, 1.0)
-            if k == 0:
-                pts.append((x0 + t * (x1 - x0), y0))
-            elif k == 1:
-                pts.append((x1, y0 + t * (y1 - y0)))
-            elif k == 2:
-                pts.append((x0 + t * (x1 - x0), y1))
-            else:
-                pts.append((x0, y0 + t * (y1 - y0)))
-        count = sum(c_.astype(int) for c_ in cross)
-        case = above[0] * 1 + above[1] * 2 + above[2] * 4 + above[3] * 8
-        centre_above = (a + b + c + d) / 4 >= level
-        pairs = []
-        # Two crossings: the one segment joining them (every pair of edges, each cell has one).
-        for e1 in range(4):
-            for e2 in range(e1 + 1, 4):
-                pairs.append(((count == 2) & cross[e1] & cross[e2], e1, e2))
-        # Saddles (four crossings): two segments, each cutting off one corner. Corners a, b, c, d
-        # sit between edges (left, bottom), (bottom, right), (right, top), (top, left).
-        saddle = count == 4
-        cut_ac = saddle & (((case == 5) & ~centre_above) | ((case == 10) & centre_above))
-        cut_bd = saddle & ~cut_ac
-        pairs += [(cut_ac, 3, 0), (cut_ac, 1, 2), (cut_bd, 0, 1), (cut_bd, 2, 3)]
-        for mask, e1, e2 in pairs:
-            if mask.any():
-                p1 = np.column_stack([pts[e1][0][mask], pts[e1][1][mask]])
-                p2 = np.column_stack([pts[e2][0][mask], pts[e2][1][mask]])
-                out.append(np.stack([p1, p2], axis=1))
+    for mask, e1, e2 in pairs:
+        if mask.any():
+            p1 = np.column_stack([pts[e1][0][mask], pts[e1][1][mask]])
+            p2 = np.column_stack([pts[e2][0][mask], pts[e2][1][mask]])
+            out.append(np.stack([p1, p2], axis=1))
     return np.concatenate(out) if out else np.empty((0, 2, 2))
 
 
@@ -94,9 +109,9 @@ def basins(values, valid=None, min_depth: float = 0.01, top: float = 1.0) -> lis
     for i, j in zip(*np.nonzero(ok & (field == low) & (field < top) & (field > lowest))):
         floor = float(field[i, j])
         lo, hi = floor, float(field[ok].max())
-        if not _joins(field, (i, j), hi):
-            continue
-        for _ in range(30):  # bisect the spill level
+        if not _joins(field, (i, j), hi) or _joins(field, (i, j), floor + min_depth):
+            continue  # never spills, or shallower than min_depth: one test, no bisection
+        for _ in range(BISECTIONS):  # bisect the spill level
             mid = (lo + hi) / 2
             lo, hi = (lo, mid) if _joins(field, (i, j), mid) else (mid, hi)
         if hi - floor < min_depth or any(f[3][i, j] for f in found):  # shallow, or a dimple of a basin found
