@@ -120,7 +120,7 @@ def build_parser() -> argparse.ArgumentParser:
     plan_cmd = sub.add_parser("plan", help="plan scenario files and print the four paths", formatter_class=fmt,
                               description="Plan each scenario file with every planner.")
     plan_cmd.add_argument("files", nargs="+", metavar="FILE",
-                          help="scenario JSON files (- reads one from standard input), maps (.map, ROS .yaml, .pgm, .png) "
+                          help="scenario JSON files or bundled scenarios' names (- reads one from standard input), maps (.map, ROS .yaml, .pgm, .png) "
                                "or Moving AI .scen files")
     plan_cmd.add_argument("--json", action="store_true", help="print one JSON object per line, one per file")
     plan_cmd.add_argument("--field", choices=FIELD_PRESETS, default=None,
@@ -147,7 +147,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     serve_cmd = sub.add_parser("serve", help="start the browser visualiser", formatter_class=fmt,
                                description="Serve the visualiser; every browser tab is its own session.")
-    serve_cmd.add_argument("scenario", nargs="?", default=None, help="scenario JSON (default: the bundled u_trap)")
+    serve_cmd.add_argument("scenario", nargs="?", default=None,
+                           help="scenario JSON or a bundled scenario's name (default: the bundled u_trap)")
     serve_cmd.add_argument("--host", default="127.0.0.1", help="interface to bind; anything but loopback exposes the app")
     serve_cmd.add_argument("--port", type=int, default=8080, help="port (the next free one if taken)")
     serve_cmd.add_argument("--time-limit", type=float, default=10.0, help="seconds each planner may take per re-plan")

@@ -42,11 +42,13 @@ def plan_jobs(path: str, args: argparse.Namespace, stdin) -> Iterator[tuple[str,
     """(label, scenario, extra JSON fields) for each plan a file asks for: a scenario JSON (its
     start and goal replaced by --start/--goal if given; "-" reads `stdin`), a map with --start
     and --goal, or each query of a `.scen` file."""
-    from dapf_core import SCEN_SUFFIX, MapError, grid_scenario, is_map_file, load_map, load_scenario, parse_scenario, scen_scenarios
+    from dapf_core import SCEN_SUFFIX, MapError, grid_scenario, is_map_file, load_map, parse_scenario, scen_scenarios
+
+    from .scenarios import file_or_bundled
 
     start, goal = parse_point(args.start, "--start"), parse_point(args.goal, "--goal")
     if not is_map_file(path):
-        scenario = parse_scenario(stdin.read(), source="<stdin>") if path == "-" else load_scenario(path)
+        scenario = parse_scenario(stdin.read(), source="<stdin>") if path == "-" else file_or_bundled(path)
         for which, point in (("start", start), ("goal", goal)):
             scenario = scenario.with_endpoint(which, point, source=path) if point else scenario
         yield path, scenario, {}

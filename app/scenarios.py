@@ -12,8 +12,10 @@ from dapf_core import (
     Scenario,
     ScenarioError,
     bundled_scenario,
+    bundled_scenarios,
     dump_scenario,
     is_map_upload,
+    load_scenario,
     parse_scenario,
     random_scenario,
     upload_scenario,
@@ -26,6 +28,14 @@ LOG_LIMIT = 20_000  # characters of a scenario written into a log line
 def bundled(name: str) -> tuple[Loader, str | None]:
     """One of the bundled scenarios, by name (named by its own name in the choice)."""
     return (lambda: bundled_scenario(name)), None
+
+
+def file_or_bundled(path: str) -> Scenario:
+    """A command line's scenario: the file at `path`, else the bundled scenario of that name (so
+    `dapf plan u_trap` works outside the source tree); ScenarioError when neither is."""
+    if not os.path.exists(path) and path in bundled_scenarios():
+        return bundled_scenario(path)
+    return load_scenario(path)
 
 
 def generated(obstacles: int, seed: int) -> tuple[Loader, str]:

@@ -16,7 +16,6 @@ from dapf_core import (
     ScenarioError,
     bundled_scenario,
     bundled_scenarios,
-    load_scenario,
     with_robot_radius,
 )
 
@@ -26,6 +25,7 @@ from .cli import missing_extra
 from .guard import Guard
 from .guide import LessonGuide
 from .lesson import Lesson, LessonError, load_lesson
+from .scenarios import file_or_bundled
 from .session import DEFAULT_TIME_LIMIT, Session
 from .view import VisualTab
 
@@ -176,7 +176,7 @@ def serve(path: str | None, host: str = "127.0.0.1", port: int = 8080,
     loopback (or with `require_token`) a key is needed: `token`, else a random one; the address
     printed once carries it. `no_token` serves without one, with a warning."""
     try:
-        scenario = load_scenario(path) if path else bundled_scenario(DEFAULT_SCENARIO)
+        scenario = file_or_bundled(path) if path else bundled_scenario(DEFAULT_SCENARIO)
         scenario = with_robot_radius(scenario, robot_radius, source=path or DEFAULT_SCENARIO)
         lesson = load_lesson(lesson_name) if lesson_name else None
     except (ScenarioError, LessonError) as exc:

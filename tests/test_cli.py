@@ -9,8 +9,8 @@ from .conftest import STATIC, complete_planners
 DAPF = [sys.executable, "-m", "dapf"]
 
 
-def run(*args):
-    return subprocess.run([*DAPF, *args], capture_output=True, text=True, timeout=300)
+def run(*args, cwd=None):
+    return subprocess.run([*DAPF, *args], capture_output=True, text=True, timeout=300, cwd=cwd)
 
 
 def test_plan_json_schema_and_exit_code(tmp_path):
@@ -67,6 +67,19 @@ def test_plan_human_table_and_field_option():
 def test_plan_missing_file_is_one_line():
     out = run("plan", "/no/such/file.json")
     assert out.returncode == 2 and out.stderr.count("\n") == 1 and "Traceback" not in out.stderr
+
+
+def test_plan_takes_a_bundled_scenarios_name_outside_the_tree(tmp_path):
+    """`dapf plan u_trap` from any directory plans the bundled u_trap (a file of that name wins)."""
+    from dapf_core.scenarios.bundled import bundled_scenario
+
+    out = run("plan", "u_trap", "--json", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    line = json.loads(out.stdout.splitlines()[0])
+    assert line["scenario"] == "u_trap" and line["name"] == bundled_scenario("u_trap").name
+    assert line["vg"]["found"] is True and line["tight"]["found"] is True
+    out = run("plan", "no_such_scene", cwd=tmp_path)
+    assert out.returncode == 2 and "no_such_scene" in out.stderr and "Traceback" not in out.stderr
 
 
 def test_shot_without_a_browser_says_how_to_install_one(tmp_path, monkeypatch, capsys):
