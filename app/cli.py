@@ -120,7 +120,8 @@ def build_parser() -> argparse.ArgumentParser:
     plan_cmd = sub.add_parser("plan", help="plan scenario files and print the four paths", formatter_class=fmt,
                               description="Plan each scenario file with every planner.")
     plan_cmd.add_argument("files", nargs="+", metavar="FILE",
-                          help="scenario JSON files or bundled scenarios' names (- reads one from standard input), maps (.map, ROS .yaml, .pgm, .png) "
+                          help="scenario JSON files or bundled scenarios' names (- reads one from standard input), "
+                               "maps (.map, ROS .yaml, .pgm, .png) "
                                "or Moving AI .scen files")
     plan_cmd.add_argument("--json", action="store_true", help="print one JSON object per line, one per file")
     plan_cmd.add_argument("--field", choices=FIELD_PRESETS, default=None,
