@@ -58,23 +58,42 @@ def assert_path_valid(scenario, path, union=None):
         assert not geom.relate_pattern(union, "T********"), f"segment {a} -> {b} enters an obstacle"
 
 
-@contextmanager
-def served_in_browser(name: str, width: int = 1000, height: int = 700):
-    """The app on a free port with one headless Chromium tab that has planned: (app, page, session).
+def until(condition, timeout: float = 150.0, what: str = "the state") -> None:
+    """Wait for `condition()` to hold, polling the state (never a blind sleep); AssertionError naming
+    `what` when it has not after `timeout` seconds."""
+    import time
 
-    Skips loudly when no browser can be had (see dapf.browser); under CI=true that fails instead.
-    """
+    deadline = time.time() + timeout
+    while not condition():
+        if time.time() > deadline:
+            raise AssertionError(f"{what} never came")
+        time.sleep(0.05)
+
+
+def require_browser() -> None:
+    """Skip loudly when no browser can be had (see dapf.browser); under CI=true fail instead."""
     import pytest
 
-    from dapf.browser import Browser, browser_problem, free_port
-    from dapf.server import App
-    from dapf_core.scenarios.scenario import load_scenario
+    from dapf.browser import browser_problem
 
     problem = browser_problem()
     if problem:
         if os.environ.get("CI") == "true":
             pytest.fail(f"BROWSER MISSING ON CI: {problem}")
         pytest.skip(f"BROWSER TESTS SKIPPED: {problem}")
+
+
+@contextmanager
+def served_in_browser(name: str, width: int = 1000, height: int = 700):
+    """The app on a free port with one headless Chromium tab that has planned: (app, page, session).
+
+    Skips loudly when no browser can be had (see dapf.browser); under CI=true that fails instead.
+    """
+    from dapf.browser import Browser, free_port
+    from dapf.server import App
+    from dapf_core.scenarios.scenario import load_scenario
+
+    require_browser()
     app = App(load_scenario(STATIC / f"{name}.json"), port=free_port())
     browser = Browser()
     try:

@@ -3,25 +3,22 @@ page's cookie, since viser's client drops the query string); one without the key
 
 from __future__ import annotations
 
-import os
 import time
 
 import pytest
+
+from .conftest import require_browser
 
 pytestmark = pytest.mark.browser
 
 
 def test_a_browser_with_the_tokened_link_gets_a_session_and_one_without_does_not():
     from dapf.access import Access
-    from dapf.browser import Browser, browser_problem, free_port
+    from dapf.browser import Browser, free_port
     from dapf.server import App
     from dapf_core.scenarios.bundled import bundled_scenario
 
-    problem = browser_problem()
-    if problem:
-        if os.environ.get("CI") == "true":
-            pytest.fail(f"BROWSER MISSING ON CI: {problem}")
-        pytest.skip(f"BROWSER TESTS SKIPPED: {problem}")
+    require_browser()
     app = App(bundled_scenario("u_trap"), port=free_port(), access=Access(token="classroom-key"))
     base = f"http://127.0.0.1:{app.server.get_port()}/"
     try:
@@ -44,15 +41,11 @@ def test_a_browser_with_the_tokened_link_gets_a_session_and_one_without_does_not
 
 def test_a_browser_follower_mirrors_the_presenter_and_forks_with_the_button():
     from dapf.access import Access
-    from dapf.browser import Browser, browser_problem, free_port
+    from dapf.browser import Browser, free_port
     from dapf.server import App
     from dapf_core.scenarios.bundled import bundled_scenario
 
-    problem = browser_problem()
-    if problem:
-        if os.environ.get("CI") == "true":
-            pytest.fail(f"BROWSER MISSING ON CI: {problem}")
-        pytest.skip(f"BROWSER TESTS SKIPPED: {problem}")
+    require_browser()
     app = App(bundled_scenario("u_trap"), port=free_port(), access=Access(token="lecturer", follow_key="student"))
     base = f"http://127.0.0.1:{app.server.get_port()}/"
 

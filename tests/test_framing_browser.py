@@ -13,6 +13,7 @@ from dapf.lesson import load_lesson
 from dapf.style import FLAT_OBSTACLE_TOP, GOAL_COLOR, OBSTACLE_TOP, START_COLOR
 from dapf.world import to_scene
 
+from .conftest import require_browser, until
 from .pixels import colour_mask, pixels, project_to_pixels
 
 pytestmark = pytest.mark.browser
@@ -44,23 +45,12 @@ COVERS_JS = """() => {
 }"""
 
 
-def until(condition, timeout=120.0, what="the state"):
-    deadline = time.time() + timeout
-    while not condition():
-        if time.time() > deadline:
-            raise AssertionError(f"{what} never came")
-        time.sleep(0.05)
-
 
 @pytest.fixture(scope="module")
 def browser_and_lesson():
-    from dapf.browser import Browser, browser_problem
+    from dapf.browser import Browser
 
-    problem = browser_problem()
-    if problem:
-        if os.environ.get("CI") == "true":
-            pytest.fail(f"BROWSER MISSING ON CI: {problem}")
-        pytest.skip(f"BROWSER TESTS SKIPPED: {problem}")
+    require_browser()
     browser = Browser()
     try:
         yield browser, load_lesson("potential-fields")

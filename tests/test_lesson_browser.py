@@ -1,8 +1,6 @@
 """The bundled lesson in the real web client (headless Chromium, marked browser): Next advances it
 through every step, and each step's caption, layers, camera and replay position reach the page."""
 
-import os
-import time
 
 import numpy as np
 import pytest
@@ -11,29 +9,19 @@ from dapf.guide import replay_position
 from dapf.lesson import load_lesson
 from dapf.style import CAMERA_PRESETS
 
+from .conftest import require_browser, until
+
 pytestmark = pytest.mark.browser
 W, H = 1280, 800
 
 
-def until(condition, timeout=150.0, what="the state"):
-    """Wait for `condition()` to hold (polling a state, never a blind sleep)."""
-    deadline = time.time() + timeout
-    while not condition():
-        if time.time() > deadline:
-            raise AssertionError(f"{what} never came")
-        time.sleep(0.05)
-
 
 @pytest.fixture(scope="module")
 def lesson_tab():
-    from dapf.browser import Browser, browser_problem, free_port
+    from dapf.browser import Browser, free_port
     from dapf.server import App
 
-    problem = browser_problem()
-    if problem:
-        if os.environ.get("CI") == "true":
-            pytest.fail(f"BROWSER MISSING ON CI: {problem}")
-        pytest.skip(f"BROWSER TESTS SKIPPED: {problem}")
+    require_browser()
     lesson = load_lesson("potential-fields")
     app = App(lesson.steps[0].scenario, port=free_port(), lesson=lesson)
     browser = Browser()

@@ -15,7 +15,6 @@ from shapely.geometry import box
 from dapf.layers.obstacles import ObstaclesLayer
 from dapf.prisms import prism_mesh
 from dapf.scene import Scene
-from dapf.session import Session
 from dapf.style import OBSTACLE_TOP, stats_html
 from dapf.world import world_scale
 from dapf_core import upload_scenario
@@ -30,7 +29,7 @@ from dapf_core.scenarios.scenario import load_scenario
 
 from .conftest import STATIC, assert_path_valid
 from .test_layers import Events, FakeClient
-from .test_session import FakeView
+from .test_session import session  # noqa: F401  (the fixture: a planned u_trap tab with a fake view)
 
 # 40 x 30 cells (row j, column i): a wall with a door, a block with a free pocket inside
 OCC = np.zeros((30, 40), bool)
@@ -68,16 +67,6 @@ def files(tmp_path):
             ("walls.pgm", (tmp_path / "walls.pgm").read_bytes(), 0.5, 0.5, (0.0, 0.0)),
             ("walls.png", (tmp_path / "walls.png").read_bytes(), 2.0, 2.0, (0.0, 0.0)),
             ("office.zip", archive.getvalue(), 1.0, 0.05, (-1.0, 2.0))]
-
-
-@pytest.fixture
-def session():
-    s = Session(load_scenario(STATIC / "u_trap.json"))
-    view = FakeView()
-    s.attach(view)
-    assert s.replanner.idle(60)
-    yield s, view
-    s.close()
 
 
 @pytest.mark.parametrize("kind", range(4), ids=["map", "pgm", "png", "ros-zip"])
