@@ -78,7 +78,7 @@ class VisualTab:
                            lesson=lesson, lesson_names=lesson_names, on_present_class=on_present_class)
         self.sampling = SamplingControls(client.gui, events, self.panel.layers, layer_kinds.unavailable())
         self.caption = Caption(client.gui)
-        self.scene.camera.on_layout = self._fit_caption  # the page measured: the caption clear of the panel
+        self.scene.camera.on_layout = self._layout_measured  # the page measured: the caption clear of the panel
         self.overlay = client.gui.add_panel()
         with self.overlay.add_tab("Overview"):
             self.overlay_text = client.gui.add_html("")
@@ -169,15 +169,19 @@ class VisualTab:
 
     def _fit_caption(self) -> bool:
         """The caption no wider than the canvas left of the control panel (a 1280-pixel page in
-        presentation mode has room for less than its presentation width); True if that moved it."""
+        presentation mode has room for less than its presentation width), as the page last measured
+        it; True if its limit changed (the caller places it)."""
         room = self.scene.camera.room_left_of_panel()
         limit = None if room is None else max(240, int(room) - 36)
-        if limit == self.caption.max_width:
+        changed, self.caption.max_width = limit != self.caption.max_width, limit
+        return changed
+
+    def _layout_measured(self) -> bool:
+        """The page reported a new layout: the caption on screen placed again if its room changed
+        (True: a window moved)."""
+        if not self._fit_caption() or self.caption.shown is None:
             return False
-        self.caption.max_width = limit
-        if self.caption.shown is None:
-            return False
-        self.caption.rescale(self.caption.scale)  # placed again at the new width
+        self.caption.rescale(self.caption.scale)
         return True
 
     # ---- the replay (its clock calls back from its own thread: no view lock held around it) --
